@@ -1,0 +1,5 @@
+//! grainline: a terminal workbench for one-dimensional granular transport.
+//! Layers, top to bottom: cli → tui → run → record/replay → study → scene → physics.
+
+pub mod physics;
+pub mod scene;

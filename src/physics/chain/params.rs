@@ -1,0 +1,107 @@
+//! Plain-data parameters of an O-ring chain run: the physics and the numerical method.
+//! Everything is dimensionless (masses 1, unit impact speed on grain 1).
+
+use serde::{Deserialize, Serialize};
+
+/// The chain itself: N grains, contact force `F(d) = d^{3/2} + b d^6` for d > 0.
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+pub struct ChainParams {
+    /// Number of grains N (≥ 2). Grain 0 is struck.
+    pub grains: usize,
+    /// B̃, the weight of the d^6 term; 0 runs the pure 3/2-power law.
+    pub b: f64,
+    /// Constant precompression δ of every contact, held by end forces F(δ). `None` = off.
+    pub precompression: Option<f64>,
+    /// Gravity g: grain k carries its own weight; static contact force below grain k is (k+1)·g.
+    /// Implies the bottom wall. `None` = off.
+    pub gravity: Option<f64>,
+    /// A rigid wall below the last grain, through the same contact law.
+    pub bottom_wall: bool,
+}
+
+/// Which time-stepping method advances the chain.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Serialize, Deserialize)]
+#[serde(rename_all = "kebab-case")]
+pub enum Method {
+    /// Gear's sixth-order predictor-corrector (the thesis' method).
+    Gear6,
+    /// Velocity Verlet (symplectic, second order).
+    Verlet,
+    /// Classical fourth-order Runge–Kutta.
+    Rk4,
+    /// Dormand–Prince 8(5,3) with adaptive step (`tolerance`).
+    Dop853,
+}
+
+impl Method {
+    pub const ALL: [Method; 4] = [Method::Gear6, Method::Verlet, Method::Rk4, Method::Dop853];
+    pub fn name(self) -> &'static str {
+        match self {
+            Method::Gear6 => "gear6",
+            Method::Verlet => "verlet",
+            Method::Rk4 => "rk4",
+            Method::Dop853 => "dop853",
+        }
+    }
+}
+
+/// Gear's first corrector coefficient α0: 3/20 for position-only forces (the thesis'),
+/// 3/16 for velocity-dependent forces.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Serialize, Deserialize)]
+pub enum Alpha0 {
+    #[serde(rename = "3/20")]
+    ThreeTwentieths,
+    #[serde(rename = "3/16")]
+    ThreeSixteenths,
+}
+
+impl Alpha0 {
+    pub fn value(self) -> f64 {
+        match self {
+            Alpha0::ThreeTwentieths => 3.0 / 20.0,
+            Alpha0::ThreeSixteenths => 3.0 / 16.0,
+        }
+    }
+    pub fn name(self) -> &'static str {
+        match self {
+            Alpha0::ThreeTwentieths => "3/20",
+            Alpha0::ThreeSixteenths => "3/16",
+        }
+    }
+}
+
+/// Small steps through the non-analytic first impact before switching to the main step.
+#[derive(Clone, Copy, Debug, PartialEq, Serialize, Deserialize)]
+pub struct ImpactSteps {
+    /// Simulated time spent at the small step.
+    pub until: f64,
+    /// The small step.
+    pub dt: f64,
+}
+
+/// Numerical method settings.
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+pub struct IntegratorParams {
+    pub method: Method,
+    /// Fixed step (initial step for the adaptive method).
+    pub dt: f64,
+    pub alpha0: Alpha0,
+    /// Relative tolerance of the adaptive method (absolute = tolerance × 1e-3).
+    pub tolerance: f64,
+    pub impact: Option<ImpactSteps>,
+    /// Integrate only the grains the pulse has reached (plus a margin). Off = every grain.
+    pub active_region: bool,
+}
+
+/// What to measure besides the per-step record.
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+pub struct ChainObserve {
+    /// Grains skipped at the struck end before the pulse-speed fit starts.
+    pub fit_skip: usize,
+    /// Grains left out at the far end of the fit (end reflection).
+    pub fit_tail: usize,
+    /// Window (grains) of the local speed under gravity.
+    pub local_window: usize,
+    /// Times at which grain momenta are snapshotted.
+    pub snapshots: Vec<f64>,
+}

@@ -1,0 +1,3 @@
+//! The viscous granular gas between two thermal walls.
+
+pub mod params;
