@@ -1,1 +1,18 @@
-fn main() {}
+//! The grainline binary: parse flags, dispatch, and the only place that exits.
+
+use clap::Parser;
+use grainline::cli::{self, Cli, Command};
+
+fn main() {
+    let cli = Cli::parse();
+    let result = match &cli.command {
+        Some(Command::Run(a)) => cli::run::main(a),
+        Some(Command::Scenes(a)) => cli::scenes::main(a),
+        None => Err(cli::Failure::Input(anyhow::anyhow!("the TUI is not available in this build yet; try `grainline scenes`"))),
+    };
+    if let Err(f) = result {
+        let (cli::Failure::Input(e) | cli::Failure::Check(e)) = &f;
+        eprintln!("grainline: {e:#}");
+        std::process::exit(f.code());
+    }
+}

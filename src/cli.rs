@@ -1,0 +1,58 @@
+//! Command-line flags (clap) → validated configuration. Raw flags live here; each
+//! subcommand's behaviour lives in its own file under `cli/`.
+
+pub mod scenes;
+pub mod run;
+
+use clap::{Parser, Subcommand};
+
+/// grainline — a terminal workbench for one-dimensional granular transport.
+///
+/// Simulates a mechanical pulse in a chain of O-rings (sonic vacuum, constant precompression,
+/// or a vertical column under gravity) against the binary collision approximation, and heat
+/// flowing through a viscous granular gas between two thermal walls. Runs are chosen and
+/// steered in a terminal UI, or run headless with JSON output for scripts.
+///
+/// With no subcommand, opens the TUI on the scene picker.
+#[derive(Debug, Parser)]
+#[command(name = "grainline", version, about, long_about, after_help = EXIT_CODES)]
+pub struct Cli {
+    #[command(subcommand)]
+    pub command: Option<Command>,
+}
+
+pub const EXIT_CODES: &str = "Exit codes: 0 success, 1 a failed check (verify mismatch, instability), 2 bad input.";
+
+#[derive(Debug, Subcommand)]
+pub enum Command {
+    /// Run a scene: a file path or a built-in preset name (see `grainline scenes`).
+    Run(run::RunArgs),
+    /// List the preset scenes (built into the binary and in sessions/), or every scene key.
+    Scenes(scenes::ScenesArgs),
+}
+
+/// The failure classes the process exits with.
+#[derive(Debug)]
+pub enum Failure {
+    /// Bad input: exit 2.
+    Input(anyhow::Error),
+    /// A check failed (verification mismatch, instability): exit 1.
+    Check(anyhow::Error),
+}
+
+impl Failure {
+    pub fn code(&self) -> i32 {
+        match self {
+            Failure::Input(_) => 2,
+            Failure::Check(_) => 1,
+        }
+    }
+}
+
+impl<E: Into<anyhow::Error>> From<E> for Failure {
+    fn from(e: E) -> Self {
+        Failure::Input(e.into())
+    }
+}
+
+pub type CliResult = Result<(), Failure>;
