@@ -4,3 +4,4 @@
 pub mod physics;
 pub mod scene;
 pub mod cli;
+pub mod run;

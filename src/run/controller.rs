@@ -1,0 +1,319 @@
+//! The RunController: owns a Simulation, steps it, applies Commands between batches, feeds
+//! Sinks with frames and keyframes at their cadence, and publishes a Status for views.
+//! It never waits on a view: the UI reads the latest Status when it draws.
+
+use super::frame::{Frame, Live, Snapshot};
+use super::simulation::{Simulation, Steer};
+use super::sink::{EndReason, RunEnd, RunMeta, Sink, SinkError};
+use std::sync::atomic::{AtomicBool, Ordering};
+use std::sync::mpsc::{Receiver, RecvTimeoutError};
+use std::sync::{Arc, Mutex};
+use std::time::{Duration, Instant};
+
+/// What a view can ask of a running simulation.
+#[derive(Clone, Debug, PartialEq)]
+pub enum Command {
+    Pause,
+    Resume,
+    /// Advance this many steps, then stay paused.
+    Step(u64),
+    /// Cap the speed at this many steps per second (`None` = as fast as possible).
+    Rate(Option<f64>),
+    Steer(Steer),
+    /// Switch the recording sinks on or off.
+    Record(bool),
+    Stop,
+}
+
+/// The latest state of a run, for views.
+#[derive(Clone, Debug, Default)]
+pub struct Status {
+    pub index: u64,
+    pub t: f64,
+    pub paused: bool,
+    pub recording: bool,
+    pub steps_per_s: f64,
+    pub grain_steps_per_s: f64,
+    pub live: Live,
+    pub snapshot: Snapshot,
+    pub last_frame: Option<Frame>,
+    pub end: Option<RunEnd>,
+    /// Problems a sink reported (shown, never fatal to the run).
+    pub sink_errors: Vec<String>,
+}
+
+/// Whether a sink is a recording (switchable with `Command::Record`) or always on.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum SinkRole {
+    Recording,
+    Stream,
+}
+
+struct Slot {
+    sink: Box<dyn Sink>,
+    role: SinkRole,
+    failed: bool,
+}
+
+pub struct Controller {
+    sim: Box<dyn Simulation>,
+    slots: Vec<Slot>,
+    meta: RunMeta,
+    /// Set by signal handlers or the UI: stop at the next step boundary.
+    pub stop: Arc<AtomicBool>,
+    guard_every: u64,
+    status_every: Duration,
+}
+
+impl Controller {
+    pub fn new(sim: Box<dyn Simulation>, meta: RunMeta) -> Self {
+        Controller {
+            sim,
+            slots: Vec::new(),
+            meta,
+            stop: Arc::new(AtomicBool::new(false)),
+            guard_every: 256,
+            status_every: Duration::from_millis(33),
+        }
+    }
+
+    pub fn add_sink(&mut self, sink: Box<dyn Sink>, role: SinkRole) {
+        self.slots.push(Slot { sink, role, failed: false });
+    }
+
+    /// Run to the end (or until stopped). `commands` and `status` connect a view.
+    pub fn run(mut self, commands: Option<Receiver<Command>>, status: Option<Arc<Mutex<Status>>>) -> RunEnd {
+        let start = Instant::now();
+        let mut errors = Vec::new();
+        let mut recording = true;
+        let first = self.sim.keyframe();
+        for slot in &mut self.slots {
+            if let Err(e) = slot.sink.start(&self.meta, Some(&first)) {
+                slot.failed = true;
+                errors.push(format!("sink failed to start: {e}"));
+            }
+        }
+        let every = self.meta.every.max(1);
+        let kf_every = self.meta.keyframe_every.max(1);
+        let mut paused = false;
+        let mut rate: Option<f64> = None;
+        let mut pending_steps: u64 = 0;
+        let mut batch: u64 = 64;
+        let mut last_guard = self.sim.index();
+        let mut last_status = Instant::now() - self.status_every;
+        let mut last_tick = Instant::now();
+        let mut rate_mark = (Instant::now(), self.sim.index());
+        let mut speed = (0.0, Instant::now(), self.sim.index());
+        let mut reason = None;
+        while reason.is_none() {
+            if self.stop.load(Ordering::Relaxed) {
+                reason = Some(EndReason::Interrupted);
+                break;
+            }
+            if self.sim.finished() {
+                reason = Some(EndReason::Finished);
+                break;
+            }
+            // Commands and status between batches.
+            if let Some(rx) = &commands {
+                loop {
+                    let cmd = if paused && pending_steps == 0 {
+                        match rx.recv_timeout(Duration::from_millis(30)) {
+                            Ok(c) => Some(c),
+                            Err(RecvTimeoutError::Timeout) => None,
+                            Err(RecvTimeoutError::Disconnected) => Some(Command::Stop),
+                        }
+                    } else {
+                        rx.try_recv().ok()
+                    };
+                    let Some(cmd) = cmd else { break };
+                    match cmd {
+                        Command::Pause => paused = true,
+                        Command::Resume => {
+                            paused = false;
+                            pending_steps = 0;
+                        }
+                        Command::Step(n) => {
+                            paused = true;
+                            pending_steps += n;
+                        }
+                        Command::Rate(r) => {
+                            rate = r.filter(|r| *r > 0.0);
+                            rate_mark = (Instant::now(), self.sim.index());
+                        }
+                        Command::Steer(change) => match self.sim.steer(&change) {
+                            Ok(()) => {
+                                let (i, t) = (self.sim.index(), self.sim.time());
+                                each_sink(&mut self.slots, &mut errors, None, |s| s.steer(i, t, &change));
+                            }
+                            Err(e) => errors.push(format!("cannot change {}: {e}", change.describe())),
+                        },
+                        Command::Record(on) if on != recording => {
+                            recording = on;
+                            if on {
+                                // A keyframe lets verify and replay resume after the gap.
+                                let (i, t, kf) = (self.sim.index(), self.sim.time(), self.sim.keyframe());
+                                for slot in &mut self.slots {
+                                    slot.failed &= slot.role != SinkRole::Recording;
+                                }
+                                each_sink(&mut self.slots, &mut errors, Some(SinkRole::Recording), |s| s.keyframe(i, t, &kf));
+                            }
+                        }
+                        Command::Record(_) => {}
+                        Command::Stop => {
+                            self.stop.store(true, Ordering::Relaxed);
+                        }
+                    }
+                    if self.stop.load(Ordering::Relaxed) {
+                        break;
+                    }
+                }
+                if self.stop.load(Ordering::Relaxed) {
+                    continue;
+                }
+            }
+            if let Some(st) = &status
+                && last_status.elapsed() >= self.status_every
+            {
+                let now = Instant::now();
+                let dt = now.duration_since(speed.1).as_secs_f64();
+                if dt > 0.25 {
+                    speed = ((self.sim.index() - speed.2) as f64 / dt, now, self.sim.index());
+                }
+                publish(st, &*self.sim, paused && pending_steps == 0, recording, speed.0, &errors, None);
+                last_status = now;
+            }
+            if paused && pending_steps == 0 {
+                continue;
+            }
+            let mut n = if pending_steps > 0 { pending_steps.min(batch) } else { batch };
+            if let Some(r) = rate {
+                let allowed = (rate_mark.0.elapsed().as_secs_f64() * r) as u64 + rate_mark.1;
+                let idx = self.sim.index();
+                if idx >= allowed {
+                    std::thread::sleep(Duration::from_millis(5));
+                    continue;
+                }
+                n = n.min(allowed - idx);
+            }
+            let t0 = Instant::now();
+            for _ in 0..n {
+                let frame = self.sim.step();
+                let i = frame.index();
+                if i % every == 0 {
+                    each_frame(&mut self.slots, &mut errors, recording, &frame);
+                }
+                if i % kf_every == 0 {
+                    let kf = self.sim.keyframe();
+                    let t = self.sim.time();
+                    each_sink_rec(&mut self.slots, &mut errors, recording, |s| s.keyframe(i, t, &kf));
+                }
+                if self.sim.finished() {
+                    break;
+                }
+            }
+            pending_steps = pending_steps.saturating_sub(n);
+            let el = t0.elapsed();
+            if el < Duration::from_millis(2) && batch < 1 << 16 {
+                batch *= 2;
+            } else if el > Duration::from_millis(10) && batch > 1 {
+                batch /= 2;
+            }
+            if self.sim.index() - last_guard >= self.guard_every || self.sim.finished() {
+                last_guard = self.sim.index();
+                if let Err(e) = self.sim.guard() {
+                    reason = Some(EndReason::Unstable(e.0));
+                }
+            }
+            if last_tick.elapsed() >= Duration::from_secs(1) {
+                last_tick = Instant::now();
+                each_sink_rec(&mut self.slots, &mut errors, recording, |s| s.tick());
+            }
+        }
+        let reason = reason.expect("loop ends with a reason");
+        let (i, t) = (self.sim.index(), self.sim.time());
+        if !matches!(reason, EndReason::Unstable(_)) {
+            let kf = self.sim.keyframe();
+            each_sink_rec(&mut self.slots, &mut errors, recording, |s| s.keyframe(i, t, &kf));
+        }
+        let end = RunEnd { reason, index: i, t, wall_s: start.elapsed().as_secs_f64(), summary: self.sim.summary() };
+        // Finishing is never skipped: a switched-off recording still closes its file.
+        for slot in &mut self.slots {
+            if let Err(e) = slot.sink.finish(&end) {
+                errors.push(format!("sink failed to finish: {e}"));
+            }
+        }
+        if let Some(st) = &status {
+            publish(st, &*self.sim, true, recording, 0.0, &errors, Some(end.clone()));
+        }
+        for e in &errors {
+            eprintln!("warning: {e}");
+        }
+        end
+    }
+}
+
+fn publish(
+    st: &Arc<Mutex<Status>>,
+    sim: &dyn Simulation,
+    paused: bool,
+    recording: bool,
+    steps_per_s: f64,
+    errors: &[String],
+    end: Option<RunEnd>,
+) {
+    let snapshot = sim.snapshot();
+    let live = sim.live();
+    let mut s = st.lock().expect("status lock");
+    s.index = sim.index();
+    s.t = sim.time();
+    s.paused = paused;
+    s.recording = recording;
+    s.steps_per_s = steps_per_s;
+    s.grain_steps_per_s = steps_per_s * sim.grains() as f64;
+    s.live = live;
+    s.snapshot = snapshot;
+    s.sink_errors = errors.to_vec();
+    if end.is_some() {
+        s.end = end;
+    }
+}
+
+fn each_frame(slots: &mut [Slot], errors: &mut Vec<String>, recording: bool, frame: &Frame) {
+    for slot in slots.iter_mut() {
+        if slot.failed || (!recording && slot.role == SinkRole::Recording) {
+            continue;
+        }
+        if let Err(e) = slot.sink.frame(frame) {
+            slot.failed = true;
+            errors.push(format!("sink stopped: {e}"));
+        }
+    }
+}
+
+fn each_sink_rec(
+    slots: &mut [Slot],
+    errors: &mut Vec<String>,
+    recording: bool,
+    f: impl FnMut(&mut dyn Sink) -> Result<(), SinkError>,
+) {
+    let role = if recording { None } else { Some(SinkRole::Stream) };
+    each_sink(slots, errors, role, f)
+}
+
+fn each_sink(
+    slots: &mut [Slot],
+    errors: &mut Vec<String>,
+    only: Option<SinkRole>,
+    mut f: impl FnMut(&mut dyn Sink) -> Result<(), SinkError>,
+) {
+    for slot in slots.iter_mut() {
+        if slot.failed || only.is_some_and(|r| r != slot.role) {
+            continue;
+        }
+        if let Err(e) = f(slot.sink.as_mut()) {
+            slot.failed = true;
+            errors.push(format!("sink stopped: {e}"));
+        }
+    }
+}

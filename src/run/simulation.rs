@@ -1,0 +1,47 @@
+//! The one interface the controller, recordings, TUI and replay drive: a steppable
+//! simulation built from a scene. Chain and gas engines are adapted to it in `run/engines`.
+
+use super::frame::{Frame, Live, Snapshot};
+
+/// A parameter changed while running (from the TUI or a replayed recording).
+#[derive(Clone, Debug, PartialEq, serde::Serialize, serde::Deserialize)]
+pub enum Steer {
+    /// Gas: new wall temperatures.
+    WallTemperatures { t_left: f64, t_right: f64 },
+    /// Gas: new damping γ.
+    Gamma(f64),
+}
+
+impl Steer {
+    pub fn describe(&self) -> String {
+        match self {
+            Steer::WallTemperatures { t_left, t_right } => format!("walls T_left = {t_left}, T_right = {t_right}"),
+            Steer::Gamma(g) => format!("γ = {g}"),
+        }
+    }
+}
+
+/// An integration that went wrong (non-finite values or an energy jump).
+#[derive(Clone, Debug, PartialEq, thiserror::Error)]
+#[error("{0}")]
+pub struct Unstable(pub String);
+
+pub trait Simulation: Send {
+    /// Advance one step (chain) or one event (gas) and describe it.
+    fn step(&mut self) -> Frame;
+    fn index(&self) -> u64;
+    fn time(&self) -> f64;
+    /// Has the scene's stop condition (t_end, collisions) been reached?
+    fn finished(&self) -> bool;
+    /// Cheap stability check (finiteness, energy jump), called at a cadence.
+    fn guard(&self) -> Result<(), Unstable>;
+    /// The full state, serialised: enough to restart bit-exactly.
+    fn keyframe(&self) -> Vec<u8>;
+    fn snapshot(&self) -> Snapshot;
+    fn live(&self) -> Live;
+    /// Final (or running) results as the JSON object of `grainline run --json`.
+    fn summary(&self) -> serde_json::Value;
+    fn steer(&mut self, change: &Steer) -> Result<(), String>;
+    /// Work per step in grain-steps (chain: grains; gas: 1), for throughput figures.
+    fn grains(&self) -> usize;
+}
