@@ -2,6 +2,7 @@
 //! subcommand's behaviour lives in its own file under `cli/`.
 
 pub mod scenes;
+pub mod progress;
 pub mod run;
 
 use clap::{Parser, Subcommand};

@@ -1,7 +1,13 @@
-//! `grainline run SCENE`: resolve the scene, then run it headless or in the TUI.
+//! `grainline run SCENE`: resolve the scene, then run it headless (progress on stderr, one
+//! JSON object on stdout) or in the TUI; Ctrl-C and SIGTERM stop it at a step boundary.
 
+use super::progress::Progress;
 use super::{CliResult, Failure};
-use crate::scene;
+use crate::run::{self, Controller, EndReason, RunEnd, RunMeta, Status};
+use crate::scene::{self, Scene};
+use std::sync::atomic::AtomicBool;
+use std::sync::{Arc, Mutex};
+use std::time::Duration;
 
 #[derive(Debug, clap::Args)]
 pub struct RunArgs {
@@ -14,6 +20,9 @@ pub struct RunArgs {
     /// Print the fully resolved scene (every default filled in) and exit.
     #[arg(long)]
     pub dry_run: bool,
+    /// Run without the TUI (implied when stdout is not a terminal).
+    #[arg(long)]
+    pub headless: bool,
     /// One JSON object on stdout (progress stays on stderr).
     #[arg(long)]
     pub json: bool,
@@ -28,11 +37,108 @@ pub fn main(args: &RunArgs) -> CliResult {
         print_resolved(&loaded.scene, args.json);
         return Ok(());
     }
-    Err(Failure::Input(anyhow::anyhow!("running scenes is not available in this build yet; use --dry-run")))
+    let sim = run::engines::build(&loaded.scene).map_err(|e| Failure::Input(e.into()))?;
+    let ctl = Controller::new(sim, meta_for(&loaded.scene));
+    install_signals(&ctl.stop)?;
+    let end = headless(ctl, &loaded.scene)?;
+    report(&end, args.json)
+}
+
+/// What every recording of this scene carries.
+pub fn meta_for(scene: &Scene) -> RunMeta {
+    RunMeta {
+        scene_toml: scene::emit::to_toml(scene),
+        scene_name: scene.name.clone(),
+        kind: scene.kind().to_string(),
+        seed: scene.run.seed,
+        version: env!("CARGO_PKG_VERSION").to_string(),
+        every: scene.record.every,
+        keyframe_every: scene.record.keyframe_every,
+    }
+}
+
+/// Ctrl-C and SIGTERM set the stop flag (the run then finishes its files); a second one
+/// while stopping exits at once.
+pub fn install_signals(stop: &Arc<AtomicBool>) -> Result<(), Failure> {
+    use signal_hook::consts::{SIGINT, SIGTERM};
+    for sig in [SIGINT, SIGTERM] {
+        signal_hook::flag::register_conditional_shutdown(sig, 130, Arc::clone(stop))
+            .and_then(|_| signal_hook::flag::register(sig, Arc::clone(stop)))
+            .map_err(|e| Failure::Input(anyhow::anyhow!("cannot install signal handlers: {e}")))?;
+    }
+    Ok(())
+}
+
+/// Run on a worker thread while this thread reports progress.
+pub fn headless(ctl: Controller, scene: &Scene) -> Result<RunEnd, Failure> {
+    let status = Arc::new(Mutex::new(Status::default()));
+    let st = Arc::clone(&status);
+    let worker = std::thread::Builder::new()
+        .name("simulation".into())
+        .spawn(move || ctl.run(None, Some(st)))
+        .map_err(|e| Failure::Input(anyhow::anyhow!("cannot start the simulation thread: {e}")))?;
+    let mut progress = Progress::new(&scene.name);
+    while !worker.is_finished() {
+        std::thread::sleep(Duration::from_millis(100));
+        let s = status.lock().expect("status lock").clone();
+        let (frac, detail) = fraction(scene, &s);
+        progress.update(frac, &detail);
+    }
+    progress.done();
+    worker.join().map_err(|_| Failure::Check(anyhow::anyhow!("the simulation thread panicked")))
+}
+
+fn fraction(scene: &Scene, s: &Status) -> (f64, String) {
+    let rate = format!("{:.3e} steps/s", s.steps_per_s);
+    if let Some(c) = scene.run.collisions {
+        let done = s.live.iter().find(|(k, _)| *k == "collisions").map_or(0.0, |x| x.1);
+        return (done / c as f64, format!("{done:.0}/{c} collisions, {rate}"));
+    }
+    let t_end = scene.run.t_end.unwrap_or(f64::INFINITY);
+    (s.t / t_end, format!("t = {:.4}/{t_end}, {rate}", s.t))
+}
+
+/// Print the results and pick the exit status.
+pub fn report(end: &RunEnd, json: bool) -> CliResult {
+    let mut out = end.summary.clone();
+    if let Some(obj) = out.as_object_mut() {
+        obj.insert("end".into(), serde_json::to_value(&end.reason).expect("serialisable"));
+        obj.insert("wall_s".into(), end.wall_s.into());
+        obj.insert("t".into(), end.t.into());
+        let grains = obj.get("grains").and_then(|g| g.as_f64()).unwrap_or(1.0);
+        let steps = end.index as f64;
+        let key = if obj.contains_key("collisions") { "events_per_s" } else { "grain_steps_per_s" };
+        let per = if key == "events_per_s" { steps } else { steps * grains };
+        obj.insert(key.into(), (per / end.wall_s.max(1e-12)).into());
+    }
+    if json {
+        println!("{}", serde_json::to_string_pretty(&out).expect("serialisable"));
+    } else {
+        print_table(&out);
+    }
+    match &end.reason {
+        EndReason::Unstable(msg) => Err(Failure::Check(anyhow::anyhow!("run stopped, unstable: {msg}"))),
+        EndReason::Interrupted => {
+            eprintln!("interrupted at step {} (t = {}); results so far above", end.index, end.t);
+            Ok(())
+        }
+        EndReason::Finished => Ok(()),
+    }
+}
+
+fn print_table(v: &serde_json::Value) {
+    let Some(obj) = v.as_object() else { return };
+    for (k, val) in obj {
+        match val {
+            serde_json::Value::Array(a) if a.len() > 8 => println!("{k:<22} [{} values; --json prints them]", a.len()),
+            serde_json::Value::Object(_) => println!("{k:<22} {}", val),
+            _ => println!("{k:<22} {val}"),
+        }
+    }
 }
 
 /// The resolved scene as TOML, or as JSON with the same nesting as the scene file.
-pub fn print_resolved(scene: &scene::Scene, json: bool) {
+pub fn print_resolved(scene: &Scene, json: bool) {
     let text = scene::emit::to_toml(scene);
     if json {
         let v: toml::Value = toml::from_str(&text).expect("emitted scene is valid toml");

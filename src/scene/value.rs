@@ -58,7 +58,7 @@ impl Flat {
     pub fn parse(text: &str, path: &str) -> Result<Flat, SceneError> {
         let doc = toml_edit::ImDocument::parse(text.to_string()).map_err(|e| {
             let (line, col) = line_col(text, e.span().map_or(0, |s| s.start));
-            let msg = e.message().trim().to_lowercase();
+            let msg = e.message().trim().to_lowercase().replace('\n', "; ");
             SceneError::new(Origin::File { path: path.into(), line, col }, "", format!("not valid toml: {msg}"))
         })?;
         let mut flat = Flat { entries: BTreeMap::new(), source: path.to_string() };
