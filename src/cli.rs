@@ -2,6 +2,7 @@
 //! subcommand's behaviour lives in its own file under `cli/`.
 
 pub mod scenes;
+pub mod sweep;
 pub mod progress;
 pub mod run;
 
@@ -30,6 +31,8 @@ pub enum Command {
     Run(run::RunArgs),
     /// List the preset scenes (built into the binary and in sessions/), or every scene key.
     Scenes(scenes::ScenesArgs),
+    /// Parameter sweeps and seed ensembles on all cores (resumable; SLURM job arrays).
+    Sweep(sweep::SweepArgs),
 }
 
 /// The failure classes the process exits with.

@@ -3,5 +3,6 @@
 
 pub mod physics;
 pub mod scene;
+pub mod study;
 pub mod cli;
 pub mod run;

@@ -1,0 +1,7 @@
+//! Studies built on runs: parameter sweeps and ensembles (local or on a cluster), and the
+//! accuracy-versus-cost comparison of methods.
+
+pub mod plan;
+pub mod slurm;
+pub mod sweep;
+pub mod table;
