@@ -1,10 +1,11 @@
 //! Command-line flags (clap) → validated configuration. Raw flags live here; each
 //! subcommand's behaviour lives in its own file under `cli/`.
 
-pub mod scenes;
-pub mod sweep;
+pub mod accuracy;
 pub mod progress;
 pub mod run;
+pub mod scenes;
+pub mod sweep;
 
 use clap::{Parser, Subcommand};
 
@@ -23,7 +24,8 @@ pub struct Cli {
     pub command: Option<Command>,
 }
 
-pub const EXIT_CODES: &str = "Exit codes: 0 success, 1 a failed check (verify mismatch, instability), 2 bad input.";
+pub const EXIT_CODES: &str =
+    "Exit codes: 0 success, 1 a failed check (verify mismatch, instability), 2 bad input.";
 
 #[derive(Debug, Subcommand)]
 pub enum Command {
@@ -31,6 +33,8 @@ pub enum Command {
     Run(run::RunArgs),
     /// List the preset scenes (built into the binary and in sessions/), or every scene key.
     Scenes(scenes::ScenesArgs),
+    /// What accuracy costs in time: error vs wall time per method and step.
+    Accuracy(accuracy::AccuracyArgs),
     /// Parameter sweeps and seed ensembles on all cores (resumable; SLURM job arrays).
     Sweep(sweep::SweepArgs),
 }

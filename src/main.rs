@@ -8,8 +8,11 @@ fn main() {
     let result = match &cli.command {
         Some(Command::Run(a)) => cli::run::main(a),
         Some(Command::Scenes(a)) => cli::scenes::main(a),
+        Some(Command::Accuracy(a)) => cli::accuracy::main(a),
         Some(Command::Sweep(a)) => cli::sweep::main(a),
-        None => Err(cli::Failure::Input(anyhow::anyhow!("the TUI is not available in this build yet; try `grainline scenes`"))),
+        None => Err(cli::Failure::Input(anyhow::anyhow!(
+            "the TUI is not available in this build yet; try `grainline scenes`"
+        ))),
     };
     if let Err(f) = result {
         let (cli::Failure::Input(e) | cli::Failure::Check(e)) = &f;

@@ -7,7 +7,11 @@ fn flatten(prefix: &str, v: &serde_json::Value, out: &mut Vec<(String, serde_jso
     match v {
         serde_json::Value::Object(m) => {
             for (k, x) in m {
-                let key = if prefix.is_empty() { k.clone() } else { format!("{prefix}.{k}") };
+                let key = if prefix.is_empty() {
+                    k.clone()
+                } else {
+                    format!("{prefix}.{k}")
+                };
                 flatten(&key, x, out);
             }
         }
@@ -20,13 +24,22 @@ fn dry_run(spec: &str) -> serde_json::Value {
         .args(["run", spec, "--dry-run", "--json"])
         .output()
         .unwrap();
-    assert!(out.status.success(), "{}", String::from_utf8_lossy(&out.stderr));
+    assert!(
+        out.status.success(),
+        "{}",
+        String::from_utf8_lossy(&out.stderr)
+    );
     serde_json::from_slice(&out.stdout).unwrap()
 }
 
 #[test]
 fn dry_run_matches_the_file_field_by_field() {
-    for name in ["chain-gravity-b4", "chain-precomp-b20", "gas-d-3-21", "gas-soft-m"] {
+    for name in [
+        "chain-gravity-b4",
+        "chain-precomp-b20",
+        "gas-d-3-21",
+        "gas-soft-m",
+    ] {
         let path = format!("{}/sessions/{name}.toml", env!("CARGO_MANIFEST_DIR"));
         let file: toml::Value = toml::from_str(&std::fs::read_to_string(&path).unwrap()).unwrap();
         let file = serde_json::to_value(file).unwrap();
@@ -36,7 +49,10 @@ fn dry_run_matches_the_file_field_by_field() {
         let mut got = Vec::new();
         flatten("", &resolved, &mut got);
         for (k, v) in &want {
-            let g = got.iter().find(|(gk, _)| gk == k).unwrap_or_else(|| panic!("{name}: {k} missing from dry run"));
+            let g = got
+                .iter()
+                .find(|(gk, _)| gk == k)
+                .unwrap_or_else(|| panic!("{name}: {k} missing from dry run"));
             let same = match (v.as_f64(), g.1.as_f64()) {
                 (Some(a), Some(b)) => a == b,
                 _ => *v == g.1,
@@ -46,7 +62,10 @@ fn dry_run_matches_the_file_field_by_field() {
         assert_eq!(resolved["kind"], file["kind"]);
         assert_eq!(resolved["name"], name);
         // Defaults are filled in.
-        assert!(resolved["run"]["seed"].is_u64(), "{name}: seed default missing");
+        assert!(
+            resolved["run"]["seed"].is_u64(),
+            "{name}: seed default missing"
+        );
         assert!(resolved["record"]["every"].is_u64());
         assert!(got.len() > want.len(), "{name}: no defaults added");
     }
@@ -67,9 +86,15 @@ fn dry_run_of_a_builtin_works_from_any_directory() {
 
 #[test]
 fn every_subcommand_explains_itself() {
-    let out = Command::new(env!("CARGO_BIN_EXE_grainline")).arg("--help").output().unwrap();
+    let out = Command::new(env!("CARGO_BIN_EXE_grainline"))
+        .arg("--help")
+        .output()
+        .unwrap();
     let text = String::from_utf8_lossy(&out.stdout).into_owned();
-    assert!(text.contains("granular") && text.contains("Exit codes"), "{text}");
+    assert!(
+        text.contains("granular") && text.contains("Exit codes"),
+        "{text}"
+    );
     let subs: Vec<String> = text
         .lines()
         .skip_while(|l| !l.starts_with("Commands:"))
@@ -80,8 +105,14 @@ fn every_subcommand_explains_itself() {
         .collect();
     assert!(subs.len() >= 2, "{text}");
     for s in subs {
-        let out = Command::new(env!("CARGO_BIN_EXE_grainline")).args([&s, "--help"]).output().unwrap();
+        let out = Command::new(env!("CARGO_BIN_EXE_grainline"))
+            .args([&s, "--help"])
+            .output()
+            .unwrap();
         let h = String::from_utf8_lossy(&out.stdout);
-        assert!(out.status.success() && h.contains("Usage:") && h.lines().count() > 5, "{s} --help: {h}");
+        assert!(
+            out.status.success() && h.contains("Usage:") && h.lines().count() > 5,
+            "{s} --help: {h}"
+        );
     }
 }

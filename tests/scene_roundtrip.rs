@@ -5,12 +5,22 @@ use grainline::scene::{self, presets};
 #[test]
 fn every_preset_round_trips() {
     let all = presets::all();
-    assert!(all.len() >= 18, "expected the thesis presets, found {}", all.len());
+    assert!(
+        all.len() >= 18,
+        "expected the thesis presets, found {}",
+        all.len()
+    );
     for p in all {
-        let a = scene::from_text(p.text, p.name, p.name, &[]).unwrap_or_else(|e| panic!("{}: {e}", p.name));
+        let a = scene::from_text(p.text, p.name, p.name, &[])
+            .unwrap_or_else(|e| panic!("{}: {e}", p.name));
         let text = scene::emit::to_toml(&a.scene);
-        let b = scene::from_text(&text, "emitted", "other-name", &[]).unwrap_or_else(|e| panic!("{}: {e}\n{text}", p.name));
-        assert_eq!(a.scene, b.scene, "{} changed on round trip:\n{text}", p.name);
+        let b = scene::from_text(&text, "emitted", "other-name", &[])
+            .unwrap_or_else(|e| panic!("{}: {e}\n{text}", p.name));
+        assert_eq!(
+            a.scene, b.scene,
+            "{} changed on round trip:\n{text}",
+            p.name
+        );
         // And emitting again is a fixed point.
         assert_eq!(text, scene::emit::to_toml(&b.scene));
     }
@@ -40,7 +50,14 @@ fn thesis_configurations_have_presets() {
             assert!(names.contains(&n.as_str()), "missing preset {n}");
         }
     }
-    for n in ["gas-m-3-6", "gas-d-3-6", "gas-m-3-21", "gas-d-3-21", "gas-m-length-100", "gas-d-length-100"] {
+    for n in [
+        "gas-m-3-6",
+        "gas-d-3-6",
+        "gas-m-3-21",
+        "gas-d-3-21",
+        "gas-m-length-100",
+        "gas-d-length-100",
+    ] {
         assert!(names.contains(&n), "missing preset {n}");
     }
 }
@@ -57,7 +74,13 @@ fn set_switches_effects_on_and_off() {
     let g = presets::find("gas-m-3-6").unwrap();
     let elastic = scene::from_text(g.text, "g", "g", &["effects.dissipation=off".into()]).unwrap();
     assert_eq!(elastic.scene.gas().unwrap().gas.dissipation, None);
-    let model = scene::from_text(g.text, "g", "g", &["effects.dissipation.model=momentum-dissipating".into()]).unwrap();
+    let model = scene::from_text(
+        g.text,
+        "g",
+        "g",
+        &["effects.dissipation.model=momentum-dissipating".into()],
+    )
+    .unwrap();
     assert_eq!(
         model.scene.gas().unwrap().gas.dissipation.unwrap().model,
         grainline::physics::gas::params::DissipationModel::MomentumDissipating
@@ -69,7 +92,11 @@ fn transport_condition_warns() {
     let g = presets::find("gas-m-3-6").unwrap();
     // γ t0 far above 1 - (3/6)^(1/1000) ≈ 6.9e-4.
     let l = scene::from_text(g.text, "g", "g", &["effects.dissipation.gamma=0.1".into()]).unwrap();
-    assert!(l.warnings.iter().any(|w| w.contains("transport bound")), "{:?}", l.warnings);
+    assert!(
+        l.warnings.iter().any(|w| w.contains("transport bound")),
+        "{:?}",
+        l.warnings
+    );
     let ok = scene::from_text(g.text, "g", "g", &[]).unwrap();
     assert!(ok.warnings.is_empty(), "{:?}", ok.warnings);
 }

@@ -18,7 +18,11 @@ impl Progress {
         let tty = std::io::stderr().is_terminal();
         Progress {
             tty,
-            every: if tty { Duration::from_millis(200) } else { Duration::from_secs(5) },
+            every: if tty {
+                Duration::from_millis(200)
+            } else {
+                Duration::from_secs(5)
+            },
             last: None,
             start: Instant::now(),
             label: label.to_string(),
@@ -34,15 +38,32 @@ impl Progress {
         self.last = Some(Instant::now());
         let f = fraction.clamp(0.0, 1.0);
         let el = self.start.elapsed().as_secs_f64();
-        let eta = if f > 0.0 { el * (1.0 - f) / f } else { f64::NAN };
+        let eta = if f > 0.0 {
+            el * (1.0 - f) / f
+        } else {
+            f64::NAN
+        };
         let mut err = std::io::stderr().lock();
         if self.tty {
             let w = 24;
             let filled = (f * w as f64).round() as usize;
             let bar: String = "#".repeat(filled) + &"-".repeat(w - filled);
-            let _ = write!(err, "\r\x1b[2K{} [{bar}] {:5.1}% {detail} eta {}", self.label, 100.0 * f, fmt_s(eta));
+            let _ = write!(
+                err,
+                "\r\x1b[2K{} [{bar}] {:5.1}% {detail} eta {}",
+                self.label,
+                100.0 * f,
+                fmt_s(eta)
+            );
         } else {
-            let _ = writeln!(err, "{}: {:5.1}% {detail} ({} elapsed, eta {})", self.label, 100.0 * f, fmt_s(el), fmt_s(eta));
+            let _ = writeln!(
+                err,
+                "{}: {:5.1}% {detail} ({} elapsed, eta {})",
+                self.label,
+                100.0 * f,
+                fmt_s(el),
+                fmt_s(eta)
+            );
         }
         let _ = err.flush();
     }

@@ -85,13 +85,19 @@ pub fn headless(ctl: Controller, scene: &Scene) -> Result<RunEnd, Failure> {
         progress.update(frac, &detail);
     }
     progress.done();
-    worker.join().map_err(|_| Failure::Check(anyhow::anyhow!("the simulation thread panicked")))
+    worker
+        .join()
+        .map_err(|_| Failure::Check(anyhow::anyhow!("the simulation thread panicked")))
 }
 
 fn fraction(scene: &Scene, s: &Status) -> (f64, String) {
     let rate = format!("{:.3e} steps/s", s.steps_per_s);
     if let Some(c) = scene.run.collisions {
-        let done = s.live.iter().find(|(k, _)| *k == "collisions").map_or(0.0, |x| x.1);
+        let done = s
+            .live
+            .iter()
+            .find(|(k, _)| *k == "collisions")
+            .map_or(0.0, |x| x.1);
         return (done / c as f64, format!("{done:.0}/{c} collisions, {rate}"));
     }
     let t_end = scene.run.t_end.unwrap_or(f64::INFINITY);
@@ -102,24 +108,43 @@ fn fraction(scene: &Scene, s: &Status) -> (f64, String) {
 pub fn report(end: &RunEnd, json: bool) -> CliResult {
     let mut out = end.summary.clone();
     if let Some(obj) = out.as_object_mut() {
-        obj.insert("end".into(), serde_json::to_value(&end.reason).expect("serialisable"));
+        obj.insert(
+            "end".into(),
+            serde_json::to_value(&end.reason).expect("serialisable"),
+        );
         obj.insert("wall_s".into(), end.wall_s.into());
         obj.insert("t".into(), end.t.into());
         let grains = obj.get("grains").and_then(|g| g.as_f64()).unwrap_or(1.0);
         let steps = end.index as f64;
-        let key = if obj.contains_key("collisions") { "events_per_s" } else { "grain_steps_per_s" };
-        let per = if key == "events_per_s" { steps } else { steps * grains };
+        let key = if obj.contains_key("collisions") {
+            "events_per_s"
+        } else {
+            "grain_steps_per_s"
+        };
+        let per = if key == "events_per_s" {
+            steps
+        } else {
+            steps * grains
+        };
         obj.insert(key.into(), (per / end.wall_s.max(1e-12)).into());
     }
     if json {
-        println!("{}", serde_json::to_string_pretty(&out).expect("serialisable"));
+        println!(
+            "{}",
+            serde_json::to_string_pretty(&out).expect("serialisable")
+        );
     } else {
         print_table(&out);
     }
     match &end.reason {
-        EndReason::Unstable(msg) => Err(Failure::Check(anyhow::anyhow!("run stopped, unstable: {msg}"))),
+        EndReason::Unstable(msg) => Err(Failure::Check(anyhow::anyhow!(
+            "run stopped, unstable: {msg}"
+        ))),
         EndReason::Interrupted => {
-            eprintln!("interrupted at step {} (t = {}); results so far above", end.index, end.t);
+            eprintln!(
+                "interrupted at step {} (t = {}); results so far above",
+                end.index, end.t
+            );
             Ok(())
         }
         EndReason::Finished => Ok(()),
@@ -130,7 +155,9 @@ fn print_table(v: &serde_json::Value) {
     let Some(obj) = v.as_object() else { return };
     for (k, val) in obj {
         match val {
-            serde_json::Value::Array(a) if a.len() > 8 => println!("{k:<22} [{} values; --json prints them]", a.len()),
+            serde_json::Value::Array(a) if a.len() > 8 => {
+                println!("{k:<22} [{} values; --json prints them]", a.len())
+            }
             serde_json::Value::Object(_) => println!("{k:<22} {}", val),
             _ => println!("{k:<22} {val}"),
         }
@@ -142,7 +169,10 @@ pub fn print_resolved(scene: &Scene, json: bool) {
     let text = scene::emit::to_toml(scene);
     if json {
         let v: toml::Value = toml::from_str(&text).expect("emitted scene is valid toml");
-        println!("{}", serde_json::to_string_pretty(&v).expect("toml values serialise"));
+        println!(
+            "{}",
+            serde_json::to_string_pretty(&v).expect("toml values serialise")
+        );
     } else {
         print!("{text}");
     }

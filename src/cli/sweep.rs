@@ -6,11 +6,13 @@ use super::{CliResult, Failure};
 use crate::study::{plan, slurm, sweep};
 use std::path::PathBuf;
 use std::sync::Arc;
-use std::sync::atomic::AtomicBool;
 use std::sync::Mutex;
+use std::sync::atomic::AtomicBool;
 
 #[derive(Debug, clap::Args)]
-#[command(after_help = "Examples:\n  grainline sweep chain-sonic-b1e-5 --vary chain.b=1e-5,1,4,20\n  grainline sweep gas-m-3-6 --vary effects.walls.t_right=6:21:6 --seeds 10\n  grainline sweep gas-m-length-100 --vary gas.grains+gas.length=100,200,500 --emit-slurm sweep.sbatch\n  grainline sweep --merge sessions/runs/sweep-gas-m-3-6")]
+#[command(
+    after_help = "Examples:\n  grainline sweep chain-sonic-b1e-5 --vary chain.b=1e-5,1,4,20\n  grainline sweep gas-m-3-6 --vary effects.walls.t_right=6:21:6 --seeds 10\n  grainline sweep gas-m-length-100 --vary gas.grains+gas.length=100,200,500 --emit-slurm sweep.sbatch\n  grainline sweep --merge sessions/runs/sweep-gas-m-3-6"
+)]
 pub struct SweepArgs {
     /// Scene file or preset name (not needed with --merge).
     #[arg(required_unless_present = "merge")]
@@ -56,41 +58,78 @@ pub fn main(args: &SweepArgs) -> CliResult {
         return print(&table, args.json, dir);
     }
     let scene = args.scene.clone().expect("clap requires a scene");
-    let axes = args.vary.iter().map(|v| plan::parse_axis(v)).collect::<Result<Vec<_>, _>>()?;
+    let axes = args
+        .vary
+        .iter()
+        .map(|v| plan::parse_axis(v))
+        .collect::<Result<Vec<_>, _>>()?;
     if args.seeds == 0 {
-        return Err(Failure::Input(anyhow::anyhow!("--seeds 0: expected a whole number ≥ 1")));
+        return Err(Failure::Input(anyhow::anyhow!(
+            "--seeds 0: expected a whole number ≥ 1"
+        )));
     }
-    let plan = plan::Plan { scene: scene.clone(), sets: args.sets.clone(), axes, seeds: args.seeds, base_seed: args.base_seed };
+    let plan = plan::Plan {
+        scene: scene.clone(),
+        sets: args.sets.clone(),
+        axes,
+        seeds: args.seeds,
+        base_seed: args.base_seed,
+    };
     sweep::check(&plan).map_err(|e| Failure::Input(e.into()))?;
-    let stem: String = scene.rsplit('/').next().unwrap_or(&scene).trim_end_matches(".toml").to_string();
-    let out = args.out.clone().unwrap_or_else(|| PathBuf::from(format!("sessions/runs/sweep-{stem}")));
+    let stem: String = scene
+        .rsplit('/')
+        .next()
+        .unwrap_or(&scene)
+        .trim_end_matches(".toml")
+        .to_string();
+    let out = args
+        .out
+        .clone()
+        .unwrap_or_else(|| PathBuf::from(format!("sessions/runs/sweep-{stem}")));
     sweep::prepare(&plan, &out).map_err(|e| Failure::Input(e.into()))?;
     let n_points = plan.points().len();
     if let Some(file) = &args.emit_slurm {
-        let exe = std::env::current_exe().map_err(|e| anyhow::anyhow!("cannot find the grainline binary: {e}"))?;
+        let exe = std::env::current_exe()
+            .map_err(|e| anyhow::anyhow!("cannot find the grainline binary: {e}"))?;
         let out_abs = std::fs::canonicalize(&out).unwrap_or(out.clone());
         std::fs::write(file, slurm::script(&plan, &exe, &out_abs, &args.time_limit))
             .map_err(|e| anyhow::anyhow!("cannot write {}: {e}", file.display()))?;
-        eprintln!("wrote {} ({n_points} array tasks); submit with `sbatch {}`, then `grainline sweep --merge {}`", file.display(), file.display(), out_abs.display());
+        eprintln!(
+            "wrote {} ({n_points} array tasks); submit with `sbatch {}`, then `grainline sweep --merge {}`",
+            file.display(),
+            file.display(),
+            out_abs.display()
+        );
         return Ok(());
     }
     if let Some(t) = args.task
         && t >= n_points
     {
-        return Err(Failure::Input(anyhow::anyhow!("--task {t}: the sweep has {n_points} points (0..{})", n_points - 1)));
+        return Err(Failure::Input(anyhow::anyhow!(
+            "--task {t}: the sweep has {n_points} points (0..{})",
+            n_points - 1
+        )));
     }
     let stop = Arc::new(AtomicBool::new(false));
     super::run::install_signals(&stop)?;
-    let jobs = args.jobs.unwrap_or_else(|| std::thread::available_parallelism().map_or(1, |n| n.get()));
+    let jobs = args
+        .jobs
+        .unwrap_or_else(|| std::thread::available_parallelism().map_or(1, |n| n.get()));
     let progress = Mutex::new(Progress::new(&format!("sweep {stem}")));
     let only = args.task.map(|t| vec![t]);
     let ran = sweep::run(&plan, &out, jobs, only.as_deref(), &stop, &|done, total| {
-        progress.lock().expect("lock").update(done as f64 / total.max(1) as f64, &format!("{done}/{total} runs"));
+        progress.lock().expect("lock").update(
+            done as f64 / total.max(1) as f64,
+            &format!("{done}/{total} runs"),
+        );
     })
     .map_err(|e| Failure::Input(e.into()))?;
     progress.lock().expect("lock").done();
     if stop.load(std::sync::atomic::Ordering::Relaxed) {
-        eprintln!("interrupted: finished runs are kept in {}; run the same command again to resume", out.display());
+        eprintln!(
+            "interrupted: finished runs are kept in {}; run the same command again to resume",
+            out.display()
+        );
         return Err(Failure::Check(anyhow::anyhow!("sweep interrupted")));
     }
     eprintln!("{ran} runs done in {}", out.display());
@@ -103,16 +142,33 @@ pub fn main(args: &SweepArgs) -> CliResult {
 
 fn print(table: &crate::study::table::Table, json: bool, dir: &std::path::Path) -> CliResult {
     if json {
-        println!("{}", serde_json::to_string_pretty(&table.to_json()).expect("json"));
+        println!(
+            "{}",
+            serde_json::to_string_pretty(&table.to_json()).expect("json")
+        );
     } else {
-        println!("{:<5} {:<40} {:<28} {:>4} {:>14} {:>11}", "point", "sets", "field", "n", "mean", "stderr");
+        println!(
+            "{:<5} {:<40} {:<28} {:>4} {:>14} {:>11}",
+            "point", "sets", "field", "n", "mean", "stderr"
+        );
         for r in table.rows.iter().filter(|r| !r.field.contains('[')) {
-            println!("{:<5} {:<40} {:<28} {:>4} {:>14.6e} {:>11.3e}", r.point, r.sets.join(" "), r.field, r.n, r.mean, r.stderr);
+            println!(
+                "{:<5} {:<40} {:<28} {:>4} {:>14.6e} {:>11.3e}",
+                r.point,
+                r.sets.join(" "),
+                r.field,
+                r.n,
+                r.mean,
+                r.stderr
+            );
         }
         eprintln!("full table (profiles too): {}/results.csv", dir.display());
     }
     if table.missing_tasks > 0 {
-        eprintln!("note: {} runs have no result yet (rerun the sweep to resume)", table.missing_tasks);
+        eprintln!(
+            "note: {} runs have no result yet (rerun the sweep to resume)",
+            table.missing_tasks
+        );
     }
     Ok(())
 }

@@ -31,17 +31,29 @@ pub struct AxisError {
 /// Parse `key=v1,v2,…` or `key=a:b:n` (n values from a to b inclusive; `a:b:n:log` spaces
 /// them geometrically). Several keys may share one axis: `gas.grains+gas.length=100,200`.
 pub fn parse_axis(spec: &str) -> Result<Axis, AxisError> {
-    let err = |why: &str| AxisError { spec: spec.to_string(), why: why.to_string() };
-    let (keys, vals) = spec.split_once('=').ok_or_else(|| err("expected key=v1,v2,… or key=a:b:n"))?;
+    let err = |why: &str| AxisError {
+        spec: spec.to_string(),
+        why: why.to_string(),
+    };
+    let (keys, vals) = spec
+        .split_once('=')
+        .ok_or_else(|| err("expected key=v1,v2,… or key=a:b:n"))?;
     let keys: Vec<String> = keys.split('+').map(|k| k.trim().to_string()).collect();
     if keys.iter().any(|k| k.is_empty()) {
         return Err(err("empty key"));
     }
     let parts: Vec<&str> = vals.split(':').collect();
     let values = if parts.len() == 3 || (parts.len() == 4 && parts[3] == "log") {
-        let num = |s: &str| s.trim().parse::<f64>().map_err(|_| err(&format!("`{s}` is not a number")));
+        let num = |s: &str| {
+            s.trim()
+                .parse::<f64>()
+                .map_err(|_| err(&format!("`{s}` is not a number")))
+        };
         let (a, b) = (num(parts[0])?, num(parts[1])?);
-        let n: usize = parts[2].trim().parse().map_err(|_| err("the third field of a:b:n must be a whole number ≥ 2"))?;
+        let n: usize = parts[2]
+            .trim()
+            .parse()
+            .map_err(|_| err("the third field of a:b:n must be a whole number ≥ 2"))?;
         if n < 2 {
             return Err(err("a:b:n needs n ≥ 2"));
         }
@@ -49,16 +61,28 @@ pub fn parse_axis(spec: &str) -> Result<Axis, AxisError> {
         if log && (a <= 0.0 || b <= 0.0) {
             return Err(err("a log range needs a > 0 and b > 0"));
         }
-        let integral = !parts[0].contains(['.', 'e', 'E']) && !parts[1].contains(['.', 'e', 'E']) && !log;
+        let integral =
+            !parts[0].contains(['.', 'e', 'E']) && !parts[1].contains(['.', 'e', 'E']) && !log;
         (0..n)
             .map(|i| {
                 let f = i as f64 / (n - 1) as f64;
-                let x = if log { a * (b / a).powf(f) } else { a + (b - a) * f };
-                if integral && (b - a) as i64 % (n as i64 - 1) == 0 { format!("{}", x.round() as i64) } else { format!("{x}") }
+                let x = if log {
+                    a * (b / a).powf(f)
+                } else {
+                    a + (b - a) * f
+                };
+                if integral && (b - a) as i64 % (n as i64 - 1) == 0 {
+                    format!("{}", x.round() as i64)
+                } else {
+                    format!("{x}")
+                }
             })
             .collect()
     } else if parts.len() == 1 {
-        vals.split(',').map(|v| v.trim().to_string()).filter(|v| !v.is_empty()).collect::<Vec<_>>()
+        vals.split(',')
+            .map(|v| v.trim().to_string())
+            .filter(|v| !v.is_empty())
+            .collect::<Vec<_>>()
     } else {
         return Err(err("expected key=v1,v2,… or key=a:b:n or key=a:b:n:log"));
     };
@@ -98,9 +122,15 @@ mod tests {
     #[test]
     fn ranges_and_lists() {
         assert_eq!(parse_axis("a=1,2,3").unwrap().values, ["1", "2", "3"]);
-        assert_eq!(parse_axis("a=6:21:6").unwrap().values, ["6", "9", "12", "15", "18", "21"]);
+        assert_eq!(
+            parse_axis("a=6:21:6").unwrap().values,
+            ["6", "9", "12", "15", "18", "21"]
+        );
         assert_eq!(parse_axis("a=0.0:1.0:3").unwrap().values, ["0", "0.5", "1"]);
-        assert_eq!(parse_axis("a=1:100:3:log").unwrap().values, ["1", "10", "100"]);
+        assert_eq!(
+            parse_axis("a=1:100:3:log").unwrap().values,
+            ["1", "10", "100"]
+        );
         let linked = parse_axis("gas.grains+gas.length=100,200").unwrap();
         assert_eq!(linked.keys, ["gas.grains", "gas.length"]);
         assert!(parse_axis("a=1:2").is_err());
@@ -113,7 +143,10 @@ mod tests {
         let plan = Plan {
             scene: "s".into(),
             sets: vec![],
-            axes: vec![parse_axis("a=1,2").unwrap(), parse_axis("b+c=x,y,z").unwrap()],
+            axes: vec![
+                parse_axis("a=1,2").unwrap(),
+                parse_axis("b+c=x,y,z").unwrap(),
+            ],
             seeds: 1,
             base_seed: 1,
         };

@@ -6,7 +6,10 @@ use std::path::Path;
 
 /// Quote for a POSIX shell.
 pub fn sh_quote(s: &str) -> String {
-    if !s.is_empty() && s.chars().all(|c| c.is_ascii_alphanumeric() || "-_./=:,+@%".contains(c)) {
+    if !s.is_empty()
+        && s.chars()
+            .all(|c| c.is_ascii_alphanumeric() || "-_./=:,+@%".contains(c))
+    {
         s.to_string()
     } else {
         format!("'{}'", s.replace('\'', "'\\''"))
@@ -16,14 +19,22 @@ pub fn sh_quote(s: &str) -> String {
 /// The sbatch script text. `exe` is the grainline binary the tasks run; `out` the folder.
 pub fn script(plan: &Plan, exe: &Path, out: &Path, time_limit: &str) -> String {
     let n = plan.points().len();
-    let mut cmd = vec![sh_quote(&exe.display().to_string()), "sweep".into(), sh_quote(&plan.scene)];
+    let mut cmd = vec![
+        sh_quote(&exe.display().to_string()),
+        "sweep".into(),
+        sh_quote(&plan.scene),
+    ];
     for s in &plan.sets {
         cmd.push("--set".into());
         cmd.push(sh_quote(s));
     }
     for a in &plan.axes {
         cmd.push("--vary".into());
-        cmd.push(sh_quote(&format!("{}={}", a.keys.join("+"), a.values.join(","))));
+        cmd.push(sh_quote(&format!(
+            "{}={}",
+            a.keys.join("+"),
+            a.values.join(",")
+        )));
     }
     cmd.extend([
         "--seeds".into(),
@@ -37,7 +48,12 @@ pub fn script(plan: &Plan, exe: &Path, out: &Path, time_limit: &str) -> String {
         "--task".into(),
         "\"$SLURM_ARRAY_TASK_ID\"".into(),
     ]);
-    let name: String = plan.scene.chars().filter(|c| c.is_ascii_alphanumeric() || *c == '-').take(40).collect();
+    let name: String = plan
+        .scene
+        .chars()
+        .filter(|c| c.is_ascii_alphanumeric() || *c == '-')
+        .take(40)
+        .collect();
     format!(
         "#!/bin/bash\n\
          # grainline sweep of {scene}: {n} points x {seeds} seeds, one array task per point.\n\

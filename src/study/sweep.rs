@@ -14,7 +14,11 @@ use std::sync::atomic::{AtomicBool, AtomicUsize, Ordering};
 #[derive(Debug, thiserror::Error)]
 pub enum SweepError {
     #[error("point {point} ({sets}): {msg}")]
-    Scene { point: usize, sets: String, msg: String },
+    Scene {
+        point: usize,
+        sets: String,
+        msg: String,
+    },
     #[error("{0}: {1}")]
     Io(PathBuf, String),
     #[error("{0}")]
@@ -43,8 +47,11 @@ pub fn check(plan: &Plan) -> Result<(), SweepError> {
     for (i, p) in plan.points().iter().enumerate() {
         let mut sets = plan.sets.clone();
         sets.extend(p.iter().cloned());
-        scene::load(&plan.scene, &sets)
-            .map_err(|e| SweepError::Scene { point: i, sets: p.join(" "), msg: e.to_string() })?;
+        scene::load(&plan.scene, &sets).map_err(|e| SweepError::Scene {
+            point: i,
+            sets: p.join(" "),
+            msg: e.to_string(),
+        })?;
     }
     Ok(())
 }
@@ -69,14 +76,22 @@ pub fn prepare(plan: &Plan, dir: &Path) -> Result<(), SweepError> {
 }
 
 /// Run one task to the end. `None` when it was interrupted (nothing is written then).
-pub fn run_task(plan: &Plan, point: usize, seed_index: u64, stop: &Arc<AtomicBool>) -> Result<Option<(TaskResult, f64)>, SweepError> {
+pub fn run_task(
+    plan: &Plan,
+    point: usize,
+    seed_index: u64,
+    stop: &Arc<AtomicBool>,
+) -> Result<Option<(TaskResult, f64)>, SweepError> {
     let sets_p = plan.points()[point].clone();
     let seed = plan.seed(seed_index);
     let mut sets = plan.sets.clone();
     sets.extend(sets_p.iter().cloned());
     sets.push(format!("run.seed={seed}"));
-    let loaded = scene::load(&plan.scene, &sets)
-        .map_err(|e| SweepError::Scene { point, sets: sets_p.join(" "), msg: e.to_string() })?;
+    let loaded = scene::load(&plan.scene, &sets).map_err(|e| SweepError::Scene {
+        point,
+        sets: sets_p.join(" "),
+        msg: e.to_string(),
+    })?;
     let sim = engines::build(&loaded.scene).map_err(|e| SweepError::Other(e.to_string()))?;
     let meta = RunMeta {
         scene_toml: String::new(),
@@ -97,7 +112,15 @@ pub fn run_task(plan: &Plan, point: usize, seed_index: u64, stop: &Arc<AtomicBoo
             if let (Some(o), EndReason::Unstable(m)) = (summary.as_object_mut(), &end.reason) {
                 o.insert("unstable".into(), m.clone().into());
             }
-            Ok(Some((TaskResult { point, seed, sets: sets_p, summary }, end.wall_s)))
+            Ok(Some((
+                TaskResult {
+                    point,
+                    seed,
+                    sets: sets_p,
+                    summary,
+                },
+                end.wall_s,
+            )))
         }
     }
 }
@@ -143,8 +166,14 @@ pub fn run(
                     if let Some((res, wall)) = res {
                         let text = serde_json::to_string(&res).expect("result serialises");
                         write_atomic(&task_path(dir, p, res.seed), &text)?;
-                        let tpath = dir.join("timings").join(format!("p{p:05}-s{}.json", res.seed));
-                        write_atomic(&tpath, &serde_json::json!({"point": p, "seed": res.seed, "wall_s": wall}).to_string())?;
+                        let tpath = dir
+                            .join("timings")
+                            .join(format!("p{p:05}-s{}.json", res.seed));
+                        write_atomic(
+                            &tpath,
+                            &serde_json::json!({"point": p, "seed": res.seed, "wall_s": wall})
+                                .to_string(),
+                        )?;
                     }
                     Ok(())
                 });
@@ -166,7 +195,8 @@ pub fn run(
 /// Join every task file of the folder into the table (and timings.csv).
 pub fn merge(dir: &Path) -> Result<(Plan, Table), SweepError> {
     let ppath = dir.join("plan.json");
-    let text = std::fs::read_to_string(&ppath).map_err(|e| io(&ppath, format!("{e} (is this a sweep folder?)")))?;
+    let text = std::fs::read_to_string(&ppath)
+        .map_err(|e| io(&ppath, format!("{e} (is this a sweep folder?)")))?;
     let plan: Plan = serde_json::from_str(&text).map_err(|e| io(&ppath, e))?;
     let mut results = Vec::new();
     let mut missing = 0;
@@ -174,7 +204,9 @@ pub fn merge(dir: &Path) -> Result<(Plan, Table), SweepError> {
         for s in 0..plan.seeds {
             let path = task_path(dir, p, plan.seed(s));
             match std::fs::read_to_string(&path) {
-                Ok(t) => results.push(serde_json::from_str::<TaskResult>(&t).map_err(|e| io(&path, e))?),
+                Ok(t) => {
+                    results.push(serde_json::from_str::<TaskResult>(&t).map_err(|e| io(&path, e))?)
+                }
                 Err(_) => missing += 1,
             }
         }
@@ -183,7 +215,9 @@ pub fn merge(dir: &Path) -> Result<(Plan, Table), SweepError> {
     let mut timings = String::from("point,seed,wall_s\n");
     for (p, _) in plan.points().iter().enumerate() {
         for s in 0..plan.seeds {
-            let path = dir.join("timings").join(format!("p{p:05}-s{}.json", plan.seed(s)));
+            let path = dir
+                .join("timings")
+                .join(format!("p{p:05}-s{}.json", plan.seed(s)));
             if let Ok(t) = std::fs::read_to_string(&path)
                 && let Ok(v) = serde_json::from_str::<serde_json::Value>(&t)
             {
@@ -193,7 +227,10 @@ pub fn merge(dir: &Path) -> Result<(Plan, Table), SweepError> {
     }
     std::fs::write(dir.join("timings.csv"), timings).map_err(|e| io(dir, e))?;
     std::fs::write(dir.join("results.csv"), table.to_csv()).map_err(|e| io(dir, e))?;
-    std::fs::write(dir.join("results.json"), serde_json::to_string_pretty(&table.to_json()).expect("json"))
-        .map_err(|e| io(dir, e))?;
+    std::fs::write(
+        dir.join("results.json"),
+        serde_json::to_string_pretty(&table.to_json()).expect("json"),
+    )
+    .map_err(|e| io(dir, e))?;
     Ok((plan, table))
 }

@@ -44,7 +44,11 @@ fn numeric_fields(prefix: &str, v: &serde_json::Value, out: &mut Vec<(String, f6
         }
         serde_json::Value::Object(m) => {
             for (k, x) in m {
-                let key = if prefix.is_empty() { k.clone() } else { format!("{prefix}.{k}") };
+                let key = if prefix.is_empty() {
+                    k.clone()
+                } else {
+                    format!("{prefix}.{k}")
+                };
                 numeric_fields(&key, x, out);
             }
         }
@@ -74,18 +78,40 @@ pub fn aggregate(plan: &Plan, results: &[TaskResult], missing: usize) -> Table {
         for (field, xs) in per_field {
             let n = xs.len();
             let mean = xs.iter().sum::<f64>() / n as f64;
-            let var = if n > 1 { xs.iter().map(|x| (x - mean).powi(2)).sum::<f64>() / (n - 1) as f64 } else { 0.0 };
-            rows.push(Row { point: p, sets: sets.clone(), field, n, mean, stderr: (var / n as f64).sqrt() });
+            let var = if n > 1 {
+                xs.iter().map(|x| (x - mean).powi(2)).sum::<f64>() / (n - 1) as f64
+            } else {
+                0.0
+            };
+            rows.push(Row {
+                point: p,
+                sets: sets.clone(),
+                field,
+                n,
+                mean,
+                stderr: (var / n as f64).sqrt(),
+            });
         }
     }
-    Table { rows, missing_tasks: missing }
+    Table {
+        rows,
+        missing_tasks: missing,
+    }
 }
 
 impl Table {
     pub fn to_csv(&self) -> String {
         let mut s = String::from("point,sets,field,n,mean,stderr\n");
         for r in &self.rows {
-            s.push_str(&format!("{},\"{}\",{},{},{:e},{:e}\n", r.point, r.sets.join(" "), r.field, r.n, r.mean, r.stderr));
+            s.push_str(&format!(
+                "{},\"{}\",{},{},{:e},{:e}\n",
+                r.point,
+                r.sets.join(" "),
+                r.field,
+                r.n,
+                r.mean,
+                r.stderr
+            ));
         }
         s
     }
@@ -94,6 +120,8 @@ impl Table {
     }
     /// The mean of `field` at `point`, if present.
     pub fn get(&self, point: usize, field: &str) -> Option<&Row> {
-        self.rows.iter().find(|r| r.point == point && r.field == field)
+        self.rows
+            .iter()
+            .find(|r| r.point == point && r.field == field)
     }
 }

@@ -1,0 +1,86 @@
+//! `grainline accuracy SCENE`: the work-precision study — error against wall time for each
+//! method and step, with the measured convergence orders, as a table, JSON and a plot.
+
+use super::progress::Progress;
+use super::{CliResult, Failure};
+use crate::study::accuracy;
+use std::path::PathBuf;
+
+#[derive(Debug, clap::Args)]
+pub struct AccuracyArgs {
+    /// Scene file or preset name (chain: integrators and steps; gas: event vs soft engine).
+    pub scene: String,
+    /// Override a scene key. Repeatable.
+    #[arg(long = "set", value_name = "KEY=VALUE")]
+    pub sets: Vec<String>,
+    /// Fewer rows (three settings per method).
+    #[arg(long)]
+    pub quick: bool,
+    /// Write a log-log plot of error against wall time (SVG).
+    #[arg(long, value_name = "FILE.svg")]
+    pub plot: Option<PathBuf>,
+    /// One JSON object on stdout: {"rows": [...], "reference": ..., "orders": [...]}.
+    #[arg(long)]
+    pub json: bool,
+}
+
+pub fn main(args: &AccuracyArgs) -> CliResult {
+    let loaded =
+        crate::scene::load(&args.scene, &args.sets).map_err(|e| Failure::Input(e.into()))?;
+    let progress = std::cell::RefCell::new(Progress::new("accuracy"));
+    let report =
+        |i: usize, n: usize, what: &str| progress.borrow_mut().update(i as f64 / n as f64, what);
+    let study = match loaded.scene.kind() {
+        "chain" => accuracy::chain(&args.scene, &args.sets, args.quick, &report),
+        _ => crate::study::accuracy_gas::gas(&args.scene, &args.sets, args.quick, &report),
+    }
+    .map_err(|e| Failure::Input(e.into()))?;
+    progress.borrow_mut().done();
+    if let Some(p) = &args.plot {
+        std::fs::write(p, accuracy::plot(&study).to_svg())
+            .map_err(|e| anyhow::anyhow!("cannot write {}: {e}", p.display()))?;
+        eprintln!("plot: {}", p.display());
+    }
+    if args.json {
+        println!("{}", serde_json::to_string_pretty(&study).expect("json"));
+        return Ok(());
+    }
+    let r = &study.reference;
+    println!(
+        "reference: {} {} → {} = {:.12} (self-error {:.1e}, {:.2} s)",
+        r.method, r.setting, r.quantity, r.value, r.self_error, r.wall_s
+    );
+    println!(
+        "{:<24} {:>10} {:>10} {:>11} {:>11} {:>11} {:>10} {:>9}",
+        "method", "dt", "tolerance", "error", "drift", "max drift", "steps", "wall s"
+    );
+    let o = |x: Option<f64>| x.map_or("-".to_string(), |v| format!("{v:.2e}"));
+    for row in &study.rows {
+        let err = match row.error_stderr {
+            Some(s) => format!("{:.2e}±{:.0e}", row.error, s),
+            None => format!("{:.3e}", row.error),
+        };
+        println!(
+            "{:<24} {:>10} {:>10} {:>11} {:>11} {:>11} {:>10} {:>9.3}{}",
+            row.method,
+            o(row.dt),
+            o(row.tolerance),
+            err,
+            o(row.energy_drift),
+            o(row.max_energy_drift),
+            row.steps,
+            row.wall_s,
+            row.unstable
+                .as_ref()
+                .map_or(String::new(), |m| format!("  UNSTABLE: {m}"))
+        );
+    }
+    println!("measured convergence orders (slope of log error vs log dt, or vs log tolerance):");
+    for ord in &study.orders {
+        println!(
+            "  {:<24} {:>6.2}  ({} points)",
+            ord.method, ord.order, ord.points
+        );
+    }
+    Ok(())
+}
