@@ -111,6 +111,12 @@ impl Controller {
         let mut last_status = Instant::now() - self.status_every;
         let mut last_tick = Instant::now();
         let mut rate_mark = (Instant::now(), self.sim.index());
+        let snap_every: Option<Duration> = self
+            .slots
+            .iter()
+            .filter_map(|s| s.sink.snapshot_every())
+            .min();
+        let mut last_snap = Instant::now() - snap_every.unwrap_or_default();
         let mut speed = (0.0, Instant::now(), self.sim.index());
         let mut reason = None;
         while reason.is_none() {
@@ -259,6 +265,22 @@ impl Controller {
                 last_guard = self.sim.index();
                 if let Err(e) = self.sim.guard() {
                     reason = Some(EndReason::Unstable(e.0));
+                }
+            }
+            if let Some(every) = snap_every
+                && last_snap.elapsed() >= every
+            {
+                last_snap = Instant::now();
+                let (snap, live) = (self.sim.snapshot(), self.sim.live());
+                for slot in self
+                    .slots
+                    .iter_mut()
+                    .filter(|s| !s.failed && s.sink.snapshot_every().is_some())
+                {
+                    if let Err(e) = slot.sink.snapshot(&snap, &live) {
+                        slot.failed = true;
+                        errors.push(format!("sink stopped: {e}"));
+                    }
                 }
             }
             if last_tick.elapsed() >= Duration::from_secs(1) {

@@ -54,6 +54,18 @@ pub trait Sink: Send {
     fn keyframe(&mut self, index: u64, t: f64, state: &[u8]) -> Result<(), SinkError>;
     /// A parameter changed after frame `index`.
     fn steer(&mut self, index: u64, t: f64, change: &Steer) -> Result<(), SinkError>;
+    /// How often (wall time) this sink wants a full `Snapshot` of the system; `None` = never.
+    fn snapshot_every(&self) -> Option<std::time::Duration> {
+        None
+    }
+    /// A picture of the whole system plus the live numbers, at `snapshot_every`.
+    fn snapshot(
+        &mut self,
+        _snap: &super::frame::Snapshot,
+        _live: &super::frame::Live,
+    ) -> Result<(), SinkError> {
+        Ok(())
+    }
     /// Called about once a second of wall time: flush what is buffered.
     fn tick(&mut self) -> Result<(), SinkError> {
         Ok(())
@@ -113,6 +125,16 @@ impl<S: Sink> Sink for std::sync::Arc<std::sync::Mutex<S>> {
     }
     fn tick(&mut self) -> Result<(), SinkError> {
         self.lock().expect("sink lock").tick()
+    }
+    fn snapshot_every(&self) -> Option<std::time::Duration> {
+        self.lock().expect("sink lock").snapshot_every()
+    }
+    fn snapshot(
+        &mut self,
+        snap: &super::frame::Snapshot,
+        live: &super::frame::Live,
+    ) -> Result<(), SinkError> {
+        self.lock().expect("sink lock").snapshot(snap, live)
     }
     fn finish(&mut self, end: &RunEnd) -> Result<(), SinkError> {
         self.lock().expect("sink lock").finish(end)
