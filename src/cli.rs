@@ -2,7 +2,9 @@
 //! subcommand's behaviour lives in its own file under `cli/`.
 
 pub mod accuracy;
+pub mod export;
 pub mod progress;
+pub mod rerun_args;
 pub mod run;
 pub mod scenes;
 pub mod sweep;
@@ -37,6 +39,8 @@ pub enum Command {
     Accuracy(accuracy::AccuracyArgs),
     /// Parameter sweeps and seed ensembles on all cores (resumable; SLURM job arrays).
     Sweep(sweep::SweepArgs),
+    /// Convert an MCAP recording into a Rerun `.rrd` file (same layout as `run --rerun`).
+    Export(export::ExportArgs),
 }
 
 /// The failure classes the process exits with.

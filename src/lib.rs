@@ -3,6 +3,7 @@
 
 pub mod cli;
 pub mod physics;
+pub mod rerun_sink;
 pub mod run;
 pub mod scene;
 pub mod study;

@@ -10,6 +10,7 @@ fn main() {
         Some(Command::Scenes(a)) => cli::scenes::main(a),
         Some(Command::Accuracy(a)) => cli::accuracy::main(a),
         Some(Command::Sweep(a)) => cli::sweep::main(a),
+        Some(Command::Export(a)) => cli::export::main(a),
         None => Err(cli::Failure::Input(anyhow::anyhow!(
             "the TUI is not available in this build yet; try `grainline scenes`"
         ))),
