@@ -52,16 +52,21 @@ pub fn main(args: &ExportArgs) -> CliResult {
             "bad --every 0: expected a positive stride"
         )));
     }
-    let source = source::open(&args.recording)?;
-    let every = args.stride(source.frames);
+    let rec = source::open(&args.recording)?;
+    let every = args.stride(Some(rec.frames.count));
+    let error = std::cell::RefCell::new(None);
+    let items = source::items(&rec, &error)?;
     let stats = crate::rerun_sink::export::export_rrd(
         &args.rrd,
-        &source.meta,
-        source.items,
+        &rec.meta,
+        items,
         every,
-        source.end.as_ref(),
+        source::end_of(&rec).as_ref(),
     )
     .map_err(|e| Failure::Input(e.into()))?;
+    if let Some(e) = error.into_inner() {
+        return Err(e);
+    }
     let summary = serde_json::json!({
         "recording": args.recording.display().to_string(),
         "rrd": args.rrd.display().to_string(),
@@ -85,26 +90,77 @@ pub fn main(args: &ExportArgs) -> CliResult {
     Ok(())
 }
 
-/// Where the frames come from: the MCAP reader of the recording layer.
+/// Where the frames come from: the recording layer's MCAP reader. Keyframes become grain
+/// pictures by restoring them into an engine; steers go in at their frame.
 #[cfg(feature = "rerun")]
 mod source {
     use super::Failure;
+    use crate::record::{RecordedEnd, Recording};
     use crate::rerun_sink::export::Item;
-    use crate::run::{RunEnd, RunMeta};
+    use crate::run::{EndReason, RunEnd, engines};
+    use std::cell::RefCell;
     use std::path::Path;
 
-    pub struct Source {
-        pub meta: RunMeta,
-        pub frames: Option<u64>,
-        pub items: Box<dyn Iterator<Item = Item>>,
-        pub end: Option<RunEnd>,
+    pub fn open(path: &Path) -> Result<Recording, Failure> {
+        Recording::open(path).map_err(|e| Failure::Input(e.into()))
     }
 
-    pub fn open(path: &Path) -> Result<Source, Failure> {
-        Err(Failure::Input(anyhow::anyhow!(
-            "cannot read {}: this build has no MCAP recording reader yet",
-            path.display()
-        )))
+    pub fn end_of(rec: &Recording) -> Option<RunEnd> {
+        let RecordedEnd { reason, detail, index, t, wall_s, summary } = rec.end.clone()?;
+        let reason = match reason.as_str() {
+            "finished" => EndReason::Finished,
+            "interrupted" => EndReason::Interrupted,
+            _ => EndReason::Unstable(format!("{reason}: {detail}")),
+        };
+        Some(RunEnd { reason, index, t, wall_s, summary })
+    }
+
+    /// Frames in order, each followed by the keyframes and steers recorded after it. A read
+    /// error ends the stream and is left in `error`.
+    pub fn items<'a>(
+        rec: &'a Recording,
+        error: &'a RefCell<Option<Failure>>,
+    ) -> Result<impl Iterator<Item = Item> + 'a, Failure> {
+        let scene = rec.scene().map_err(|e| Failure::Input(e.into()))?;
+        let mut keys: Vec<_> = rec.keyframes.iter().collect();
+        keys.sort_by_key(|k| (k.index, k.order));
+        let mut steers: Vec<_> = rec.steers.iter().collect();
+        steers.sort_by_key(|s| (s.index, s.order));
+        let (mut k, mut s) = (0usize, 0usize);
+        let picture = move |state: &[u8]| -> Option<Item> {
+            let sim = engines::restore(&scene, state).ok()?;
+            Some(Item::Snapshot(Box::new(sim.snapshot()), sim.live()))
+        };
+        let mut frames = rec.frames();
+        let mut pending: std::collections::VecDeque<Item> = Default::default();
+        let mut upto = |index: u64, pending: &mut std::collections::VecDeque<Item>| {
+            while let Some(kf) = keys.get(k).filter(|kf| kf.index <= index) {
+                pending.extend(picture(&kf.state));
+                k += 1;
+            }
+            while let Some(st) = steers.get(s).filter(|st| st.index <= index) {
+                pending.push_back(Item::Steer(st.index, st.t, st.change.clone()));
+                s += 1;
+            }
+        };
+        upto(0, &mut pending);
+        Ok(std::iter::from_fn(move || {
+            loop {
+                if let Some(item) = pending.pop_front() {
+                    return Some(item);
+                }
+                match frames.next()? {
+                    Ok(f) => {
+                        upto(f.index(), &mut pending);
+                        pending.push_front(Item::Frame(f));
+                    }
+                    Err(e) => {
+                        *error.borrow_mut() = Some(Failure::Input(e.into()));
+                        return None;
+                    }
+                }
+            }
+        }))
     }
 }
 
