@@ -4,6 +4,7 @@
 pub mod controller;
 pub mod engines;
 pub mod frame;
+pub mod gas_run;
 pub mod simulation;
 pub mod sink;
 

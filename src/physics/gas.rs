@@ -189,6 +189,19 @@ impl GasSim {
         each!(self, e => e.ledger())
     }
 
+    /// The cumulative wall and dissipation energies in O(1) (the ledger without the kinetic
+    /// energy): `[inj_left, abs_left, inj_right, abs_right, dis]`, for per-event records.
+    pub fn accounts(&self) -> [f64; 5] {
+        let a = &self.common().acc;
+        [
+            a.inj_left.value(),
+            a.abs_left.value(),
+            a.inj_right.value(),
+            a.abs_right.value(),
+            a.dis.value(),
+        ]
+    }
+
     /// Change the wall temperatures from now on (no-op for hard walls).
     pub fn set_wall_temperatures(&mut self, t_left: f64, t_right: f64) {
         each!(mut self, e => if let walls::WallSet::Thermal { t_left: l, t_right: r, .. } = &mut e.c.walls {

@@ -1,7 +1,8 @@
 //! Builds the Simulation a scene calls for (chain or gas engine), fresh or from a keyframe.
 
+use super::gas_run::GasRun;
 use super::simulation::Simulation;
-use crate::scene::Scene;
+use crate::scene::{Scene, System};
 
 #[derive(Debug, thiserror::Error)]
 pub enum BuildError {
@@ -13,18 +14,24 @@ pub enum BuildError {
 
 /// A fresh simulation at t = 0.
 pub fn build(scene: &Scene) -> Result<Box<dyn Simulation>, BuildError> {
-    Err(BuildError::Unsupported(format!(
-        "no engine for {} scenes in this build",
-        scene.kind()
-    )))
+    match &scene.system {
+        System::Gas(g) => Ok(Box::new(GasRun::new(scene, g))),
+        System::Chain(_) => Err(BuildError::Unsupported(
+            "no chain engine in this build yet".into(),
+        )),
+    }
 }
 
 /// A simulation restored bit-exactly from a keyframe written by `Simulation::keyframe`.
-pub fn restore(scene: &Scene, _state: &[u8]) -> Result<Box<dyn Simulation>, BuildError> {
-    Err(BuildError::Unsupported(format!(
-        "no engine for {} scenes in this build",
-        scene.kind()
-    )))
+pub fn restore(scene: &Scene, state: &[u8]) -> Result<Box<dyn Simulation>, BuildError> {
+    match &scene.system {
+        System::Gas(g) => Ok(Box::new(
+            GasRun::restore(scene, g, state).map_err(BuildError::BadKeyframe)?,
+        )),
+        System::Chain(_) => Err(BuildError::Unsupported(
+            "no chain engine in this build yet".into(),
+        )),
+    }
 }
 
 /// The binary collision approximation's pulse speed for a chain scene (None for a gas).

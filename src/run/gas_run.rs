@@ -1,0 +1,209 @@
+//! The gas engine as a `Simulation`: one frame per event with the cumulative energy ledger
+//! and a chained digest (see `GasRun::step`).
+
+use super::frame::{Frame, GasEventKind, GasFrame, Live, Snapshot};
+use super::simulation::{Simulation, Steer, Unstable};
+use crate::physics::gas::{EventKind, GasSim, GasState};
+use crate::scene::{GasSetup, Scene};
+
+pub struct GasRun {
+    pub sim: GasSim,
+    setup: GasSetup,
+    t_end: Option<f64>,
+    collisions: Option<u64>,
+    digest: u64,
+    idle: bool,
+}
+
+/// A word-at-a-time multiply–xorshift hash (a few cycles a word: it runs on every event).
+fn mix(mut h: u64, words: &[u64]) -> u64 {
+    for &w in words {
+        h = (h ^ w).wrapping_mul(0x9e37_79b9_7f4a_7c15);
+        h ^= h >> 29;
+    }
+    h
+}
+
+/// What a keyframe holds: the engine state and the running frame digest.
+#[derive(serde::Serialize, serde::Deserialize)]
+struct Keyframe {
+    state: GasState,
+    digest: u64,
+}
+
+impl GasRun {
+    pub fn new(scene: &Scene, setup: &GasSetup) -> Self {
+        let sim = GasSim::new(&setup.gas, &setup.observe, scene.run.seed, scene.run.t_end);
+        let digest = sim.digest();
+        GasRun {
+            sim,
+            setup: setup.clone(),
+            t_end: scene.run.t_end,
+            collisions: scene.run.collisions,
+            digest,
+            idle: false,
+        }
+    }
+
+    pub fn restore(scene: &Scene, setup: &GasSetup, bytes: &[u8]) -> Result<Self, String> {
+        let k: Keyframe =
+            postcard::from_bytes(bytes).map_err(|e| format!("not a gas keyframe: {e}"))?;
+        let sim = GasSim::from_state(&setup.gas, &setup.observe, &k.state);
+        Ok(GasRun {
+            sim,
+            setup: setup.clone(),
+            t_end: scene.run.t_end,
+            collisions: scene.run.collisions,
+            digest: k.digest,
+            idle: false,
+        })
+    }
+}
+
+impl Simulation for GasRun {
+    /// Each frame's digest chains the previous one with this event's kind, grain, time and
+    /// cumulative energies: the event times depend on every position and velocity, so any
+    /// difference in the trajectory changes every later digest. Keyframes carry the full state.
+    fn step(&mut self) -> Frame {
+        let ev = self.sim.step();
+        let (kind, grain) = match ev.kind {
+            EventKind::Collision { left } => (GasEventKind::Collision, left as u32),
+            EventKind::WallLeft => (GasEventKind::WallLeft, 0),
+            EventKind::WallRight => (GasEventKind::WallRight, self.setup.gas.grains as u32 - 1),
+            EventKind::Step => (GasEventKind::Step, 0),
+            EventKind::Idle => {
+                self.idle = true;
+                (GasEventKind::Step, 0)
+            }
+        };
+        let a = self.sim.accounts();
+        let event = self.sim.events();
+        self.digest = mix(
+            self.digest,
+            &[
+                event,
+                kind as u64,
+                u64::from(grain),
+                ev.time.to_bits(),
+                a[0].to_bits(),
+                a[1].to_bits(),
+                a[2].to_bits(),
+                a[3].to_bits(),
+                a[4].to_bits(),
+            ],
+        );
+        Frame::Gas(GasFrame {
+            event,
+            t: ev.time,
+            kind,
+            grain,
+            e_inj_left: a[0],
+            e_abs_left: a[1],
+            e_inj_right: a[2],
+            e_abs_right: a[3],
+            e_dis: a[4],
+            digest: self.digest,
+        })
+    }
+    fn index(&self) -> u64 {
+        self.sim.events()
+    }
+    fn time(&self) -> f64 {
+        self.sim.time()
+    }
+    fn finished(&self) -> bool {
+        self.idle
+            || self.t_end.is_some_and(|t| self.sim.time() >= t)
+            || self.collisions.is_some_and(|c| self.sim.collisions() >= c)
+    }
+    fn guard(&self) -> Result<(), Unstable> {
+        let a = self.sim.accounts();
+        if a.iter().all(|x| x.is_finite()) && self.sim.time().is_finite() {
+            Ok(())
+        } else {
+            Err(Unstable(format!(
+                "non-finite energy ledger at event {} (t = {})",
+                self.sim.events(),
+                self.sim.time()
+            )))
+        }
+    }
+    fn keyframe(&self) -> Vec<u8> {
+        postcard::to_allocvec(&Keyframe {
+            state: self.sim.state(),
+            digest: self.digest,
+        })
+        .expect("gas state serialises")
+    }
+    fn snapshot(&self) -> Snapshot {
+        let s = self.sim.summary();
+        Snapshot {
+            index: self.sim.events(),
+            t: self.sim.time(),
+            positions: self.sim.positions(),
+            velocities: self.sim.velocities(),
+            profile: s.temperature_profile,
+            extent: self.setup.gas.length,
+        }
+    }
+    fn live(&self) -> Live {
+        let s = self.sim.summary();
+        let rate = |x: f64| if s.time > 0.0 { x / s.time } else { 0.0 };
+        vec![
+            ("q_hot", s.q_hot),
+            ("q_cold", s.q_cold),
+            ("dissipation_rate", s.rates.dis),
+            ("e_inj_hot", s.e_inj_hot),
+            ("e_abs_hot", s.e_abs_hot),
+            ("e_inj_cold", s.e_inj_cold),
+            ("e_abs_cold", s.e_abs_cold),
+            ("e_dis", s.e_dis),
+            ("e_kin", s.e_kin),
+            ("rho2", s.rho2.last().map_or(0.0, |r| r.1)),
+            ("collisions", s.collisions as f64),
+            ("collision_rate", rate(s.collisions as f64)),
+            ("balance_error", s.balance_error),
+            ("t_hot", s.t_hot),
+            ("t_cold", s.t_cold),
+        ]
+    }
+    fn summary(&self) -> serde_json::Value {
+        let mut v = serde_json::to_value(self.sim.summary()).expect("summary serialises");
+        if let Some(o) = v.as_object_mut() {
+            o.insert("grains".into(), self.setup.gas.grains.into());
+            o.insert("events".into(), self.sim.events().into());
+        }
+        v
+    }
+    fn steer(&mut self, change: &Steer) -> Result<(), String> {
+        match *change {
+            Steer::WallTemperatures { t_left, t_right } => {
+                if self.setup.gas.walls.is_none() {
+                    return Err("this scene has hard walls (no effects.walls table)".into());
+                }
+                if !(t_left > 0.0 && t_right > 0.0 && t_left.is_finite() && t_right.is_finite()) {
+                    return Err("wall temperatures must be > 0".into());
+                }
+                self.sim.set_wall_temperatures(t_left, t_right);
+                Ok(())
+            }
+            Steer::Gamma(g) => {
+                let Some(d) = self.setup.gas.dissipation else {
+                    return Err("this scene is elastic (no effects.dissipation table)".into());
+                };
+                if !(g > 0.0 && g < d.model.gamma_limit()) {
+                    return Err(format!(
+                        "γ must be in (0, {:.5}) for {}",
+                        d.model.gamma_limit(),
+                        d.model.name()
+                    ));
+                }
+                self.sim.set_gamma(g);
+                Ok(())
+            }
+        }
+    }
+    fn grains(&self) -> usize {
+        1
+    }
+}
