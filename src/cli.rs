@@ -2,6 +2,7 @@
 //! subcommand's behaviour lives in its own file under `cli/`.
 
 pub mod accuracy;
+pub mod bca;
 pub mod progress;
 pub mod run;
 pub mod scenes;
@@ -33,6 +34,8 @@ pub enum Command {
     Run(run::RunArgs),
     /// List the preset scenes (built into the binary and in sessions/), or every scene key.
     Scenes(scenes::ScenesArgs),
+    /// The binary collision approximation alone: pulse speed, residence time, z_max (no simulation).
+    Bca(bca::BcaArgs),
     /// What accuracy costs in time: error vs wall time per method and step.
     Accuracy(accuracy::AccuracyArgs),
     /// Parameter sweeps and seed ensembles on all cores (resumable; SLURM job arrays).

@@ -8,6 +8,7 @@ fn main() {
     let result = match &cli.command {
         Some(Command::Run(a)) => cli::run::main(a),
         Some(Command::Scenes(a)) => cli::scenes::main(a),
+        Some(Command::Bca(a)) => cli::bca::main(a),
         Some(Command::Accuracy(a)) => cli::accuracy::main(a),
         Some(Command::Sweep(a)) => cli::sweep::main(a),
         None => Err(cli::Failure::Input(anyhow::anyhow!(
