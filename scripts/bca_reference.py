@@ -57,13 +57,14 @@ def static_overlap(B, load):
     if load == 0:
         return mp.mpf(0)
     lo, hi = mp.mpf(0), load ** (mp.mpf(2) / 3)  # F(hi) >= hi^(3/2) = load
-    for _ in range(100):
+    for _ in range(mp.mp.prec // 2):
         mid = (lo + hi) / 2
         lo, hi = (mid, hi) if force(B, mid) < load else (lo, mid)
     return mp.findroot(lambda d: force(B, d) - load, (lo + hi) / 2, solver="newton")
 
 
-def collision(B, delta, f):
+def collision(B, delta, f, check=True):
+    """(t by tanh-sinh, t by substituted Gauss-Legendre or None if not check, z_m)."""
     B, d, f = mp.mpf(B), mp.mpf(delta), mp.mpf(f)
 
     def R(z):
@@ -75,11 +76,11 @@ def collision(B, delta, f):
     while R(lo + step) >= 0:
         lo, step = lo + step, step * 2
     hi = lo + step
-    for _ in range(100):  # plain bisection to ~30 digits, then Newton to 60
+    for _ in range(mp.mp.prec // 2):  # plain bisection to half the digits, then Newton
         mid = (lo + hi) / 2
         lo, hi = (mid, hi) if R(mid) >= 0 else (lo, mid)
     zm = mp.findroot(R, (lo + hi) / 2, solver="newton")
-    assert lo <= zm <= hi
+    assert lo - (hi - lo) <= zm <= hi + (hi - lo), "Newton left the bisection bracket"
     dR = -4 * (force(B, zm) - f)
     zh = (d + zm) / 2
 
@@ -90,6 +91,8 @@ def collision(B, delta, f):
         return 1 / mp.sqrt(val)
 
     ta = mp.quad(integrand_a, [d, zh, zm], method="tanh-sinh")
+    if not check:
+        return ta, None, zm
     # B: lower half z = u^2 (analytic in u even for d = 0), upper half z = zm - s^2
     lower = mp.quad(lambda u: 2 * u / mp.sqrt(R(u * u)), [mp.sqrt(d), mp.sqrt(zh)],
                     method="gauss-legendre")

@@ -193,7 +193,12 @@ fn bad_inputs_are_reported() {
         Err(BcaError::Load(_))
     ));
     assert!(bca::check(0.0, 0.0, 0.0).is_ok());
-    assert!(std::panic::catch_unwind(|| bca::precompressed(1.0, -0.1)).is_err());
+}
+
+#[test]
+#[should_panic(expected = "delta must be finite and >= 0")]
+fn bad_inputs_panic_in_the_solvers() {
+    bca::precompressed(1.0, -0.1);
 }
 
 #[test]
