@@ -52,6 +52,7 @@ pub struct SoftEngine {
     s: SoftState,
     x0: Vec<f64>,
     v0: Vec<f64>,
+    vh: Vec<f64>,
     pub c: Common,
 }
 
@@ -126,6 +127,7 @@ impl SoftEngine {
             s,
             x0: vec![0.0; n],
             v0: vec![0.0; n],
+            vh: vec![0.0; n],
             c: Common::clone(&c),
         };
         c.e_kin0 = e.mechanical_energy();
@@ -141,6 +143,7 @@ impl SoftEngine {
             s: s.clone(),
             x0: vec![0.0; n],
             v0: vec![0.0; n],
+            vh: vec![0.0; n],
             c,
         }
     }
@@ -183,12 +186,20 @@ impl SoftEngine {
             s.x[k] += dt * s.v[k];
         }
         // Predictor: the damping term needs the end-of-step velocity.
-        let vh = s.v.clone();
-        forces(self.law, &s.x, &vh, &mut s.a);
-        let vp: Vec<f64> = vh.iter().zip(&s.a).map(|(v, a)| v + h * a).collect();
-        forces(self.law, &s.x, &vp, &mut s.a);
-        for ((v, vh), a) in s.v.iter_mut().zip(&vh).zip(&s.a) {
-            *v = vh + h * a;
+        if self.law == Law::Elastic {
+            forces(self.law, &s.x, &s.v, &mut s.a);
+            for (v, a) in s.v.iter_mut().zip(&s.a) {
+                *v += h * a;
+            }
+        } else {
+            self.vh.copy_from_slice(&s.v);
+            for _ in 0..2 {
+                // First pass predicts the end velocity, second uses it in the damping term.
+                forces(self.law, &s.x, &s.v, &mut s.a);
+                for ((v, vh), a) in s.v.iter_mut().zip(&self.vh).zip(&s.a) {
+                    *v = vh + h * a;
+                }
+            }
         }
         let dke = sum(s
             .v
