@@ -7,8 +7,7 @@
 //! - model M (S kept, D → −e D):               ΔE = (1 − e²) D² / 4,
 //! - model D (S → a S, D → −b D, a = e^{−γt0}, b = e^{−γt0/2}): ΔE = ((1 − a²) S² + (1 − b²) D²) / 4,
 //!
-//! with 1 − a² = −expm1(−2γt0) and 1 − b² = −expm1(−γt0) evaluated without cancellation even
-//! for γ = 1e-6.
+//! evaluated, for the ledger, as the exact energy change of the rounded outputs (see `loss`).
 
 use super::params::{Dissipation, DissipationModel};
 
@@ -22,6 +21,17 @@ pub trait CollisionMap: Clone + Send + Sync + 'static {
     fn contact_time(&self) -> f64;
     /// Change γ mid-run (no-op for the elastic map).
     fn set_gamma(&mut self, gamma: f64);
+}
+
+/// Kinetic energy lost when (v1, v2) become (u1, u2), for nearly swapping maps (u1 ≈ v2,
+/// u2 ≈ v1): ½[(v1 − u2)(v1 + u2) + (v2 − u1)(v2 + u1)]. The differences are of close numbers,
+/// hence exact or nearly so, so this is the energy change of the *rounded* output velocities
+/// to a relative error ~ε of the loss itself — which makes the ledger close to rounding of
+/// the loss, not of the kinetic energy. It equals (1 − e²)D²/4 (model M) and
+/// ((1 − a²)S² + (1 − b²)D²)/4 (model D) up to the rounding of u1, u2.
+#[inline(always)]
+fn loss(v1: f64, v2: f64, u1: f64, u2: f64) -> f64 {
+    0.5 * ((v1 - u2) * (v1 + u2) + (v2 - u1) * (v2 + u1))
 }
 
 /// Elastic collision of equal masses: the velocities are exchanged.
@@ -47,20 +57,13 @@ pub struct ModelM {
     gamma: f64,
     t0: f64,
     e: f64,
-    /// (1 − e²)/4.
-    loss: f64,
 }
 
 impl ModelM {
     pub fn new(gamma: f64) -> Self {
         let t0 = DissipationModel::MomentumConserving.contact_time(gamma);
         let e = (-gamma * t0).exp();
-        ModelM {
-            gamma,
-            t0,
-            e,
-            loss: -(-2.0 * gamma * t0).exp_m1() / 4.0,
-        }
+        ModelM { gamma, t0, e }
     }
     pub fn restitution(&self) -> f64 {
         self.e
@@ -74,7 +77,8 @@ impl CollisionMap for ModelM {
         let s = v1 + v2;
         let d = v1 - v2;
         let ed = self.e * d;
-        (0.5 * (s - ed), 0.5 * (s + ed), self.loss * d * d)
+        let (u1, u2) = (0.5 * (s - ed), 0.5 * (s + ed));
+        (u1, u2, loss(v1, v2, u1, u2))
     }
     fn contact_time(&self) -> f64 {
         self.t0
@@ -93,9 +97,6 @@ pub struct ModelD {
     a: f64,
     /// e^{−γ t0 / 2}: factor on the (reversed) velocity difference.
     b: f64,
-    /// (1 − a²)/4 and (1 − b²)/4.
-    loss_s: f64,
-    loss_d: f64,
 }
 
 impl ModelD {
@@ -107,8 +108,6 @@ impl ModelD {
             t0,
             a: (-gt).exp(),
             b: (-0.5 * gt).exp(),
-            loss_s: -(-2.0 * gt).exp_m1() / 4.0,
-            loss_d: -(-gt).exp_m1() / 4.0,
         }
     }
     /// Momentum factor e^{−γ t0}.
@@ -125,11 +124,8 @@ impl CollisionMap for ModelD {
         let d = v1 - v2;
         let as_ = self.a * s;
         let bd = self.b * d;
-        (
-            0.5 * (as_ - bd),
-            0.5 * (as_ + bd),
-            self.loss_s * s * s + self.loss_d * d * d,
-        )
+        let (u1, u2) = (0.5 * (as_ - bd), 0.5 * (as_ + bd));
+        (u1, u2, loss(v1, v2, u1, u2))
     }
     fn contact_time(&self) -> f64 {
         self.t0

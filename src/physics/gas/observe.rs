@@ -1,9 +1,10 @@
 //! Time-sampled observables (profiles, ⟨ρ²⟩, velocity histogram) kept in time blocks, so the
 //! steady-state window after the warm-up can be chosen when the summary is asked for.
 //!
-//! Samples are taken every `sample_dt` of simulated time (default: one mean free time
-//! estimate, (L/N)/sqrt(T_max), where T_max is the largest of the wall and initial
-//! temperatures: about one sample per N/2 collisions, a few percent of the run time).
+//! Samples are taken every `sample_dt` of simulated time (default: ten mean free times,
+//! 10 (L/N)/sqrt(T_max), where T_max is the largest of the wall and initial temperatures:
+//! about one sample per 5N collisions, a few percent of the run time; closer samples are
+//! strongly correlated and add little).
 //! Each sample is filed into a block of width `w` (initially t_end/128, or 64 samples
 //! when the run length is unknown); when 256 blocks exist, neighbours are merged and `w`
 //! doubles. Each block remembers the cumulative ledger at its first sample, so window rates
@@ -77,7 +78,7 @@ impl Observer {
             .max(1e-300);
         let sample_dt = observe
             .sample_dt
-            .unwrap_or((gas.length / gas.grains.max(1) as f64) / t_max.sqrt());
+            .unwrap_or(10.0 * (gas.length / gas.grains.max(1) as f64) / t_max.sqrt());
         let width = match t_end {
             Some(t) if t > 0.0 => (t / 128.0).max(sample_dt),
             _ => 64.0 * sample_dt,
@@ -136,7 +137,7 @@ impl Observer {
     #[inline(always)]
     pub fn add(&mut self, x: f64, v: f64) {
         let nb = self.bins;
-        let b = ((x / self.length * nb as f64) as usize).min(nb - 1);
+        let b = ((x * (nb as f64 / self.length)) as usize).min(nb - 1);
         let blk = self.blocks.last_mut().expect("begin() opened a block");
         blk.v2[b] += v * v;
         self.cur[b] += 1;
