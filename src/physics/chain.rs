@@ -1,3 +1,11 @@
 //! The O-ring chain: a mechanical pulse through grains with the double-power contact law.
 
+pub mod bits;
+mod engine;
+pub mod law;
+pub mod load;
+pub mod observe;
 pub mod params;
+mod sim;
+
+pub use sim::{ActiveStats, ChainSim, ChainState, ChainSummary, GUARD_TOLERANCE, Instability};

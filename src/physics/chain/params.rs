@@ -105,3 +105,58 @@ pub struct ChainObserve {
     /// Times at which grain momenta are snapshotted.
     pub snapshots: Vec<f64>,
 }
+
+impl ChainParams {
+    /// Grains just touching, no wall.
+    pub fn sonic_vacuum(grains: usize, b: f64) -> ChainParams {
+        ChainParams {
+            grains,
+            b,
+            precompression: None,
+            gravity: None,
+            bottom_wall: false,
+        }
+    }
+    /// Every contact at overlap `delta`, held by end forces F(δ).
+    pub fn precompressed(grains: usize, b: f64, delta: f64) -> ChainParams {
+        ChainParams {
+            precompression: Some(delta),
+            ..ChainParams::sonic_vacuum(grains, b)
+        }
+    }
+    /// A vertical column under gravity `g` on a bottom wall.
+    pub fn column(grains: usize, b: f64, g: f64) -> ChainParams {
+        ChainParams {
+            gravity: Some(g),
+            bottom_wall: true,
+            ..ChainParams::sonic_vacuum(grains, b)
+        }
+    }
+}
+
+impl IntegratorParams {
+    /// `method` with step `dt` and the scene defaults: α0 = 3/20, tolerance 1e-9, no impact
+    /// steps, active region on.
+    pub fn new(method: Method, dt: f64) -> IntegratorParams {
+        IntegratorParams {
+            method,
+            dt,
+            alpha0: Alpha0::ThreeTwentieths,
+            tolerance: 1e-9,
+            impact: None,
+            active_region: true,
+        }
+    }
+}
+
+impl ChainObserve {
+    /// The scene defaults for N grains: skip min(20, N/5), leave out min(10, N/10), window 10.
+    pub fn for_grains(grains: usize) -> ChainObserve {
+        ChainObserve {
+            fit_skip: (grains / 5).min(20),
+            fit_tail: (grains / 10).min(10),
+            local_window: 10,
+            snapshots: vec![],
+        }
+    }
+}

@@ -1,0 +1,295 @@
+//! One integrator's arrays bound to one contact model, behind a small object-safe trait, so
+//! the simulation picks the (method × law × loading) combination once at construction and
+//! every hot loop below is monomorphised for it.
+
+use super::law::{DoublePower, Hertz};
+use super::load::{Profile, Uniform, Vacuum};
+use super::params::{ChainParams, IntegratorParams, Method};
+use crate::physics::integrate::avec::AVec;
+use crate::physics::integrate::dop853::{self, DopWork, Tol};
+use crate::physics::integrate::rk4::{self, Rk4Work};
+use crate::physics::integrate::{Contacts, Span, gear6, verlet};
+
+/// The method's own arrays (displacements from the static state, never absolute positions).
+#[derive(Clone, Debug)]
+pub(crate) enum MethodState {
+    /// Scaled derivatives r_n = x^{(n)} dt^n/n!.
+    Gear {
+        r: [AVec; 6],
+        alpha: [f64; 6],
+    },
+    Verlet {
+        x: AVec,
+        v: AVec,
+        a: AVec,
+    },
+    Rk4 {
+        x: AVec,
+        v: AVec,
+        w: Box<Rk4Work>,
+    },
+    Dop {
+        x: AVec,
+        v: AVec,
+        w: Box<DopWork>,
+        tol: Tol,
+        fresh: bool,
+    },
+}
+
+pub(crate) struct Engine<C: Contacts> {
+    pub c: C,
+    pub m: MethodState,
+}
+
+/// What the simulation needs from an engine.
+pub(crate) trait Core: Send {
+    /// One step of `span` with step `dt` (dop853: an accepted step starting from size `dt`;
+    /// returns (step taken, suggested next step)).
+    fn step(&mut self, span: Span, dt: f64) -> (f64, f64);
+    fn velocity(&self, k: usize, dt: f64) -> f64;
+    fn position(&self, k: usize) -> f64;
+    fn set_position(&mut self, k: usize, x: f64);
+    /// Every stored value of grain k is exactly zero (+0 or −0).
+    fn is_zero(&self, k: usize) -> bool;
+    /// (kinetic + contact potentials of the span, finiteness probe: NaN/inf if any value is).
+    fn energy(&self, span: Span, dt: f64) -> (f64, f64);
+    /// If grain k is in exact free flight for this method (no higher derivatives or stored
+    /// acceleration), the "rate" that `free_advance` moves it by each step (∝ velocity).
+    fn free_rate(&self, k: usize) -> Option<f64>;
+    /// One step of exact free flight, bit for bit as the kernel does it.
+    fn free_advance(&self, x: f64, rate: f64, dt: f64) -> f64;
+    /// Periodic zeroing of numerical dust (Gear's r3..r5; see `gear6::FLUSH`).
+    fn flush(&mut self, lo: usize, hi: usize);
+    /// Position of k after the next step's predictor/drift (None: method has no such point).
+    fn predicted_position(&self, k: usize, dt: f64) -> Option<f64>;
+    fn contact(&self, j: usize, ul: f64, ur: f64) -> f64;
+    fn free_when_open(&self) -> bool;
+    /// Step change by the factor q (Gear rescales its scaled derivatives).
+    fn rescale(&mut self, lo: usize, hi: usize, q: f64);
+    /// Stored arrays, in a fixed order, and their restoration.
+    fn arrays(&self) -> Vec<&[f64]>;
+    fn arrays_mut(&mut self) -> Vec<&mut [f64]>;
+    /// Accelerations of every grain at the current positions (diagnostic, allocates).
+    fn accelerations(&self, n: usize) -> Vec<f64>;
+}
+
+fn method_state(n: usize, integ: &IntegratorParams) -> MethodState {
+    let za = || AVec::zeros(n);
+    match integ.method {
+        Method::Gear6 => MethodState::Gear {
+            r: [za(), za(), za(), za(), za(), za()],
+            alpha: gear6::alphas(integ.alpha0.value()),
+        },
+        Method::Verlet => MethodState::Verlet {
+            x: za(),
+            v: za(),
+            a: za(),
+        },
+        Method::Rk4 => MethodState::Rk4 {
+            x: za(),
+            v: za(),
+            w: Box::new(Rk4Work::new(n)),
+        },
+        Method::Dop853 => MethodState::Dop {
+            x: za(),
+            v: za(),
+            w: Box::new(DopWork::new(n)),
+            tol: Tol {
+                rtol: integ.tolerance,
+                atol: integ.tolerance * 1e-3,
+            },
+            fresh: true,
+        },
+    }
+}
+
+/// Builds the specialised engine: B̃ = 0 → Hertz law; loading → contact model.
+pub(crate) fn build(chain: &ChainParams, integ: &IntegratorParams) -> Box<dyn Core> {
+    fn with<C: Contacts>(c: C, n: usize, integ: &IntegratorParams) -> Box<dyn Core> {
+        Box::new(Engine {
+            c,
+            m: method_state(n, integ),
+        })
+    }
+    let n = chain.grains;
+    let wall = chain.bottom_wall;
+    macro_rules! per_law {
+        ($mk:expr) => {
+            if chain.b == 0.0 {
+                with($mk(Hertz), n, integ)
+            } else {
+                with($mk(DoublePower { b: chain.b }), n, integ)
+            }
+        };
+    }
+    match (chain.precompression, chain.gravity) {
+        (_, Some(g)) => per_law!(|l| Profile::gravity(l, n, g, wall)),
+        (Some(d), None) => per_law!(|l| Uniform::new(l, d, wall)),
+        (None, None) => per_law!(|l| Vacuum { law: l, wall }),
+    }
+}
+
+impl<C: Contacts> Core for Engine<C> {
+    fn step(&mut self, span: Span, dt: f64) -> (f64, f64) {
+        let c = &self.c;
+        match &mut self.m {
+            MethodState::Gear { r, alpha } => {
+                gear6::step(c, r, span, 0.5 * dt * dt, alpha);
+                (dt, dt)
+            }
+            MethodState::Verlet { x, v, a } => {
+                verlet::step(c, x, v, a, span, dt);
+                (dt, dt)
+            }
+            MethodState::Rk4 { x, v, w } => {
+                rk4::step(c, x, v, w, span, dt);
+                (dt, dt)
+            }
+            MethodState::Dop {
+                x,
+                v,
+                w,
+                tol,
+                fresh,
+            } => {
+                if *fresh {
+                    dop853::init(c, x, w, span);
+                    *fresh = false;
+                }
+                let mut h = dt;
+                let mut rejected = false;
+                // Stepping cannot fail: after 60 rejections (or a non-finite error) the step
+                // is taken anyway and the energy guard reports the trouble.
+                for _ in 0..60 {
+                    let err = dop853::attempt(c, x, v, w, span, h, Some(*tol));
+                    if err <= 1.0 || !err.is_finite() {
+                        dop853::accept(c, x, v, w, span);
+                        return (h, h * dop853::factor(err, rejected));
+                    }
+                    h *= dop853::factor(err, true);
+                    rejected = true;
+                }
+                dop853::attempt(c, x, v, w, span, h, None);
+                dop853::accept(c, x, v, w, span);
+                (h, h)
+            }
+        }
+    }
+    fn velocity(&self, k: usize, dt: f64) -> f64 {
+        match &self.m {
+            MethodState::Gear { r, .. } => r[1][k] / dt,
+            MethodState::Verlet { v, .. }
+            | MethodState::Rk4 { v, .. }
+            | MethodState::Dop { v, .. } => v[k],
+        }
+    }
+    fn position(&self, k: usize) -> f64 {
+        match &self.m {
+            MethodState::Gear { r, .. } => r[0][k],
+            MethodState::Verlet { x, .. }
+            | MethodState::Rk4 { x, .. }
+            | MethodState::Dop { x, .. } => x[k],
+        }
+    }
+    fn set_position(&mut self, k: usize, val: f64) {
+        match &mut self.m {
+            MethodState::Gear { r, .. } => r[0][k] = val,
+            MethodState::Verlet { x, .. }
+            | MethodState::Rk4 { x, .. }
+            | MethodState::Dop { x, .. } => x[k] = val,
+        }
+    }
+    fn is_zero(&self, k: usize) -> bool {
+        self.arrays().iter().all(|a| a[k] == 0.0)
+    }
+    fn energy(&self, span: Span, dt: f64) -> (f64, f64) {
+        let (lo, hi) = (span.lo, span.hi);
+        if hi <= lo {
+            return (0.0, 0.0);
+        }
+        let inv = match self.m {
+            MethodState::Gear { .. } => 1.0 / dt,
+            _ => 1.0,
+        };
+        let (u, v): (&[f64], &[f64]) = match &self.m {
+            MethodState::Gear { r, .. } => (&r[0], &r[1]),
+            MethodState::Verlet { x, v, .. }
+            | MethodState::Rk4 { x, v, .. }
+            | MethodState::Dop { x, v, .. } => (x, v),
+        };
+        let mut ke = 0.0;
+        let mut probe = 0.0;
+        for k in lo..hi {
+            let vk = v[k] * inv;
+            ke += 0.5 * vk * vk;
+            probe += u[k] * 0.0;
+        }
+        let mut pe = self.c.energy(&u[lo..hi], lo);
+        if hi == span.n {
+            pe += self.c.end_energy(u[hi - 1]);
+        }
+        (ke + pe, probe * ke)
+    }
+    fn free_rate(&self, k: usize) -> Option<f64> {
+        match &self.m {
+            MethodState::Gear { r, .. } => r[2..].iter().all(|a| a[k] == 0.0).then(|| r[1][k]),
+            MethodState::Verlet { v, a, .. } => (a[k] == 0.0).then(|| v[k]),
+            _ => None,
+        }
+    }
+    fn free_advance(&self, x: f64, rate: f64, dt: f64) -> f64 {
+        match &self.m {
+            // Predictor x0 + x1 + 0 + 0 + 0 + 0, corrector adds α0·0.
+            MethodState::Gear { .. } => x + rate,
+            // Drift fma(dt, v + hdt·0, x).
+            _ => dt.mul_add(rate, x),
+        }
+    }
+    fn flush(&mut self, lo: usize, hi: usize) {
+        if let MethodState::Gear { r, .. } = &mut self.m {
+            gear6::flush(r, lo, hi);
+        }
+    }
+    fn predicted_position(&self, k: usize, dt: f64) -> Option<f64> {
+        match &self.m {
+            MethodState::Gear { r, .. } => Some(gear6::predicted_position(r, k)),
+            MethodState::Verlet { x, v, a } => Some(verlet::predicted_position(x, v, a, k, dt)),
+            _ => None,
+        }
+    }
+    fn contact(&self, j: usize, ul: f64, ur: f64) -> f64 {
+        self.c.contact(j, ul, ur)
+    }
+    fn free_when_open(&self) -> bool {
+        self.c.free_when_open()
+    }
+    fn rescale(&mut self, lo: usize, hi: usize, q: f64) {
+        if let MethodState::Gear { r, .. } = &mut self.m {
+            gear6::rescale(r, lo, hi, q);
+        }
+    }
+    fn arrays(&self) -> Vec<&[f64]> {
+        match &self.m {
+            MethodState::Gear { r, .. } => r.iter().map(|a| &a[..]).collect(),
+            MethodState::Verlet { x, v, a } => vec![x, v, a],
+            MethodState::Rk4 { x, v, .. } => vec![x, v],
+            MethodState::Dop { x, v, w, .. } => vec![x, v, &w.ka[0]],
+        }
+    }
+    fn arrays_mut(&mut self) -> Vec<&mut [f64]> {
+        match &mut self.m {
+            MethodState::Gear { r, .. } => r.iter_mut().map(|a| &mut a[..]).collect(),
+            MethodState::Verlet { x, v, a } => vec![x, v, a],
+            MethodState::Rk4 { x, v, .. } => vec![x, v],
+            MethodState::Dop { x, v, w, .. } => vec![x, v, &mut w.ka[0]],
+        }
+    }
+    fn accelerations(&self, n: usize) -> Vec<f64> {
+        let mut a = vec![0.0; n];
+        let mut g = vec![0.0; n];
+        let u: Vec<f64> = (0..n).map(|k| self.position(k)).collect();
+        crate::physics::integrate::accel(&self.c, &u, &mut a, &mut g, Span::full(n));
+        a
+    }
+}

@@ -1,0 +1,192 @@
+//! The three static loadings (sonic vacuum, constant precompression, gravity) as contact
+//! models relative to their exact static state: G_j = F(δ_j + u_j − u_{j+1}) − F(δ_j), with
+//! the external forces (end forces, weights, wall reaction) cancelled against the static
+//! contact forces exactly. At u = 0 every G_j is exactly 0 in floating point, so the loaded
+//! initial state has zero acceleration and grains ahead of the pulse never move.
+//!
+//! Where the static balance (F(δ_k) − F(δ_{k−1}) = external force) holds only to rounding,
+//! the dynamics simulated is the one with that rounding residual (~1e-16 relative) removed.
+
+use super::law::{Law, static_overlap};
+use crate::physics::integrate::Contacts;
+
+/// Grains just touching: G_j = F(u_j − u_{j+1}); an optional wall right of the last grain.
+#[derive(Clone, Debug)]
+pub struct Vacuum<L: Law> {
+    pub law: L,
+    pub wall: bool,
+}
+
+/// Every contact (and the wall, if any, replacing the far end force) at overlap δ.
+#[derive(Clone, Debug)]
+pub struct Uniform<L: Law> {
+    pub law: L,
+    pub delta: f64,
+    fd: f64,
+    vd: f64,
+    pub wall: bool,
+}
+
+impl<L: Law> Uniform<L> {
+    pub fn new(law: L, delta: f64, wall: bool) -> Self {
+        Uniform {
+            law,
+            delta,
+            fd: law.force(delta),
+            vd: law.potential(delta),
+            wall,
+        }
+    }
+}
+
+/// A static overlap per contact (gravity: contact j carries (j+1)·g, the wall N·g).
+#[derive(Clone, Debug)]
+pub struct Profile<L: Law> {
+    pub law: L,
+    pub delta: Vec<f64>,
+    fd: Vec<f64>,
+    vd: Vec<f64>,
+    /// (δ, F(δ), V(δ)) of the wall contact.
+    wall: Option<(f64, f64, f64)>,
+}
+
+impl<L: Law> Profile<L> {
+    /// Column of `n` grains under gravity `g`; with `wall = false` the bottom grain is held
+    /// by a constant force N·g instead (its contact potential then is zero).
+    pub fn gravity(law: L, n: usize, g: f64, wall: bool) -> Self {
+        let delta: Vec<f64> = (0..n.saturating_sub(1))
+            .map(|j| static_overlap(law, (j + 1) as f64 * g))
+            .collect();
+        let fd = delta.iter().map(|&d| law.force(d)).collect();
+        let vd = delta.iter().map(|&d| law.potential(d)).collect();
+        let wall = wall.then(|| {
+            let d = static_overlap(law, n as f64 * g);
+            (d, law.force(d), law.potential(d))
+        });
+        Profile {
+            law,
+            delta,
+            fd,
+            vd,
+            wall,
+        }
+    }
+    pub fn wall_overlap(&self) -> Option<f64> {
+        self.wall.map(|w| w.0)
+    }
+}
+
+impl<L: Law> Contacts for Vacuum<L> {
+    #[inline(always)]
+    fn block(&self, g: &mut [f64], u: &[f64], _j0: usize) {
+        let n = g.len();
+        let (ul, ur) = (&u[..n], &u[1..n + 1]);
+        for i in 0..n {
+            g[i] = self.law.force(ul[i] - ur[i]);
+        }
+    }
+    #[inline(always)]
+    fn contact(&self, _j: usize, ul: f64, ur: f64) -> f64 {
+        self.law.force(ul - ur)
+    }
+    #[inline(always)]
+    fn end(&self, u_last: f64) -> f64 {
+        if self.wall {
+            self.law.force(u_last)
+        } else {
+            0.0
+        }
+    }
+    fn energy(&self, u: &[f64], _j0: usize) -> f64 {
+        u.windows(2).map(|w| self.law.potential(w[0] - w[1])).sum()
+    }
+    fn end_energy(&self, u_last: f64) -> f64 {
+        if self.wall {
+            self.law.potential(u_last)
+        } else {
+            0.0
+        }
+    }
+    fn free_when_open(&self) -> bool {
+        true
+    }
+}
+
+impl<L: Law> Contacts for Uniform<L> {
+    #[inline(always)]
+    fn block(&self, g: &mut [f64], u: &[f64], _j0: usize) {
+        let n = g.len();
+        let (ul, ur) = (&u[..n], &u[1..n + 1]);
+        let (d0, fd) = (self.delta, self.fd);
+        for i in 0..n {
+            g[i] = self.law.force(d0 + (ul[i] - ur[i])) - fd;
+        }
+    }
+    #[inline(always)]
+    fn contact(&self, _j: usize, ul: f64, ur: f64) -> f64 {
+        self.law.force(self.delta + (ul - ur)) - self.fd
+    }
+    #[inline(always)]
+    fn end(&self, u_last: f64) -> f64 {
+        if self.wall {
+            self.law.force(self.delta + u_last) - self.fd
+        } else {
+            0.0
+        }
+    }
+    fn energy(&self, u: &[f64], _j0: usize) -> f64 {
+        let w = |r: f64| self.law.potential(self.delta + r) - self.vd - self.fd * r;
+        u.windows(2).map(|p| w(p[0] - p[1])).sum()
+    }
+    fn end_energy(&self, u_last: f64) -> f64 {
+        if self.wall {
+            self.law.potential(self.delta + u_last) - self.vd - self.fd * u_last
+        } else {
+            0.0
+        }
+    }
+    fn free_when_open(&self) -> bool {
+        false
+    }
+}
+
+impl<L: Law> Contacts for Profile<L> {
+    #[inline(always)]
+    fn block(&self, g: &mut [f64], u: &[f64], j0: usize) {
+        let n = g.len();
+        let (ul, ur) = (&u[..n], &u[1..n + 1]);
+        let (d0, fd) = (&self.delta[j0..j0 + n], &self.fd[j0..j0 + n]);
+        for i in 0..n {
+            g[i] = self.law.force(d0[i] + (ul[i] - ur[i])) - fd[i];
+        }
+    }
+    #[inline(always)]
+    fn contact(&self, j: usize, ul: f64, ur: f64) -> f64 {
+        self.law.force(self.delta[j] + (ul - ur)) - self.fd[j]
+    }
+    #[inline(always)]
+    fn end(&self, u_last: f64) -> f64 {
+        match self.wall {
+            Some((d, f, _)) => self.law.force(d + u_last) - f,
+            None => 0.0,
+        }
+    }
+    fn energy(&self, u: &[f64], j0: usize) -> f64 {
+        u.windows(2)
+            .enumerate()
+            .map(|(i, p)| {
+                let (j, r) = (j0 + i, p[0] - p[1]);
+                self.law.potential(self.delta[j] + r) - self.vd[j] - self.fd[j] * r
+            })
+            .sum()
+    }
+    fn end_energy(&self, u_last: f64) -> f64 {
+        match self.wall {
+            Some((d, f, v)) => self.law.potential(d + u_last) - v - f * u_last,
+            None => 0.0,
+        }
+    }
+    fn free_when_open(&self) -> bool {
+        false
+    }
+}

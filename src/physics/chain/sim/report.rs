@@ -1,0 +1,130 @@
+//! What a run reports: the summary of the pulse observables and the instability error.
+
+use super::ChainSim;
+use crate::physics::chain::observe::speed_fit;
+use serde::Serialize;
+
+/// The run stopped being trustworthy: non-finite numbers or an energy jump.
+#[derive(Clone, Debug, PartialEq, Serialize)]
+pub struct Instability {
+    pub step: u64,
+    pub time: f64,
+    /// The grain with a non-finite value, else the fastest one.
+    pub grain: usize,
+    /// Energy at the last successful check, and now.
+    pub energy_before: f64,
+    pub energy_after: f64,
+    pub reason: String,
+}
+
+impl std::fmt::Display for Instability {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        write!(
+            f,
+            "instability at step {} (t = {:.6}), grain {}: energy {:.9e} -> {:.9e}: {}",
+            self.step, self.time, self.grain, self.energy_before, self.energy_after, self.reason
+        )
+    }
+}
+
+impl std::error::Error for Instability {}
+
+/// How much of the chain was integrated.
+#[derive(Clone, Debug, PartialEq, Serialize)]
+pub struct ActiveStats {
+    pub enabled: bool,
+    /// Current region [lo, hi).
+    pub lo: usize,
+    pub hi: usize,
+    pub max_width: usize,
+    /// Σ over steps of the grains integrated.
+    pub grain_steps: u64,
+    /// grain_steps / (grains × steps): the fraction of the full-chain work done.
+    pub work_fraction: f64,
+    /// Grains in exact free flight behind the region right now.
+    pub frozen: usize,
+}
+
+#[derive(Clone, Debug, PartialEq, Serialize)]
+pub struct ChainSummary {
+    pub grains: usize,
+    pub steps: u64,
+    pub time: f64,
+    /// Least-squares slope of grain index vs arrival time over `fit_window`, grains/time.
+    pub pulse_speed: Option<f64>,
+    /// Grains [first, last) the fit may use (observe.fit_skip, N − observe.fit_tail).
+    pub fit_window: (usize, usize),
+    /// Grains inside the window that had an arrival time.
+    pub fit_points: usize,
+    /// Time of each grain's velocity maximum as the pulse first passed (None: not reached).
+    pub arrival_times: Vec<Option<f64>>,
+    /// (E − E0)/E0 now, and the largest |·| seen at guard checks (and now).
+    pub energy_drift: f64,
+    pub max_energy_drift: f64,
+    /// (window centre grain, speed) over sliding windows of observe.local_window grains.
+    pub local_speeds: Vec<(f64, f64)>,
+    /// (t, momentum of every grain) at the first step at or after each observe.snapshots time.
+    pub snapshots: Vec<(f64, Vec<f64>)>,
+    pub pulse_grain: usize,
+    pub max_velocity: f64,
+    pub active: ActiveStats,
+}
+
+impl ChainSim {
+    pub fn summary(&self) -> ChainSummary {
+        let n = self.n;
+        let arrival_times = self.tracker.arrivals();
+        let first = self.observe.fit_skip.min(n);
+        let last = n.saturating_sub(self.observe.fit_tail).max(first);
+        let pts: Vec<(f64, f64)> = (first..last)
+            .filter_map(|k| arrival_times[k].map(|t| (t, k as f64)))
+            .collect();
+        let w = self.observe.local_window.max(2);
+        let mut local_speeds = vec![];
+        if n >= w {
+            for i in 0..=n - w {
+                let win: Option<Vec<(f64, f64)>> = (i..i + w)
+                    .map(|k| arrival_times[k].map(|t| (t, k as f64)))
+                    .collect();
+                if let Some(s) = win.and_then(|p| speed_fit(&p)) {
+                    local_speeds.push((i as f64 + 0.5 * (w - 1) as f64, s));
+                }
+            }
+        }
+        let e = self.energy();
+        let drift = (e - self.e0) / self.e0;
+        ChainSummary {
+            grains: n,
+            steps: self.steps,
+            time: self.t,
+            pulse_speed: speed_fit(&pts),
+            fit_window: (first, last),
+            fit_points: pts.len(),
+            arrival_times,
+            energy_drift: drift,
+            max_energy_drift: self.max_drift.max(drift.abs()),
+            local_speeds,
+            snapshots: self
+                .tracker
+                .snapshots
+                .iter()
+                .map(|s| (s.t, s.momenta.clone()))
+                .collect(),
+            pulse_grain: self.tracker.pulse,
+            max_velocity: self.tracker.vmax,
+            active: ActiveStats {
+                enabled: self.integ.active_region,
+                lo: self.lo,
+                hi: self.hi,
+                max_width: self.max_width,
+                grain_steps: self.grain_steps,
+                work_fraction: if self.steps == 0 {
+                    0.0
+                } else {
+                    self.grain_steps as f64 / (n as f64 * self.steps as f64)
+                },
+                frozen: self.lo,
+            },
+        }
+    }
+}

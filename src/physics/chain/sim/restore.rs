@@ -1,0 +1,137 @@
+//! Everything needed to continue a run bit-exactly, and the state digest.
+
+use super::{ChainSim, Tail};
+use crate::physics::chain::bits::{self, Digest};
+use crate::physics::chain::observe::Tracker;
+use crate::physics::chain::params::{ChainObserve, ChainParams, IntegratorParams, Method};
+use serde::{Deserialize, Serialize};
+
+/// A full restart point. Floats are stored as their bit patterns.
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+pub struct ChainState {
+    pub method: Method,
+    pub grains: usize,
+    #[serde(with = "bits::one")]
+    pub time: f64,
+    pub steps: u64,
+    #[serde(with = "bits::one")]
+    pub dt: f64,
+    #[serde(with = "bits::one")]
+    pub dt_last: f64,
+    pub in_impact: bool,
+    /// The method's arrays (Gear: r0..r5; Verlet: x, v, a; RK4: x, v; DOP853: x, v, a).
+    #[serde(with = "bits::vecvec")]
+    pub arrays: Vec<Vec<f64>>,
+    pub lo: usize,
+    pub hi: usize,
+    pub tail_since: Vec<u64>,
+    #[serde(with = "bits::vec")]
+    pub tail_x: Vec<f64>,
+    #[serde(with = "bits::vec")]
+    pub tail_rate: Vec<f64>,
+    #[serde(with = "bits::one")]
+    pub tail_boundary: f64,
+    #[serde(with = "bits::one")]
+    pub tail_kinetic: f64,
+    tracker: Tracker,
+    #[serde(with = "bits::one")]
+    pub e0: f64,
+    #[serde(with = "bits::one")]
+    pub e_checked: f64,
+    #[serde(with = "bits::one")]
+    pub max_drift: f64,
+    pub grain_steps: u64,
+    pub max_width: usize,
+}
+
+impl ChainSim {
+    pub fn state(&self) -> ChainState {
+        ChainState {
+            method: self.integ.method,
+            grains: self.n,
+            time: self.t,
+            steps: self.steps,
+            dt: self.dt,
+            dt_last: self.dt_last,
+            in_impact: self.in_impact,
+            arrays: self.core.arrays().iter().map(|a| a.to_vec()).collect(),
+            lo: self.lo,
+            hi: self.hi,
+            tail_since: self.tail.since.clone(),
+            tail_x: self.tail.x.clone(),
+            tail_rate: self.tail.rate.clone(),
+            tail_boundary: self.tail.boundary,
+            tail_kinetic: self.tail.kinetic,
+            tracker: self.tracker.clone(),
+            e0: self.e0,
+            e_checked: self.e_checked,
+            max_drift: self.max_drift,
+            grain_steps: self.grain_steps,
+            max_width: self.max_width,
+        }
+    }
+
+    /// Continues from `state`. Panics if the state belongs to another chain size or method.
+    pub fn from_state(
+        chain: &ChainParams,
+        integ: &IntegratorParams,
+        observe: &ChainObserve,
+        state: &ChainState,
+    ) -> ChainSim {
+        assert_eq!(
+            state.grains, chain.grains,
+            "state has {} grains, the chain {}",
+            state.grains, chain.grains
+        );
+        assert_eq!(
+            state.method, integ.method,
+            "state was made by another method"
+        );
+        let mut sim = ChainSim::new(chain, integ, observe);
+        for (dst, src) in sim.core.arrays_mut().into_iter().zip(&state.arrays) {
+            assert_eq!(dst.len(), src.len(), "state array length mismatch");
+            dst.copy_from_slice(src);
+        }
+        sim.t = state.time;
+        sim.steps = state.steps;
+        sim.dt = state.dt;
+        sim.dt_last = state.dt_last;
+        sim.in_impact = state.in_impact;
+        sim.lo = state.lo;
+        sim.hi = state.hi;
+        sim.tail = Tail {
+            since: state.tail_since.clone(),
+            x: state.tail_x.clone(),
+            rate: state.tail_rate.clone(),
+            boundary: state.tail_boundary,
+            kinetic: state.tail_kinetic,
+        };
+        sim.tracker = state.tracker.clone();
+        sim.e0 = state.e0;
+        sim.e_checked = state.e_checked;
+        sim.max_drift = state.max_drift;
+        sim.grain_steps = state.grain_steps;
+        sim.max_width = state.max_width;
+        sim
+    }
+
+    /// Hash of the physical state: time, step count, step size and every stored value of
+    /// every grain (frozen grains at their current, replayed position). Independent of the
+    /// active-region bookkeeping, so an active-region run and a full run can be compared.
+    pub fn digest(&self) -> u64 {
+        let mut h = Digest::default();
+        h.f64(self.t);
+        h.word(self.steps);
+        h.f64(self.dt);
+        for (i, a) in self.core.arrays().iter().enumerate() {
+            for (k, &x) in a.iter().enumerate() {
+                h.f64(if i == 0 && k < self.lo {
+                    self.position(k)
+                } else {
+                    x
+                });
+            }
+        }
+        h.finish()
+    }
+}

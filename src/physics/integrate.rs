@@ -1,0 +1,140 @@
+//! Time-stepping kernels for a 1-D nearest-neighbour chain of unit masses, shared by every
+//! chain configuration: the force model comes in through [`Contacts`], monomorphised, so each
+//! kernel is compiled once per contact law and preload with no per-grain branching.
+//!
+//! Conventions: grain k has displacement u_k and acceleration a_k = G_{k-1} − G_k, where G_j
+//! is the force of contact j (between grains j and j+1); G_{-1} = 0 (free struck end) and the
+//! contact right of the last grain is [`Contacts::end`]. Kernels integrate only the grains of
+//! a [`Span`]; outside it grains are exactly at rest (ahead) or in exact free flight (behind),
+//! and the caller guarantees the span-boundary contacts carry exactly zero force.
+
+pub mod avec;
+pub mod dop853;
+pub mod gear6;
+pub mod rk4;
+pub mod verlet;
+
+/// The forces of a chain's contacts, relative to its exact static state.
+pub trait Contacts: Send + Sync + 'static {
+    /// `g[i] = G_{j0+i}` from `u[i]`, `u[i+1]`; `u.len() == g.len() + 1`.
+    fn block(&self, g: &mut [f64], u: &[f64], j0: usize);
+    /// Force of contact `j` from the displacements of its two grains.
+    fn contact(&self, j: usize, ul: f64, ur: f64) -> f64;
+    /// Force of the contact right of the last grain (a wall); 0 for a free end.
+    fn end(&self, u_last: f64) -> f64;
+    /// Σ of contact potentials (relative to the static state, including the work of the
+    /// external loads) over the `u.len() - 1` contacts starting at `j0`.
+    fn energy(&self, u: &[f64], j0: usize) -> f64;
+    /// Potential of the end (wall) contact.
+    fn end_energy(&self, u_last: f64) -> f64;
+    /// True when an open contact exerts exactly zero force (no preload): grains that lost
+    /// every contact then fly freely, which the active-region logic exploits.
+    fn free_when_open(&self) -> bool;
+}
+
+/// The grains a step integrates: `lo..hi` of `n`.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub struct Span {
+    pub lo: usize,
+    pub hi: usize,
+    pub n: usize,
+}
+
+impl Span {
+    pub fn full(n: usize) -> Span {
+        Span { lo: 0, hi: n, n }
+    }
+    /// Force of the contact right of grain `hi - 1`: the chain's end if the span reaches it,
+    /// else a contact with a grain exactly at rest, which is exactly zero.
+    #[inline(always)]
+    pub fn right_force<C: Contacts>(&self, c: &C, u_last: f64) -> f64 {
+        if self.hi == self.n {
+            c.end(u_last)
+        } else {
+            0.0
+        }
+    }
+}
+
+/// Cache block of the fused sweeps (grains): the block's six Gear arrays stay in L1.
+pub const BLOCK: usize = 128;
+
+/// Accelerations `a[k]` for `k` in the span from displacements `u`, with `g` as scratch
+/// (length ≥ span width). Same arithmetic as the fused sweeps: a = left − right.
+#[inline(always)]
+pub fn accel<C: Contacts>(c: &C, u: &[f64], a: &mut [f64], g: &mut [f64], span: Span) {
+    let (lo, hi) = (span.lo, span.hi);
+    let m = hi - lo;
+    if m == 0 {
+        return;
+    }
+    c.block(&mut g[..m - 1], &u[lo..hi], lo);
+    let right = span.right_force(c, u[hi - 1]);
+    let a = &mut a[lo..hi];
+    let g = &g[..m];
+    let mut left = 0.0;
+    for i in 0..m - 1 {
+        a[i] = left - g[i];
+        left = g[i];
+    }
+    a[m - 1] = left - right;
+}
+
+static SIMD: std::sync::atomic::AtomicBool = std::sync::atomic::AtomicBool::new(true);
+
+/// Allow (default) or forbid the AVX2/AVX-512 variants of the kernels. Results are the same
+/// bits either way (tests check it); this exists to prove that and to measure the gain.
+pub fn set_simd(enabled: bool) {
+    SIMD.store(enabled, std::sync::atomic::Ordering::Relaxed);
+}
+
+#[inline(always)]
+pub(crate) fn simd_allowed() -> bool {
+    SIMD.load(std::sync::atomic::Ordering::Relaxed)
+}
+
+/// Defines `pub fn $name` that runs `$body` compiled for AVX-512 or AVX2 when the CPU has it
+/// (detected at run time), else for the baseline target. Rust never contracts a*b+c into an
+/// FMA and `sqrt` is correctly rounded, so every variant produces the same bits; only the
+/// vector width differs. (No `-C target-cpu=native` needed, and the binary stays portable.)
+macro_rules! dispatch_simd {
+    ($(#[$m:meta])* pub fn $name:ident<$C:ident>($($arg:ident : $ty:ty),* $(,)?) $body:block) => {
+        $(#[$m])*
+        #[allow(clippy::too_many_arguments)]
+        pub fn $name<$C: $crate::physics::integrate::Contacts>($($arg: $ty),*) {
+            #[inline(always)]
+            #[allow(clippy::too_many_arguments)]
+            fn body<$C: $crate::physics::integrate::Contacts>($($arg: $ty),*) $body
+            #[cfg(target_arch = "x86_64")]
+            #[target_feature(enable = "avx512f,avx512vl,avx512dq,avx2,fma")]
+            #[allow(clippy::too_many_arguments)]
+            unsafe fn body_avx512<$C: $crate::physics::integrate::Contacts>($($arg: $ty),*) {
+                body($($arg),*)
+            }
+            #[cfg(target_arch = "x86_64")]
+            #[target_feature(enable = "avx2,fma")]
+            #[allow(clippy::too_many_arguments)]
+            unsafe fn body_avx2<$C: $crate::physics::integrate::Contacts>($($arg: $ty),*) {
+                body($($arg),*)
+            }
+            #[cfg(target_arch = "x86_64")]
+            if $crate::physics::integrate::simd_allowed() {
+                if std::arch::is_x86_feature_detected!("avx512f")
+                    && std::arch::is_x86_feature_detected!("avx512vl")
+                    && std::arch::is_x86_feature_detected!("avx512dq")
+                {
+                    // SAFETY: the features were detected on this CPU.
+                    return unsafe { body_avx512($($arg),*) };
+                }
+                if std::arch::is_x86_feature_detected!("avx2")
+                    && std::arch::is_x86_feature_detected!("fma")
+                {
+                    // SAFETY: the features were detected on this CPU.
+                    return unsafe { body_avx2($($arg),*) };
+                }
+            }
+            body($($arg),*)
+        }
+    };
+}
+pub(crate) use dispatch_simd;

@@ -1,0 +1,132 @@
+//! Gear's sixth-order predictor-corrector for x'' = a(x), in scaled (Nordsieck) form, as one
+//! fused cache-blocked sweep: predict a block, compute its contact forces from predicted
+//! positions, correct it (lagging one grain, whose right contact needs the next block).
+//!
+//! Scaled derivatives r_n = x^{(n)} dt^n / n!, n = 0..5. Predictor: the Taylor (Pascal)
+//! step r_n ← Σ_{m≥n} C(m,n) r_m. Corrector: D = a(x_pred) dt²/2 − r2_pred,
+//! r_n ← r_n + α_n D with α = (α0, 251/360, 1, 11/18, 1/6, 1/60); r2 is set to a dt²/2
+//! directly (α2 = 1). In the thesis' unscaled form C_{n+1} = α_n n!/dt^n · dt²/2, which gives
+//! its C2..C6 and C1 = α0 dt²/2 = 3dt²/40 for α0 = 3/20.
+//!
+//! Products are fused (`mul_add`: one rounding, exactly specified, so every CPU and every
+//! vector width gives the same bits; on CPUs without FMA it is a slow libm call).
+
+use super::avec::AVec;
+use super::{BLOCK, Span, dispatch_simd};
+
+/// Scaled 3rd..5th derivatives below this are set to exactly 0 by [`flush`], which the
+/// caller runs every [`FLUSH_EVERY`] steps. Without it, a grain in free flight (a = 0) has
+/// them decay (the corrector's free-flight map is nilpotent, but rounding leaves residues
+/// ~1e-16 of the previous size every 3 steps) into the subnormal range, where they settle
+/// in a ±5e-324 limit cycle: ~3x slower arithmetic, and never an exact free flight. In 16
+/// steps a value ≥ 1e-150 cannot decay below ~1e-240, so no subnormal ever arises.
+/// Legitimate values are ≥ ~1e-110 (forces are 0 or ≥ 1e-75, see `law::D_MIN`), so this
+/// changes nothing physical. It replaces the FTZ/DAZ mode the C peer sets (Rust code may
+/// not change MXCSR), at ~1/16 of a pass over three arrays.
+pub const FLUSH: f64 = 1e-150;
+pub const FLUSH_EVERY: u64 = 16;
+
+/// Zeroes the numerical dust in r3..r5 of grains lo..hi.
+pub fn flush(r: &mut [AVec; 6], lo: usize, hi: usize) {
+    for rn in &mut r[3..] {
+        for x in &mut rn[lo..hi] {
+            *x = if x.abs() < FLUSH { 0.0 } else { *x };
+        }
+    }
+}
+
+/// α for the given α0.
+pub fn alphas(alpha0: f64) -> [f64; 6] {
+    [
+        alpha0,
+        251.0 / 360.0,
+        1.0,
+        11.0 / 18.0,
+        1.0 / 6.0,
+        1.0 / 60.0,
+    ]
+}
+
+/// Where grain `k` will be after the predictor (same arithmetic, same bits, as the sweep).
+#[inline]
+pub fn predicted_position(r: &[AVec; 6], k: usize) -> f64 {
+    r[0][k] + r[1][k] + r[2][k] + r[3][k] + r[4][k] + r[5][k]
+}
+
+/// Change the step from dt_old to dt_new = q·dt_old: r_n = x^{(n)} dt^n/n! scales as q^n,
+/// so the Nordsieck vector keeps describing the same Taylor polynomial.
+pub fn rescale(r: &mut [AVec; 6], lo: usize, hi: usize, q: f64) {
+    let mut qn = 1.0;
+    for rn in r.iter_mut().skip(1) {
+        qn *= q;
+        for x in &mut rn[lo..hi] {
+            *x *= qn;
+        }
+    }
+}
+
+dispatch_simd! {
+    /// One Gear step of the grains in `span`; `h2 = dt²/2`.
+    pub fn step<C>(c: &C, r: &mut [AVec; 6], span: Span, h2: f64, al: &[f64; 6]) {
+        let [r0, r1, r2, r3, r4, r5] = r;
+        let (lo, hi) = (span.lo, span.hi);
+        if hi <= lo {
+            return;
+        }
+        let (a0, a1, a3, a4, a5) = (al[0], al[1], al[3], al[4], al[5]);
+        let mut fb = [0.0f64; BLOCK + 2];
+        let mut carry = 0.0;
+        let mut st = lo;
+        while st < hi {
+            let en = (st + BLOCK).min(hi);
+            {
+                let n = en - st;
+                let (p0, p1, p2) = (&mut r0[st..en], &mut r1[st..en], &mut r2[st..en]);
+                let (p3, p4, p5) = (&mut r3[st..en], &mut r4[st..en], &r5[st..en]);
+                for k in 0..n {
+                    let (x0, x1, x2, x3, x4, x5) = (p0[k], p1[k], p2[k], p3[k], p4[k], p5[k]);
+                    p0[k] = x0 + x1 + x2 + x3 + x4 + x5;
+                    p1[k] = 5.0f64.mul_add(x5, 4.0f64.mul_add(x4, 3.0f64.mul_add(x3, 2.0f64.mul_add(x2, x1))));
+                    p2[k] = 10.0f64.mul_add(x5, 6.0f64.mul_add(x4, 3.0f64.mul_add(x3, x2)));
+                    p3[k] = 10.0f64.mul_add(x5, 4.0f64.mul_add(x4, x3));
+                    p4[k] = 5.0f64.mul_add(x5, x4);
+                }
+            }
+            let c0 = if st > lo { st - 1 } else { lo };
+            let nc = en - 1 - c0;
+            fb[0] = carry;
+            c.block(&mut fb[1..1 + nc], &r0[c0..en], c0);
+            {
+                let f = &fb[..nc + 1];
+                let e = c0 + nc;
+                let (q0, q1, q2) = (&mut r0[c0..e], &mut r1[c0..e], &mut r2[c0..e]);
+                let (q3, q4, q5) = (&mut r3[c0..e], &mut r4[c0..e], &mut r5[c0..e]);
+                for j in 0..nc {
+                    let a = f[j] - f[j + 1];
+                    let ah = a * h2;
+                    let d = ah - q2[j];
+                    q0[j] = a0.mul_add(d, q0[j]);
+                    q1[j] = a1.mul_add(d, q1[j]);
+                    q2[j] = ah;
+                    q3[j] = a3.mul_add(d, q3[j]);
+                    q4[j] = a4.mul_add(d, q4[j]);
+                    q5[j] = a5.mul_add(d, q5[j]);
+                }
+            }
+            if nc > 0 {
+                carry = fb[nc];
+            }
+            st = en;
+        }
+        let k = hi - 1;
+        let a = carry - span.right_force(c, r0[k]);
+        let ah = a * h2;
+        let d = ah - r2[k];
+        r0[k] = a0.mul_add(d, r0[k]);
+        r1[k] = a1.mul_add(d, r1[k]);
+        r2[k] = ah;
+        r3[k] = a3.mul_add(d, r3[k]);
+        r4[k] = a4.mul_add(d, r4[k]);
+        r5[k] = a5.mul_add(d, r5[k]);
+    }
+}

@@ -1,0 +1,57 @@
+//! Velocity Verlet (kick–drift–force–kick) as one fused cache-blocked sweep, like Gear's:
+//! half kick + drift a block, forces from the new positions, second half kick lagging a grain.
+//! Symplectic and time-reversible; second order. Products are fused (`mul_add`, see gear6).
+
+use super::{BLOCK, Span, dispatch_simd};
+
+/// Where grain `k` will be after this step's drift (same arithmetic as the sweep).
+#[inline]
+pub fn predicted_position(x: &[f64], v: &[f64], a: &[f64], k: usize, dt: f64) -> f64 {
+    dt.mul_add((0.5 * dt).mul_add(a[k], v[k]), x[k])
+}
+
+dispatch_simd! {
+    /// One step of the grains in `span`; `acc` holds a(x) of the current positions.
+    pub fn step<C>(c: &C, x: &mut [f64], v: &mut [f64], acc: &mut [f64], span: Span, dt: f64) {
+        let (lo, hi) = (span.lo, span.hi);
+        if hi <= lo {
+            return;
+        }
+        let hdt = 0.5 * dt;
+        let mut fb = [0.0f64; BLOCK + 2];
+        let mut carry = 0.0;
+        let mut st = lo;
+        while st < hi {
+            let en = (st + BLOCK).min(hi);
+            {
+                let (px, pv, pa) = (&mut x[st..en], &mut v[st..en], &acc[st..en]);
+                for k in 0..en - st {
+                    let vh = hdt.mul_add(pa[k], pv[k]);
+                    pv[k] = vh;
+                    px[k] = dt.mul_add(vh, px[k]);
+                }
+            }
+            let c0 = if st > lo { st - 1 } else { lo };
+            let nc = en - 1 - c0;
+            fb[0] = carry;
+            c.block(&mut fb[1..1 + nc], &x[c0..en], c0);
+            {
+                let f = &fb[..nc + 1];
+                let (qv, qa) = (&mut v[c0..c0 + nc], &mut acc[c0..c0 + nc]);
+                for j in 0..nc {
+                    let a = f[j] - f[j + 1];
+                    qa[j] = a;
+                    qv[j] = hdt.mul_add(a, qv[j]);
+                }
+            }
+            if nc > 0 {
+                carry = fb[nc];
+            }
+            st = en;
+        }
+        let k = hi - 1;
+        let a = carry - span.right_force(c, x[k]);
+        acc[k] = a;
+        v[k] = hdt.mul_add(a, v[k]);
+    }
+}

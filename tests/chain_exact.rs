@@ -1,0 +1,167 @@
+//! Bit-level guarantees of the chain engine: exact static states, the active region being
+//! identical to integrating every grain, and bit-exact restarts.
+
+use grainline::physics::chain::params::{ChainObserve, ChainParams, IntegratorParams, Method};
+use grainline::physics::chain::{ChainSim, ChainState};
+use grainline::physics::integrate::set_simd;
+
+fn sim(chain: &ChainParams, method: Method, dt: f64, active: bool) -> ChainSim {
+    let integ = IntegratorParams {
+        active_region: active,
+        ..IntegratorParams::new(method, dt)
+    };
+    let obs = ChainObserve {
+        snapshots: vec![5.0, 20.0],
+        ..ChainObserve::for_grains(chain.grains)
+    };
+    ChainSim::new(chain, &integ, &obs)
+}
+
+fn cases(n: usize) -> Vec<(&'static str, ChainParams)> {
+    vec![
+        ("sonic vacuum", ChainParams::sonic_vacuum(n, 1e-5)),
+        (
+            "sonic vacuum B=4 wall",
+            ChainParams {
+                bottom_wall: true,
+                ..ChainParams::sonic_vacuum(n, 4.0)
+            },
+        ),
+        ("precompression", ChainParams::precompressed(n, 4.0, 0.1)),
+        ("gravity", ChainParams::column(n, 1e-5, 1e-3)),
+    ]
+}
+
+#[test]
+fn static_states_have_exactly_zero_acceleration() {
+    for (name, chain) in cases(500) {
+        for m in Method::ALL {
+            let s = sim(&chain, m, 1e-3, false);
+            let a = s.accelerations();
+            assert!(
+                a.iter().all(|&x| x == 0.0),
+                "{name} {m:?}: {:?}",
+                a.iter().find(|&&x| x != 0.0)
+            );
+            assert_eq!(s.energy(), 0.5, "{name}");
+        }
+    }
+}
+
+/// Ahead of the pulse grains stay exactly at rest (no creeping precursor, no subnormals).
+#[test]
+fn grains_ahead_stay_exactly_at_rest_and_no_subnormals_appear() {
+    for (name, chain) in cases(400) {
+        let mut s = sim(&chain, Method::Gear6, 1e-3, false);
+        s.run_until(60.0, 100).unwrap();
+        let p = s.pulse_grain();
+        let st = s.state();
+        for a in &st.arrays {
+            assert!(
+                a[p + 20..].iter().all(|&x| x == 0.0),
+                "{name}: motion far ahead of the pulse at {p}"
+            );
+            assert!(
+                !a.iter().any(|x| x.is_subnormal()),
+                "{name}: subnormal in the state"
+            );
+        }
+    }
+}
+
+/// The active region (front cut + exact free flight of the tail) gives the same bits as
+/// integrating all N = 2000 grains, for every configuration and method, including the state
+/// digest after the pulse has run ~100 grains and the summaries.
+#[test]
+fn active_region_is_bit_identical_to_the_full_chain() {
+    for (name, chain) in cases(2000) {
+        for (m, dt, t) in [
+            (Method::Gear6, 1e-3, 100.0),
+            (Method::Verlet, 1e-3, 80.0),
+            (Method::Rk4, 4e-3, 30.0),
+            (Method::Dop853, 1e-2, 30.0),
+        ] {
+            let mut full = sim(&chain, m, dt, false);
+            let mut act = sim(&chain, m, dt, true);
+            full.run_until(t, 100).unwrap();
+            act.run_until(t, 100).unwrap();
+            assert_eq!(full.steps(), act.steps(), "{name} {m:?}");
+            assert_eq!(full.digest(), act.digest(), "{name} {m:?}");
+            assert_eq!(full.positions(), act.positions(), "{name} {m:?}");
+            let (sf, sa) = (full.summary(), act.summary());
+            assert_eq!(sf.arrival_times, sa.arrival_times, "{name} {m:?}");
+            assert_eq!(sf.snapshots, sa.snapshots, "{name} {m:?}");
+            assert!(
+                sa.active.work_fraction < 0.2,
+                "{name} {m:?}: {:?}",
+                sa.active
+            );
+            if name.starts_with("sonic") && matches!(m, Method::Gear6 | Method::Verlet) {
+                eprintln!("{name} {m:?}: {:?}", sa.active);
+            }
+        }
+    }
+}
+
+#[test]
+fn simd_and_scalar_kernels_give_the_same_bits() {
+    let chain = ChainParams::precompressed(300, 4.0, 0.1);
+    for m in [Method::Gear6, Method::Verlet] {
+        let mut a = sim(&chain, m, 1e-3, false);
+        a.run_until(20.0, 0).unwrap();
+        set_simd(false);
+        let mut b = sim(&chain, m, 1e-3, false);
+        b.run_until(20.0, 0).unwrap();
+        set_simd(true);
+        assert_eq!(a.digest(), b.digest(), "{m:?}");
+    }
+}
+
+/// state() → JSON → from_state() and N more steps == N more steps straight, bit for bit,
+/// with the active region on (frozen tail and all) and with impact steps pending.
+#[test]
+fn state_round_trip_is_bit_exact() {
+    for (name, chain) in cases(600) {
+        for m in Method::ALL {
+            let mut integ = IntegratorParams::new(m, 2e-3);
+            integ.impact = Some(grainline::physics::chain::params::ImpactSteps {
+                until: 30.0,
+                dt: 5e-4,
+            });
+            let obs = ChainObserve {
+                snapshots: vec![10.0, 40.0],
+                ..ChainObserve::for_grains(600)
+            };
+            let mut a = ChainSim::new(&chain, &integ, &obs);
+            a.run_until(20.0, 50).unwrap();
+            let json = serde_json::to_string(&a.state()).unwrap();
+            let st: ChainState = serde_json::from_str(&json).unwrap();
+            let mut b = ChainSim::from_state(&chain, &integ, &obs, &st);
+            assert_eq!(a.digest(), b.digest(), "{name} {m:?}");
+            a.run_until(60.0, 50).unwrap();
+            b.run_until(60.0, 50).unwrap();
+            assert_eq!(a.digest(), b.digest(), "{name} {m:?}");
+            assert_eq!(a.summary(), b.summary(), "{name} {m:?}");
+        }
+    }
+}
+
+/// Switching from the impact step to the main step rescales Gear's derivatives: the
+/// result must agree with a run at the small step throughout (to the method's accuracy).
+#[test]
+fn gear_impact_steps_switch_consistently() {
+    let chain = ChainParams::sonic_vacuum(100, 1e-5);
+    let mut integ = IntegratorParams::new(Method::Gear6, 1e-2);
+    integ.impact = Some(grainline::physics::chain::params::ImpactSteps {
+        until: 5.0,
+        dt: 1e-3,
+    });
+    let mut a = ChainSim::new(&chain, &integ, &ChainObserve::for_grains(100));
+    a.run_until(60.0, 100).unwrap();
+    let mut b = sim(&chain, Method::Gear6, 1e-3, true);
+    b.run_until(a.time(), 100).unwrap();
+    let (sa, sb) = (a.summary(), b.summary());
+    assert!(sa.max_energy_drift < 1e-7, "{}", sa.max_energy_drift);
+    let rel = (sa.pulse_speed.unwrap() / sb.pulse_speed.unwrap() - 1.0).abs();
+    assert!(rel < 1e-5, "{rel}");
+}
