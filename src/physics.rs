@@ -3,3 +3,4 @@
 
 pub mod chain;
 pub mod gas;
+pub mod integrate;
