@@ -1,5 +1,6 @@
 //! Builds the Simulation a scene calls for (chain or gas engine), fresh or from a keyframe.
 
+use super::chain_run::ChainRun;
 use super::gas_run::GasRun;
 use super::simulation::Simulation;
 use crate::scene::{Scene, System};
@@ -36,6 +37,5 @@ pub fn restore(scene: &Scene, state: &[u8]) -> Result<Box<dyn Simulation>, Build
 
 /// The binary collision approximation's pulse speed for a chain scene (None for a gas).
 pub fn bca_speed(scene: &Scene) -> Option<f64> {
-    let _ = scene;
-    None
+    scene.chain().and_then(super::chain_run::bca_speed)
 }

@@ -1,0 +1,190 @@
+//! The chain engine as a `Simulation`: one frame per integrator step, the pulse-speed fit set
+//! against the binary collision approximation in the summary.
+
+use super::frame::{ChainFrame, Frame, Live, Snapshot};
+use super::simulation::{Simulation, Steer, Unstable};
+use crate::physics::bca;
+use crate::physics::chain::observe::speed_fit;
+use crate::physics::chain::{ChainSim, ChainState};
+use crate::scene::{ChainSetup, Scene};
+
+pub struct ChainRun {
+    pub sim: ChainSim,
+    setup: ChainSetup,
+    t_end: f64,
+    digest: u64,
+    bca: Bca,
+}
+
+/// The BCA's prediction for this chain, computed once.
+#[derive(Clone, Debug)]
+enum Bca {
+    /// Constant speed (sonic vacuum, constant precompression).
+    Uniform(f64),
+    /// Arrival time at each grain (0-based) of a column under gravity.
+    Column(Vec<f64>),
+}
+
+impl Bca {
+    fn of(setup: &ChainSetup) -> Bca {
+        let c = &setup.chain;
+        match (c.precompression, c.gravity) {
+            (_, Some(g)) => Bca::Column(bca::gravity(c.b, g, c.grains).grains.iter().map(|r| r.arrival).collect()),
+            (Some(d), None) => Bca::Uniform(bca::precompressed(c.b, d).speed),
+            (None, None) => Bca::Uniform(bca::sonic(c.b).speed),
+        }
+    }
+
+    /// Speed over grains [lo, hi): the same least-squares fit as the simulation's.
+    fn speed(&self, lo: usize, hi: usize) -> Option<f64> {
+        match self {
+            Bca::Uniform(c) => Some(*c),
+            Bca::Column(a) => {
+                let pts: Vec<(f64, f64)> = (lo..hi.min(a.len())).map(|k| (a[k], k as f64)).collect();
+                speed_fit(&pts)
+            }
+        }
+    }
+}
+
+/// A word-at-a-time multiply–xorshift hash (it runs on every step).
+fn mix(mut h: u64, words: &[u64]) -> u64 {
+    for &w in words {
+        h = (h ^ w).wrapping_mul(0x9e37_79b9_7f4a_7c15);
+        h ^= h >> 29;
+    }
+    h
+}
+
+#[derive(serde::Serialize, serde::Deserialize)]
+struct Keyframe {
+    state: ChainState,
+    digest: u64,
+}
+
+impl ChainRun {
+    pub fn new(scene: &Scene, setup: &ChainSetup) -> Self {
+        let sim = ChainSim::new(&setup.chain, &setup.integrator, &setup.observe);
+        let digest = sim.digest();
+        ChainRun { sim, setup: setup.clone(), t_end: scene.run.t_end.unwrap_or(f64::INFINITY), digest, bca: Bca::of(setup) }
+    }
+
+    pub fn restore(scene: &Scene, setup: &ChainSetup, bytes: &[u8]) -> Result<Self, String> {
+        let k: Keyframe = postcard::from_bytes(bytes).map_err(|e| format!("not a chain keyframe: {e}"))?;
+        if k.state.grains != setup.chain.grains {
+            return Err(format!("keyframe has {} grains, the scene {}", k.state.grains, setup.chain.grains));
+        }
+        let sim = ChainSim::from_state(&setup.chain, &setup.integrator, &setup.observe, &k.state);
+        Ok(ChainRun { sim, setup: setup.clone(), t_end: scene.run.t_end.unwrap_or(f64::INFINITY), digest: k.digest, bca: Bca::of(setup) })
+    }
+
+    /// BCA speed over the simulation's fit window.
+    pub fn bca_speed(&self) -> Option<f64> {
+        let (lo, hi) = self.fit_window();
+        self.bca.speed(lo, hi)
+    }
+
+    fn fit_window(&self) -> (usize, usize) {
+        let n = self.setup.chain.grains;
+        let lo = self.setup.observe.fit_skip.min(n);
+        (lo, n.saturating_sub(self.setup.observe.fit_tail).max(lo))
+    }
+}
+
+/// The BCA speed a chain scene predicts over its fit window (for studies).
+pub fn bca_speed(setup: &ChainSetup) -> Option<f64> {
+    let n = setup.chain.grains;
+    let lo = setup.observe.fit_skip.min(n);
+    Bca::of(setup).speed(lo, n.saturating_sub(setup.observe.fit_tail).max(lo))
+}
+
+impl Simulation for ChainRun {
+    /// The frame digest chains the previous one with this step's time, energy and pulse: the
+    /// energy sums over every moving grain, so any difference in the state shows at once.
+    /// Keyframes carry the full state (and `ChainSim::digest` of all of it).
+    fn step(&mut self) -> Frame {
+        self.sim.step();
+        let (step, t, energy) = (self.sim.steps(), self.sim.time(), self.sim.energy());
+        let (pulse, vmax) = (self.sim.pulse_grain() as u32, self.sim.max_velocity());
+        self.digest = mix(self.digest, &[step, t.to_bits(), energy.to_bits(), u64::from(pulse), vmax.to_bits()]);
+        Frame::Chain(ChainFrame { step, t, energy, pulse_grain: pulse, max_velocity: vmax, digest: self.digest })
+    }
+    fn index(&self) -> u64 {
+        self.sim.steps()
+    }
+    fn time(&self) -> f64 {
+        self.sim.time()
+    }
+    fn finished(&self) -> bool {
+        self.sim.time() >= self.t_end * (1.0 - 1e-12)
+    }
+    fn guard(&self) -> Result<(), Unstable> {
+        self.sim.guard().map_err(|e| Unstable(e.to_string()))
+    }
+    fn keyframe(&self) -> Vec<u8> {
+        postcard::to_allocvec(&Keyframe { state: self.sim.state(), digest: self.digest }).expect("chain state serialises")
+    }
+    fn snapshot(&self) -> Snapshot {
+        Snapshot {
+            index: self.sim.steps(),
+            t: self.sim.time(),
+            positions: self.sim.positions(),
+            velocities: self.sim.velocities(),
+            profile: Vec::new(),
+            extent: self.setup.chain.grains as f64,
+        }
+    }
+    fn live(&self) -> Live {
+        let e = self.sim.energy();
+        let e0 = self.sim.initial_energy();
+        let s = self.sim.summary();
+        let bca = self.bca_speed().unwrap_or(f64::NAN);
+        let c = s.pulse_speed.unwrap_or(f64::NAN);
+        vec![
+            ("pulse_grain", self.sim.pulse_grain() as f64),
+            ("max_velocity", self.sim.max_velocity()),
+            ("pulse_speed", c),
+            ("bca_speed", bca),
+            ("rel_error", ((bca - c) / bca).abs()),
+            ("energy", e),
+            ("energy_drift", (e - e0) / e0),
+            ("dt", self.sim.dt()),
+        ]
+    }
+    fn summary(&self) -> serde_json::Value {
+        let s = self.sim.summary();
+        let mut v = serde_json::to_value(&s).expect("summary serialises");
+        let bca = self.bca_speed();
+        if let Some(o) = v.as_object_mut() {
+            o.insert("bca_speed".into(), bca.into());
+            let rel = match (bca, s.pulse_speed) {
+                (Some(b), Some(c)) => Some(((b - c) / b).abs()),
+                _ => None,
+            };
+            o.insert("rel_error".into(), rel.into());
+            o.insert("method".into(), self.setup.integrator.method.name().into());
+            o.insert("dt".into(), self.setup.integrator.dt.into());
+            if let Bca::Column(_) = self.bca {
+                let w = self.setup.observe.local_window.max(2);
+                let table: Vec<serde_json::Value> = s
+                    .local_speeds
+                    .iter()
+                    .map(|&(center, c)| {
+                        let lo = (center - 0.5 * (w - 1) as f64).round() as usize;
+                        let b = self.bca.speed(lo, lo + w);
+                        serde_json::json!({"grain": center, "speed": c, "bca_speed": b,
+                            "rel_error": b.map(|b| ((b - c) / b).abs())})
+                    })
+                    .collect();
+                o.insert("local_speed_table".into(), table.into());
+            }
+        }
+        v
+    }
+    fn steer(&mut self, change: &Steer) -> Result<(), String> {
+        Err(format!("{} does not apply to a chain", change.describe()))
+    }
+    fn grains(&self) -> usize {
+        self.setup.chain.grains
+    }
+}
