@@ -1,0 +1,53 @@
+#!/usr/bin/env bash
+# Side-by-side speed of the chain engine against the C peer (../shared/peers/chain_gear6.c):
+# same N, steps, dt; REPS repeats each (default 5); medians; ratios = grainline / C speed
+# (> 1: grainline faster). Wall and CPU are both affected by other load on the machine.
+#   scripts/bench-chain.sh            # all cases
+#   REPS=3 QUICK=1 scripts/bench-chain.sh   # fewer/shorter runs
+set -euo pipefail
+cd "$(dirname "$0")/.."
+PEERS=${PEERS:-../shared/peers}
+REPS=${REPS:-5}
+OUT=${OUT:-target/bench-chain}
+mkdir -p "$OUT"
+gcc -O3 -march=native -mprefer-vector-width=512 -fno-math-errno -o "$OUT/chain_gear6" "$PEERS/chain_gear6.c" -lm
+BIN=$(cargo bench --bench chain --no-run --message-format=json 2>/dev/null |
+  python3 -c 'import sys,json
+for l in sys.stdin:
+    m=json.loads(l)
+    if m.get("reason")=="compiler-artifact" and m.get("executable") and m["target"]["name"]=="chain": print(m["executable"])' | tail -1)
+C="$OUT/chain_gear6"
+S=${QUICK:+1}
+steps() { if [ -n "$S" ]; then echo $(( $1 / 5 )); else echo "$1"; fi; }
+
+# case name | C args | grainline args
+CASES=(
+  "gear6 N=1000 dt=1e-3 (active off)|1000 $(steps 500000) --dt 1e-3 --c0 20|gear6 1000 --steps $(steps 500000) --dt 1e-3 --active 0"
+  "gear6 N=1e5 dt=1e-3 (active off)|100000 $(steps 5000) --dt 1e-3 --c0 20|gear6 100000 --steps $(steps 5000) --dt 1e-3 --active 0"
+  "verlet N=1000 dt=2e-4 (active off)|1000 $(steps 500000) --dt 2e-4 --verlet|verlet 1000 --steps $(steps 500000) --dt 2e-4 --active 0"
+  "problem N=1000 B=1e-5 dt=1e-3 t_end=1000: C full vs grainline active|1000 0 --tend 1000 --dt 1e-3 --c0 20|gear6 1000 --tend 1000 --dt 1e-3 --active 1"
+)
+
+median() { python3 -c 'import sys,statistics; print(statistics.median(float(x) for x in sys.argv[1:]))' "$@"; }
+field() { python3 -c 'import sys,json; print(json.loads(sys.argv[1])[sys.argv[2]])' "$1" "$2"; }
+
+printf '%-72s %12s %12s %8s\n' case "C wall s" "rust wall s" ratio
+for c in "${CASES[@]}"; do
+  IFS='|' read -r name cargs rargs <<<"$c"
+  cw=(); rw=()
+  for _ in $(seq "$REPS"); do
+    # shellcheck disable=SC2086
+    cj=$("$C" $cargs); echo "$cj" >>"$OUT/c.jsonl"; cw+=("$(field "$cj" wall_s)")
+    # shellcheck disable=SC2086
+    rj=$("$BIN" $rargs); echo "$rj" >>"$OUT/rust.jsonl"; rw+=("$(field "$rj" wall_s)")
+  done
+  cm=$(median "${cw[@]}"); rm_=$(median "${rw[@]}")
+  printf '%-72s %12.4f %12.4f %8.3f\n' "$name" "$cm" "$rm_" "$(python3 -c "print($cm/$rm_)")"
+done
+
+# Crossing time of N = 1e6 (sonic vacuum, small steps through the impact, then dt = 1e-2).
+# Capped by MAX_CROSS_S (default 120 s) with a partial run: it reports the pulse position.
+if [ -z "${SKIP_CROSS:-}" ]; then
+  echo "N=1e6 crossing (grainline, gear6, active region on), partial run to t=${CROSS_T:-20000}:"
+  "$BIN" gear6 1000000 --tend "${CROSS_T:-20000}" --dt 1e-2 --active 1 --impact-until 2 --impact-dt 1e-3
+fi
