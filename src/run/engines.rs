@@ -17,9 +17,7 @@ pub enum BuildError {
 pub fn build(scene: &Scene) -> Result<Box<dyn Simulation>, BuildError> {
     match &scene.system {
         System::Gas(g) => Ok(Box::new(GasRun::new(scene, g))),
-        System::Chain(_) => Err(BuildError::Unsupported(
-            "no chain engine in this build yet".into(),
-        )),
+        System::Chain(c) => Ok(Box::new(ChainRun::new(scene, c))),
     }
 }
 
@@ -29,8 +27,8 @@ pub fn restore(scene: &Scene, state: &[u8]) -> Result<Box<dyn Simulation>, Build
         System::Gas(g) => Ok(Box::new(
             GasRun::restore(scene, g, state).map_err(BuildError::BadKeyframe)?,
         )),
-        System::Chain(_) => Err(BuildError::Unsupported(
-            "no chain engine in this build yet".into(),
+        System::Chain(c) => Ok(Box::new(
+            ChainRun::restore(scene, c, state).map_err(BuildError::BadKeyframe)?,
         )),
     }
 }
