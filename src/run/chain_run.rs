@@ -29,7 +29,13 @@ impl Bca {
     fn of(setup: &ChainSetup) -> Bca {
         let c = &setup.chain;
         match (c.precompression, c.gravity) {
-            (_, Some(g)) => Bca::Column(bca::gravity(c.b, g, c.grains).grains.iter().map(|r| r.arrival).collect()),
+            (_, Some(g)) => Bca::Column(
+                bca::gravity(c.b, g, c.grains)
+                    .grains
+                    .iter()
+                    .map(|r| r.arrival)
+                    .collect(),
+            ),
             (Some(d), None) => Bca::Uniform(bca::precompressed(c.b, d).speed),
             (None, None) => Bca::Uniform(bca::sonic(c.b).speed),
         }
@@ -40,7 +46,8 @@ impl Bca {
         match self {
             Bca::Uniform(c) => Some(*c),
             Bca::Column(a) => {
-                let pts: Vec<(f64, f64)> = (lo..hi.min(a.len())).map(|k| (a[k], k as f64)).collect();
+                let pts: Vec<(f64, f64)> =
+                    (lo..hi.min(a.len())).map(|k| (a[k], k as f64)).collect();
                 speed_fit(&pts)
             }
         }
@@ -66,16 +73,32 @@ impl ChainRun {
     pub fn new(scene: &Scene, setup: &ChainSetup) -> Self {
         let sim = ChainSim::new(&setup.chain, &setup.integrator, &setup.observe);
         let digest = sim.digest();
-        ChainRun { sim, setup: setup.clone(), t_end: scene.run.t_end.unwrap_or(f64::INFINITY), digest, bca: Bca::of(setup) }
+        ChainRun {
+            sim,
+            setup: setup.clone(),
+            t_end: scene.run.t_end.unwrap_or(f64::INFINITY),
+            digest,
+            bca: Bca::of(setup),
+        }
     }
 
     pub fn restore(scene: &Scene, setup: &ChainSetup, bytes: &[u8]) -> Result<Self, String> {
-        let k: Keyframe = postcard::from_bytes(bytes).map_err(|e| format!("not a chain keyframe: {e}"))?;
+        let k: Keyframe =
+            postcard::from_bytes(bytes).map_err(|e| format!("not a chain keyframe: {e}"))?;
         if k.state.grains != setup.chain.grains {
-            return Err(format!("keyframe has {} grains, the scene {}", k.state.grains, setup.chain.grains));
+            return Err(format!(
+                "keyframe has {} grains, the scene {}",
+                k.state.grains, setup.chain.grains
+            ));
         }
         let sim = ChainSim::from_state(&setup.chain, &setup.integrator, &setup.observe, &k.state);
-        Ok(ChainRun { sim, setup: setup.clone(), t_end: scene.run.t_end.unwrap_or(f64::INFINITY), digest: k.digest, bca: Bca::of(setup) })
+        Ok(ChainRun {
+            sim,
+            setup: setup.clone(),
+            t_end: scene.run.t_end.unwrap_or(f64::INFINITY),
+            digest: k.digest,
+            bca: Bca::of(setup),
+        })
     }
 
     /// BCA speed over the simulation's fit window.
@@ -106,8 +129,24 @@ impl Simulation for ChainRun {
         self.sim.step();
         let (step, t, energy) = (self.sim.steps(), self.sim.time(), self.sim.energy());
         let (pulse, vmax) = (self.sim.pulse_grain() as u32, self.sim.max_velocity());
-        self.digest = mix(self.digest, &[step, t.to_bits(), energy.to_bits(), u64::from(pulse), vmax.to_bits()]);
-        Frame::Chain(ChainFrame { step, t, energy, pulse_grain: pulse, max_velocity: vmax, digest: self.digest })
+        self.digest = mix(
+            self.digest,
+            &[
+                step,
+                t.to_bits(),
+                energy.to_bits(),
+                u64::from(pulse),
+                vmax.to_bits(),
+            ],
+        );
+        Frame::Chain(ChainFrame {
+            step,
+            t,
+            energy,
+            pulse_grain: pulse,
+            max_velocity: vmax,
+            digest: self.digest,
+        })
     }
     fn index(&self) -> u64 {
         self.sim.steps()
@@ -122,7 +161,11 @@ impl Simulation for ChainRun {
         self.sim.guard().map_err(|e| Unstable(e.to_string()))
     }
     fn keyframe(&self) -> Vec<u8> {
-        postcard::to_allocvec(&Keyframe { state: self.sim.state(), digest: self.digest }).expect("chain state serialises")
+        postcard::to_allocvec(&Keyframe {
+            state: self.sim.state(),
+            digest: self.digest,
+        })
+        .expect("chain state serialises")
     }
     fn snapshot(&self) -> Snapshot {
         Snapshot {
