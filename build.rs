@@ -12,10 +12,17 @@ fn main() {
         .filter(|p| p.extension().is_some_and(|x| x == "toml"))
         .collect();
     names.sort();
-    let mut out = String::from("/// (name, file text) of every preset in sessions/.\npub const PRESET_FILES: &[(&str, &str)] = &[\n");
+    let mut out = String::from(
+        "/// (name, file text) of every preset in sessions/.\npub const PRESET_FILES: &[(&str, &str)] = &[\n",
+    );
     for p in &names {
         let stem = p.file_stem().unwrap().to_str().unwrap();
-        writeln!(out, "    ({stem:?}, include_str!({:?})),", p.display().to_string()).unwrap();
+        writeln!(
+            out,
+            "    ({stem:?}, include_str!({:?})),",
+            p.display().to_string()
+        )
+        .unwrap();
     }
     out.push_str("];\n");
     let dest = std::path::Path::new(&std::env::var("OUT_DIR").unwrap()).join("presets.rs");

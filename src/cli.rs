@@ -1,8 +1,11 @@
 //! Command-line flags (clap) → validated configuration. Raw flags live here; each
 //! subcommand's behaviour lives in its own file under `cli/`.
 
-pub mod scenes;
+pub mod inspect;
+pub mod replay;
 pub mod run;
+pub mod scenes;
+pub mod verify;
 
 use clap::{Parser, Subcommand};
 
@@ -21,7 +24,8 @@ pub struct Cli {
     pub command: Option<Command>,
 }
 
-pub const EXIT_CODES: &str = "Exit codes: 0 success, 1 a failed check (verify mismatch, instability), 2 bad input.";
+pub const EXIT_CODES: &str =
+    "Exit codes: 0 success, 1 a failed check (verify mismatch, instability), 2 bad input.";
 
 #[derive(Debug, Subcommand)]
 pub enum Command {
@@ -29,6 +33,12 @@ pub enum Command {
     Run(run::RunArgs),
     /// List the preset scenes (built into the binary and in sessions/), or every scene key.
     Scenes(scenes::ScenesArgs),
+    /// What a recording holds: scene, seed, channels, counts, keyframes, finished or not.
+    Inspect(inspect::InspectArgs),
+    /// Re-simulate a recording and compare every frame bit for bit (exit 1 on a mismatch).
+    Verify(verify::VerifyArgs),
+    /// Play a recording back (TUI), or `--headless --at STEP` to print the state at a step.
+    Replay(replay::ReplayArgs),
 }
 
 /// The failure classes the process exits with.

@@ -1,7 +1,9 @@
 //! grainline: a terminal workbench for one-dimensional granular transport.
 //! Layers, top to bottom: cli → tui → run → record/replay → study → scene → physics.
 
-pub mod physics;
-pub mod scene;
 pub mod cli;
+pub mod physics;
+pub mod record;
+pub mod replay;
 pub mod run;
+pub mod scene;

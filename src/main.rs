@@ -8,7 +8,12 @@ fn main() {
     let result = match &cli.command {
         Some(Command::Run(a)) => cli::run::main(a),
         Some(Command::Scenes(a)) => cli::scenes::main(a),
-        None => Err(cli::Failure::Input(anyhow::anyhow!("the TUI is not available in this build yet; try `grainline scenes`"))),
+        Some(Command::Inspect(a)) => cli::inspect::main(a),
+        Some(Command::Verify(a)) => cli::verify::main(a),
+        Some(Command::Replay(a)) => cli::replay::main(a),
+        None => Err(cli::Failure::Input(anyhow::anyhow!(
+            "the TUI is not available in this build yet; try `grainline scenes`"
+        ))),
     };
     if let Err(f) = result {
         let (cli::Failure::Input(e) | cli::Failure::Check(e)) = &f;

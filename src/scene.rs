@@ -22,13 +22,22 @@ pub struct Loaded {
 }
 
 /// Parse scene text, apply overrides, validate.
-pub fn from_text(text: &str, path: &str, default_name: &str, sets: &[String]) -> Result<Loaded, SceneError> {
+pub fn from_text(
+    text: &str,
+    path: &str,
+    default_name: &str,
+    sets: &[String],
+) -> Result<Loaded, SceneError> {
     let mut flat = Flat::parse(text, path)?;
     for s in sets {
         flat.set(s)?;
     }
     let (scene, warnings) = build::build(&flat, default_name)?;
-    Ok(Loaded { scene, warnings, flat })
+    Ok(Loaded {
+        scene,
+        warnings,
+        flat,
+    })
 }
 
 /// Re-validate already-parsed keys after more overrides (the TUI form).
@@ -38,19 +47,29 @@ pub fn rebuild(flat: &Flat, default_name: &str, sets: &[String]) -> Result<Loade
         flat.set(s)?;
     }
     let (scene, warnings) = build::build(&flat, default_name)?;
-    Ok(Loaded { scene, warnings, flat })
+    Ok(Loaded {
+        scene,
+        warnings,
+        flat,
+    })
 }
 
 /// Load from a path, or from a built-in preset name when no such file exists.
 pub fn load(spec: &str, sets: &[String]) -> Result<Loaded, LoadError> {
     let path = std::path::Path::new(spec);
     if path.exists() {
-        let text = std::fs::read_to_string(path).map_err(|e| LoadError::Io(spec.to_string(), e.to_string()))?;
+        let text = std::fs::read_to_string(path)
+            .map_err(|e| LoadError::Io(spec.to_string(), e.to_string()))?;
         let stem = path.file_stem().and_then(|s| s.to_str()).unwrap_or("scene");
         return Ok(from_text(&text, spec, stem, sets)?);
     }
     match presets::find(spec) {
-        Some(p) => Ok(from_text(p.text, &format!("<built-in {}>", p.name), p.name, sets)?),
+        Some(p) => Ok(from_text(
+            p.text,
+            &format!("<built-in {}>", p.name),
+            p.name,
+            sets,
+        )?),
         None => Err(LoadError::NotFound(spec.to_string())),
     }
 }

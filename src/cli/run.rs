@@ -28,7 +28,9 @@ pub fn main(args: &RunArgs) -> CliResult {
         print_resolved(&loaded.scene, args.json);
         return Ok(());
     }
-    Err(Failure::Input(anyhow::anyhow!("running scenes is not available in this build yet; use --dry-run")))
+    Err(Failure::Input(anyhow::anyhow!(
+        "running scenes is not available in this build yet; use --dry-run"
+    )))
 }
 
 /// The resolved scene as TOML, or as JSON with the same nesting as the scene file.
@@ -36,7 +38,10 @@ pub fn print_resolved(scene: &scene::Scene, json: bool) {
     let text = scene::emit::to_toml(scene);
     if json {
         let v: toml::Value = toml::from_str(&text).expect("emitted scene is valid toml");
-        println!("{}", serde_json::to_string_pretty(&v).expect("toml values serialise"));
+        println!(
+            "{}",
+            serde_json::to_string_pretty(&v).expect("toml values serialise")
+        );
     } else {
         print!("{text}");
     }

@@ -21,14 +21,21 @@ pub fn main(args: &ScenesArgs) -> CliResult {
     for p in presets::all() {
         let loaded = scene::from_text(p.text, p.name, p.name, &[])
             .map_err(|e| anyhow::anyhow!("built-in preset {} is invalid: {e}", p.name))?;
-        rows.push((p.name, loaded.scene.kind(), loaded.scene.description.clone()));
+        rows.push((
+            p.name,
+            loaded.scene.kind(),
+            loaded.scene.description.clone(),
+        ));
     }
     if args.json {
         let list: Vec<_> = rows
             .iter()
             .map(|(n, k, d)| serde_json::json!({"name": n, "kind": k, "description": d}))
             .collect();
-        println!("{}", serde_json::json!({ "presets": list, "default_chain": presets::DEFAULT_CHAIN, "default_gas": presets::DEFAULT_GAS }));
+        println!(
+            "{}",
+            serde_json::json!({ "presets": list, "default_chain": presets::DEFAULT_CHAIN, "default_gas": presets::DEFAULT_GAS })
+        );
         return Ok(());
     }
     for kind in ["chain", "gas"] {
@@ -37,7 +44,11 @@ pub fn main(args: &ScenesArgs) -> CliResult {
             println!("  {n:<22} {d}");
         }
     }
-    println!("\n`grainline run NAME` runs a preset; `chain` and `gas` name the defaults ({}, {}).", presets::DEFAULT_CHAIN, presets::DEFAULT_GAS);
+    println!(
+        "\n`grainline run NAME` runs a preset; `chain` and `gas` name the defaults ({}, {}).",
+        presets::DEFAULT_CHAIN,
+        presets::DEFAULT_GAS
+    );
     Ok(())
 }
 
@@ -59,7 +70,15 @@ fn keys(json: bool) -> CliResult {
             schema::Scope::Chain => "chain",
             schema::Scope::Gas => "gas",
         };
-        println!("{:<30} {:<6} {}\n{:<37} accepts {}; default {}", k.key, scope, k.help, "", k.ty.accepted(), k.default);
+        println!(
+            "{:<30} {:<6} {}\n{:<37} accepts {}; default {}",
+            k.key,
+            scope,
+            k.help,
+            "",
+            k.ty.accepted(),
+            k.default
+        );
     }
     Ok(())
 }

@@ -78,11 +78,19 @@ impl Controller {
     }
 
     pub fn add_sink(&mut self, sink: Box<dyn Sink>, role: SinkRole) {
-        self.slots.push(Slot { sink, role, failed: false });
+        self.slots.push(Slot {
+            sink,
+            role,
+            failed: false,
+        });
     }
 
     /// Run to the end (or until stopped). `commands` and `status` connect a view.
-    pub fn run(mut self, commands: Option<Receiver<Command>>, status: Option<Arc<Mutex<Status>>>) -> RunEnd {
+    pub fn run(
+        mut self,
+        commands: Option<Receiver<Command>>,
+        status: Option<Arc<Mutex<Status>>>,
+    ) -> RunEnd {
         let start = Instant::now();
         let mut errors = Vec::new();
         let mut recording = true;
@@ -144,19 +152,29 @@ impl Controller {
                         Command::Steer(change) => match self.sim.steer(&change) {
                             Ok(()) => {
                                 let (i, t) = (self.sim.index(), self.sim.time());
-                                each_sink(&mut self.slots, &mut errors, None, |s| s.steer(i, t, &change));
+                                each_sink(&mut self.slots, &mut errors, None, |s| {
+                                    s.steer(i, t, &change)
+                                });
                             }
-                            Err(e) => errors.push(format!("cannot change {}: {e}", change.describe())),
+                            Err(e) => {
+                                errors.push(format!("cannot change {}: {e}", change.describe()))
+                            }
                         },
                         Command::Record(on) if on != recording => {
                             recording = on;
                             if on {
                                 // A keyframe lets verify and replay resume after the gap.
-                                let (i, t, kf) = (self.sim.index(), self.sim.time(), self.sim.keyframe());
+                                let (i, t, kf) =
+                                    (self.sim.index(), self.sim.time(), self.sim.keyframe());
                                 for slot in &mut self.slots {
                                     slot.failed &= slot.role != SinkRole::Recording;
                                 }
-                                each_sink(&mut self.slots, &mut errors, Some(SinkRole::Recording), |s| s.keyframe(i, t, &kf));
+                                each_sink(
+                                    &mut self.slots,
+                                    &mut errors,
+                                    Some(SinkRole::Recording),
+                                    |s| s.keyframe(i, t, &kf),
+                                );
                             }
                         }
                         Command::Record(_) => {}
@@ -178,15 +196,31 @@ impl Controller {
                 let now = Instant::now();
                 let dt = now.duration_since(speed.1).as_secs_f64();
                 if dt > 0.25 {
-                    speed = ((self.sim.index() - speed.2) as f64 / dt, now, self.sim.index());
+                    speed = (
+                        (self.sim.index() - speed.2) as f64 / dt,
+                        now,
+                        self.sim.index(),
+                    );
                 }
-                publish(st, &*self.sim, paused && pending_steps == 0, recording, speed.0, &errors, None);
+                publish(
+                    st,
+                    &*self.sim,
+                    paused && pending_steps == 0,
+                    recording,
+                    speed.0,
+                    &errors,
+                    None,
+                );
                 last_status = now;
             }
             if paused && pending_steps == 0 {
                 continue;
             }
-            let mut n = if pending_steps > 0 { pending_steps.min(batch) } else { batch };
+            let mut n = if pending_steps > 0 {
+                pending_steps.min(batch)
+            } else {
+                batch
+            };
             if let Some(r) = rate {
                 let allowed = (rate_mark.0.elapsed().as_secs_f64() * r) as u64 + rate_mark.1;
                 let idx = self.sim.index();
@@ -206,7 +240,9 @@ impl Controller {
                 if i % kf_every == 0 {
                     let kf = self.sim.keyframe();
                     let t = self.sim.time();
-                    each_sink_rec(&mut self.slots, &mut errors, recording, |s| s.keyframe(i, t, &kf));
+                    each_sink_rec(&mut self.slots, &mut errors, recording, |s| {
+                        s.keyframe(i, t, &kf)
+                    });
                 }
                 if self.sim.finished() {
                     break;
@@ -234,9 +270,17 @@ impl Controller {
         let (i, t) = (self.sim.index(), self.sim.time());
         if !matches!(reason, EndReason::Unstable(_)) {
             let kf = self.sim.keyframe();
-            each_sink_rec(&mut self.slots, &mut errors, recording, |s| s.keyframe(i, t, &kf));
+            each_sink_rec(&mut self.slots, &mut errors, recording, |s| {
+                s.keyframe(i, t, &kf)
+            });
         }
-        let end = RunEnd { reason, index: i, t, wall_s: start.elapsed().as_secs_f64(), summary: self.sim.summary() };
+        let end = RunEnd {
+            reason,
+            index: i,
+            t,
+            wall_s: start.elapsed().as_secs_f64(),
+            summary: self.sim.summary(),
+        };
         // Finishing is never skipped: a switched-off recording still closes its file.
         for slot in &mut self.slots {
             if let Err(e) = slot.sink.finish(&end) {
@@ -244,7 +288,15 @@ impl Controller {
             }
         }
         if let Some(st) = &status {
-            publish(st, &*self.sim, true, recording, 0.0, &errors, Some(end.clone()));
+            publish(
+                st,
+                &*self.sim,
+                true,
+                recording,
+                0.0,
+                &errors,
+                Some(end.clone()),
+            );
         }
         for e in &errors {
             eprintln!("warning: {e}");
@@ -297,7 +349,11 @@ fn each_sink_rec(
     recording: bool,
     f: impl FnMut(&mut dyn Sink) -> Result<(), SinkError>,
 ) {
-    let role = if recording { None } else { Some(SinkRole::Stream) };
+    let role = if recording {
+        None
+    } else {
+        Some(SinkRole::Stream)
+    };
     each_sink(slots, errors, role, f)
 }
 

@@ -13,10 +13,16 @@ pub enum BuildError {
 
 /// A fresh simulation at t = 0.
 pub fn build(scene: &Scene) -> Result<Box<dyn Simulation>, BuildError> {
-    Err(BuildError::Unsupported(format!("no engine for {} scenes in this build", scene.kind())))
+    Err(BuildError::Unsupported(format!(
+        "no engine for {} scenes in this build",
+        scene.kind()
+    )))
 }
 
 /// A simulation restored bit-exactly from a keyframe written by `Simulation::keyframe`.
 pub fn restore(scene: &Scene, _state: &[u8]) -> Result<Box<dyn Simulation>, BuildError> {
-    Err(BuildError::Unsupported(format!("no engine for {} scenes in this build", scene.kind())))
+    Err(BuildError::Unsupported(format!(
+        "no engine for {} scenes in this build",
+        scene.kind()
+    )))
 }

@@ -15,7 +15,9 @@ pub enum Steer {
 impl Steer {
     pub fn describe(&self) -> String {
         match self {
-            Steer::WallTemperatures { t_left, t_right } => format!("walls T_left = {t_left}, T_right = {t_right}"),
+            Steer::WallTemperatures { t_left, t_right } => {
+                format!("walls T_left = {t_left}, T_right = {t_right}")
+            }
             Steer::Gamma(g) => format!("γ = {g}"),
         }
     }

@@ -22,7 +22,11 @@ impl Reader<'_> {
 
     fn bad(&self, key: &str, val: &Val, origin: &Origin) -> SceneError {
         let def = self.def(key);
-        SceneError::new(origin.clone(), key, format!("`{key}` = {val}: expected {}", def.ty.accepted()))
+        SceneError::new(
+            origin.clone(),
+            key,
+            format!("`{key}` = {val}: expected {}", def.ty.accepted()),
+        )
     }
 
     fn missing(&self, key: &str, why: &str) -> SceneError {
@@ -30,41 +34,69 @@ impl Reader<'_> {
         SceneError::new(
             Origin::Scene(self.flat.source.clone()),
             key,
-            format!("missing key `{key}` ({}){why}: expected {}", def.help, def.ty.accepted()),
+            format!(
+                "missing key `{key}` ({}){why}: expected {}",
+                def.help,
+                def.ty.accepted()
+            ),
         )
     }
 
     fn f64(&self, key: &str) -> Result<Option<f64>, SceneError> {
-        let Some(e) = self.flat.get(key) else { return Ok(None) };
+        let Some(e) = self.flat.get(key) else {
+            return Ok(None);
+        };
         let x = match e.val {
             Val::Float(x) => x,
             Val::Int(i) => i as f64,
             _ => return Err(self.bad(key, &e.val, &e.origin)),
         };
-        let Ty::Float { min, min_open, max, max_open } = self.def(key).ty else {
+        let Ty::Float {
+            min,
+            min_open,
+            max,
+            max_open,
+        } = self.def(key).ty
+        else {
             unreachable!("{key} is not a float key")
         };
         let ok = x.is_finite()
             && (if min_open { x > min } else { x >= min })
             && (if max_open { x < max } else { x <= max });
-        if ok { Ok(Some(x)) } else { Err(self.bad(key, &e.val, &e.origin)) }
+        if ok {
+            Ok(Some(x))
+        } else {
+            Err(self.bad(key, &e.val, &e.origin))
+        }
     }
 
     fn int(&self, key: &str) -> Result<Option<i64>, SceneError> {
-        let Some(e) = self.flat.get(key) else { return Ok(None) };
+        let Some(e) = self.flat.get(key) else {
+            return Ok(None);
+        };
         let i = match e.val {
             Val::Int(i) => i,
             // 1e6 written as a float is still a whole number.
             Val::Float(x) if x.fract() == 0.0 && x.abs() < 9.0e15 => x as i64,
             _ => return Err(self.bad(key, &e.val, &e.origin)),
         };
-        let Ty::Int { min, max } = self.def(key).ty else { unreachable!("{key} is not an integer key") };
-        if (min..=max).contains(&i) { Ok(Some(i)) } else { Err(self.bad(key, &e.val, &e.origin)) }
+        let Ty::Int { min, max } = self.def(key).ty else {
+            unreachable!("{key} is not an integer key")
+        };
+        if (min..=max).contains(&i) {
+            Ok(Some(i))
+        } else {
+            Err(self.bad(key, &e.val, &e.origin))
+        }
     }
 
     fn choice(&self, key: &str) -> Result<Option<&'static str>, SceneError> {
-        let Some(e) = self.flat.get(key) else { return Ok(None) };
-        let Ty::Choice(choices) = self.def(key).ty else { unreachable!("{key} is not a choice key") };
+        let Some(e) = self.flat.get(key) else {
+            return Ok(None);
+        };
+        let Ty::Choice(choices) = self.def(key).ty else {
+            unreachable!("{key} is not a choice key")
+        };
         match &e.val {
             Val::Str(s) => match choices.iter().find(|c| **c == s.as_str()) {
                 Some(c) => Ok(Some(*c)),
@@ -75,7 +107,9 @@ impl Reader<'_> {
     }
 
     fn text(&self, key: &str) -> Result<Option<String>, SceneError> {
-        let Some(e) = self.flat.get(key) else { return Ok(None) };
+        let Some(e) = self.flat.get(key) else {
+            return Ok(None);
+        };
         match &e.val {
             Val::Str(s) => Ok(Some(s.clone())),
             v => Err(self.bad(key, v, &e.origin)),
@@ -83,7 +117,9 @@ impl Reader<'_> {
     }
 
     fn bool(&self, key: &str) -> Result<Option<bool>, SceneError> {
-        let Some(e) = self.flat.get(key) else { return Ok(None) };
+        let Some(e) = self.flat.get(key) else {
+            return Ok(None);
+        };
         match &e.val {
             Val::Bool(b) => Ok(Some(*b)),
             Val::Str(s) if s == "on" => Ok(Some(true)),
@@ -92,9 +128,15 @@ impl Reader<'_> {
     }
 
     fn list(&self, key: &str) -> Result<Option<Vec<f64>>, SceneError> {
-        let Some(e) = self.flat.get(key) else { return Ok(None) };
-        let Ty::FloatList { min } = self.def(key).ty else { unreachable!() };
-        let Val::List(items) = &e.val else { return Err(self.bad(key, &e.val, &e.origin)) };
+        let Some(e) = self.flat.get(key) else {
+            return Ok(None);
+        };
+        let Ty::FloatList { min } = self.def(key).ty else {
+            unreachable!()
+        };
+        let Val::List(items) = &e.val else {
+            return Err(self.bad(key, &e.val, &e.origin));
+        };
         let mut out = Vec::with_capacity(items.len());
         for it in items {
             let x = match it {
@@ -129,12 +171,19 @@ impl Reader<'_> {
                         return Err(SceneError::new(
                             e.origin.clone(),
                             k.clone(),
-                            format!("`{k}` is a value, not a table: expected {}", def.ty.accepted()),
+                            format!(
+                                "`{k}` is a value, not a table: expected {}",
+                                def.ty.accepted()
+                            ),
                         ));
                     }
                 }
                 Some(_) => {
-                    let kind = if self.scope == Scope::Chain { "chain" } else { "gas" };
+                    let kind = if self.scope == Scope::Chain {
+                        "chain"
+                    } else {
+                        "gas"
+                    };
                     return Err(SceneError::new(
                         e.origin.clone(),
                         k.clone(),
@@ -145,7 +194,11 @@ impl Reader<'_> {
                     let hint = schema::suggest(k, self.scope)
                         .map(|s| format!("; did you mean `{s}`?"))
                         .unwrap_or_else(|| "; `grainline scenes --keys` lists every key".into());
-                    return Err(SceneError::new(e.origin.clone(), k.clone(), format!("unknown key `{k}`{hint}")));
+                    return Err(SceneError::new(
+                        e.origin.clone(),
+                        k.clone(),
+                        format!("unknown key `{k}`{hint}"),
+                    ));
                 }
             }
         }
@@ -180,7 +233,11 @@ pub fn build(flat: &Flat, default_name: &str) -> Result<(Scene, Warnings), Scene
     let description = r.text("description")?.unwrap_or_default();
     let run = RunSettings {
         t_end: r.f64("run.t_end")?,
-        collisions: if scope == Scope::Gas { r.int("run.collisions")?.map(|c| c as u64) } else { None },
+        collisions: if scope == Scope::Gas {
+            r.int("run.collisions")?.map(|c| c as u64)
+        } else {
+            None
+        },
         seed: r.int("run.seed")?.unwrap_or(1) as u64,
     };
     let record = RecordSettings {
@@ -191,23 +248,46 @@ pub fn build(flat: &Flat, default_name: &str) -> Result<(Scene, Warnings), Scene
         Scope::Chain => System::Chain(build_chain(&r, &run, &mut warnings)?),
         _ => System::Gas(build_gas(&r, &run, &mut warnings)?),
     };
-    Ok((Scene { name, description, system, run, record }, warnings))
+    Ok((
+        Scene {
+            name,
+            description,
+            system,
+            run,
+            record,
+        },
+        warnings,
+    ))
 }
 
 fn required_f64(r: &Reader, key: &str, why: &str) -> Result<f64, SceneError> {
     r.f64(key)?.ok_or_else(|| r.missing(key, why))
 }
 
-fn build_chain(r: &Reader, run: &RunSettings, warnings: &mut Warnings) -> Result<ChainSetup, SceneError> {
-    let grains = r.int("chain.grains")?.ok_or_else(|| r.missing("chain.grains", ""))? as usize;
+fn build_chain(
+    r: &Reader,
+    run: &RunSettings,
+    warnings: &mut Warnings,
+) -> Result<ChainSetup, SceneError> {
+    let grains = r
+        .int("chain.grains")?
+        .ok_or_else(|| r.missing("chain.grains", ""))? as usize;
     let b = r.f64("chain.b")?.unwrap_or(0.0);
     let precompression = if r.effect("effects.precompression") {
-        Some(required_f64(r, "effects.precompression.delta", " because [effects.precompression] is on")?)
+        Some(required_f64(
+            r,
+            "effects.precompression.delta",
+            " because [effects.precompression] is on",
+        )?)
     } else {
         None
     };
     let gravity = if r.effect("effects.gravity") {
-        Some(required_f64(r, "effects.gravity.g", " because [effects.gravity] is on")?)
+        Some(required_f64(
+            r,
+            "effects.gravity.g",
+            " because [effects.gravity] is on",
+        )?)
     } else {
         None
     };
@@ -232,7 +312,9 @@ fn build_chain(r: &Reader, run: &RunSettings, warnings: &mut Warnings) -> Result
             return Err(SceneError::new(
                 e.origin.clone(),
                 "integrator.method",
-                format!("`integrator.method` = \"{other}\" is a gas method: a chain accepts one of: gear6, verlet, rk4, dop853"),
+                format!(
+                    "`integrator.method` = \"{other}\" is a gas method: a chain accepts one of: gear6, verlet, rk4, dop853"
+                ),
             ));
         }
     };
@@ -242,13 +324,23 @@ fn build_chain(r: &Reader, run: &RunSettings, warnings: &mut Warnings) -> Result
         _ => Alpha0::ThreeTwentieths,
     };
     let impact = if r.effect("integrator.impact") {
-        let until = required_f64(r, "integrator.impact.until", " because [integrator.impact] is on")?;
-        let idt = required_f64(r, "integrator.impact.dt", " because [integrator.impact] is on")?;
+        let until = required_f64(
+            r,
+            "integrator.impact.until",
+            " because [integrator.impact] is on",
+        )?;
+        let idt = required_f64(
+            r,
+            "integrator.impact.dt",
+            " because [integrator.impact] is on",
+        )?;
         if idt > dt {
             return Err(SceneError::new(
                 r.flat.origin_of("integrator.impact.dt"),
                 "integrator.impact.dt",
-                format!("`integrator.impact.dt` = {idt}: expected a number ≤ integrator.dt = {dt} (it is the small step)"),
+                format!(
+                    "`integrator.impact.dt` = {idt}: expected a number ≤ integrator.dt = {dt} (it is the small step)"
+                ),
             ));
         }
         Some(ImpactSteps { until, dt: idt })
@@ -274,8 +366,12 @@ fn build_chain(r: &Reader, run: &RunSettings, warnings: &mut Warnings) -> Result
         }
     }
     let observe = ChainObserve {
-        fit_skip: r.int("observe.fit_skip")?.map_or((grains / 5).min(20), |v| v as usize),
-        fit_tail: r.int("observe.fit_tail")?.map_or((grains / 10).min(10), |v| v as usize),
+        fit_skip: r
+            .int("observe.fit_skip")?
+            .map_or((grains / 5).min(20), |v| v as usize),
+        fit_tail: r
+            .int("observe.fit_tail")?
+            .map_or((grains / 10).min(10), |v| v as usize),
         local_window: r.int("observe.local_window")?.unwrap_or(10) as usize,
         snapshots: r.list("observe.snapshots")?.unwrap_or_default(),
     };
@@ -290,31 +386,60 @@ fn build_chain(r: &Reader, run: &RunSettings, warnings: &mut Warnings) -> Result
             ),
         ));
     }
-    Ok(ChainSetup { chain: ChainParams { grains, b, precompression, gravity, bottom_wall }, integrator, observe })
+    Ok(ChainSetup {
+        chain: ChainParams {
+            grains,
+            b,
+            precompression,
+            gravity,
+            bottom_wall,
+        },
+        integrator,
+        observe,
+    })
 }
 
-fn build_gas(r: &Reader, run: &RunSettings, warnings: &mut Warnings) -> Result<GasSetup, SceneError> {
-    let grains = r.int("gas.grains")?.ok_or_else(|| r.missing("gas.grains", ""))? as usize;
+fn build_gas(
+    r: &Reader,
+    run: &RunSettings,
+    warnings: &mut Warnings,
+) -> Result<GasSetup, SceneError> {
+    let grains = r
+        .int("gas.grains")?
+        .ok_or_else(|| r.missing("gas.grains", ""))? as usize;
     let length = r.f64("gas.length")?.unwrap_or(grains as f64);
     let dissipation = if r.effect("effects.dissipation") {
         let model = match r.choice("effects.dissipation.model")? {
             Some("momentum-conserving") => DissipationModel::MomentumConserving,
             Some(_) => DissipationModel::MomentumDissipating,
             None => {
-                return Err(r.missing("effects.dissipation.model", " because [effects.dissipation] is on"));
+                return Err(r.missing(
+                    "effects.dissipation.model",
+                    " because [effects.dissipation] is on",
+                ));
             }
         };
-        let gamma = required_f64(r, "effects.dissipation.gamma", " because [effects.dissipation] is on")?;
+        let gamma = required_f64(
+            r,
+            "effects.dissipation.gamma",
+            " because [effects.dissipation] is on",
+        )?;
         let limit = model.gamma_limit();
         if gamma >= limit {
             let (name, bound) = match model {
-                DissipationModel::MomentumConserving => ("model M (momentum-conserving)", "√2 ≈ 1.41421"),
-                DissipationModel::MomentumDissipating => ("model D (momentum-dissipating)", "2√2 ≈ 2.82843"),
+                DissipationModel::MomentumConserving => {
+                    ("model M (momentum-conserving)", "√2 ≈ 1.41421")
+                }
+                DissipationModel::MomentumDissipating => {
+                    ("model D (momentum-dissipating)", "2√2 ≈ 2.82843")
+                }
             };
             return Err(SceneError::new(
                 r.flat.origin_of("effects.dissipation.gamma"),
                 "effects.dissipation.gamma",
-                format!("`effects.dissipation.gamma` = {gamma}: {name} needs 0 < γ < {bound} (otherwise the grains never separate)"),
+                format!(
+                    "`effects.dissipation.gamma` = {gamma}: {name} needs 0 < γ < {bound} (otherwise the grains never separate)"
+                ),
             ));
         }
         Some(Dissipation { model, gamma })
@@ -328,7 +453,11 @@ fn build_gas(r: &Reader, run: &RunSettings, warnings: &mut Warnings) -> Result<G
         };
         let t_left = required_f64(r, "effects.walls.t_left", " because [effects.walls] is on")?;
         let t_right = required_f64(r, "effects.walls.t_right", " because [effects.walls] is on")?;
-        Some(Walls { kind, t_left, t_right })
+        Some(Walls {
+            kind,
+            t_left,
+            t_right,
+        })
     } else {
         None
     };
@@ -351,13 +480,17 @@ fn build_gas(r: &Reader, run: &RunSettings, warnings: &mut Warnings) -> Result<G
             return Err(SceneError::new(
                 e.origin.clone(),
                 "integrator.method",
-                format!("`integrator.method` = \"{other}\" is a chain method: a gas accepts one of: event, soft"),
+                format!(
+                    "`integrator.method` = \"{other}\" is a chain method: a gas accepts one of: event, soft"
+                ),
             ));
         }
     };
     let dt = r.f64("integrator.dt")?.unwrap_or(1e-2);
     if engine == GasEngine::Soft {
-        let t0 = dissipation.map_or(std::f64::consts::PI / std::f64::consts::SQRT_2, |d| d.model.contact_time(d.gamma));
+        let t0 = dissipation.map_or(std::f64::consts::PI / std::f64::consts::SQRT_2, |d| {
+            d.model.contact_time(d.gamma)
+        });
         if dt > t0 / 10.0 {
             warnings.push(format!(
                 "integrator.dt = {dt} resolves the contact duration t0 = {t0:.3} with fewer than 10 steps"

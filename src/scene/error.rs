@@ -7,7 +7,11 @@ use std::fmt;
 #[derive(Clone, Debug, PartialEq)]
 pub enum Origin {
     /// A position in a scene file (1-based line and column).
-    File { path: String, line: usize, col: usize },
+    File {
+        path: String,
+        line: usize,
+        col: usize,
+    },
     /// A `--set key=value` flag (or the TUI's parameter form).
     Flag(String),
     /// The scene as a whole (a missing key, a combination of keys).
@@ -36,7 +40,11 @@ pub struct SceneError {
 
 impl SceneError {
     pub fn new(origin: Origin, key: impl Into<String>, message: impl Into<String>) -> Self {
-        SceneError { origin, key: key.into(), message: message.into() }
+        SceneError {
+            origin,
+            key: key.into(),
+            message: message.into(),
+        }
     }
 }
 

@@ -10,7 +10,10 @@ pub struct Preset {
 
 /// All presets, chain ones first.
 pub fn all() -> Vec<Preset> {
-    PRESET_FILES.iter().map(|(name, text)| Preset { name, text }).collect()
+    PRESET_FILES
+        .iter()
+        .map(|(name, text)| Preset { name, text })
+        .collect()
 }
 
 /// The preset opened when nothing else is named.
@@ -19,7 +22,9 @@ pub const DEFAULT_GAS: &str = "gas-m-3-6";
 
 /// Look a preset up by name (with or without `.toml`, or a `sessions/` prefix).
 pub fn find(spec: &str) -> Option<Preset> {
-    let name = spec.trim_start_matches("sessions/").trim_end_matches(".toml");
+    let name = spec
+        .trim_start_matches("sessions/")
+        .trim_end_matches(".toml");
     let name = match name {
         "chain" => DEFAULT_CHAIN,
         "gas" => DEFAULT_GAS,

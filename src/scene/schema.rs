@@ -12,12 +12,22 @@ pub enum Scope {
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub enum Ty {
     /// A real number in a range; `*_open` excludes the bound.
-    Float { min: f64, min_open: bool, max: f64, max_open: bool },
-    Int { min: i64, max: i64 },
+    Float {
+        min: f64,
+        min_open: bool,
+        max: f64,
+        max_open: bool,
+    },
+    Int {
+        min: i64,
+        max: i64,
+    },
     Choice(&'static [&'static str]),
     Bool,
     /// A list of reals, each ≥ min.
-    FloatList { min: f64 },
+    FloatList {
+        min: f64,
+    },
     Text,
     /// A table whose presence switches an effect on.
     Effect,
@@ -34,16 +44,38 @@ pub struct KeyDef {
 
 const INF: f64 = f64::INFINITY;
 const fn pos() -> Ty {
-    Ty::Float { min: 0.0, min_open: true, max: INF, max_open: true }
+    Ty::Float {
+        min: 0.0,
+        min_open: true,
+        max: INF,
+        max_open: true,
+    }
 }
 const fn nonneg() -> Ty {
-    Ty::Float { min: 0.0, min_open: false, max: INF, max_open: true }
+    Ty::Float {
+        min: 0.0,
+        min_open: false,
+        max: INF,
+        max_open: true,
+    }
 }
 const fn count(min: i64) -> Ty {
     Ty::Int { min, max: i64::MAX }
 }
-const fn key(key: &'static str, scope: Scope, ty: Ty, default: &'static str, help: &'static str) -> KeyDef {
-    KeyDef { key, scope, ty, default, help }
+const fn key(
+    key: &'static str,
+    scope: Scope,
+    ty: Ty,
+    default: &'static str,
+    help: &'static str,
+) -> KeyDef {
+    KeyDef {
+        key,
+        scope,
+        ty,
+        default,
+        help,
+    }
 }
 
 use Scope::{Both, Chain, Gas};
@@ -53,51 +85,331 @@ pub const GAS_METHODS: &[&str] = &["event", "soft"];
 
 /// All keys, in the order the reference and the form show them.
 pub const KEYS: &[KeyDef] = &[
-    key("kind", Both, Ty::Choice(&["chain", "gas"]), "(required)", "which system: an O-ring chain or a granular gas"),
-    key("name", Both, Ty::Text, "file stem", "short name used for recordings"),
-    key("description", Both, Ty::Text, "\"\"", "one line shown in the scene picker"),
-    key("chain.grains", Chain, count(2), "(required)", "number of grains N; grain 1 is struck with unit speed"),
-    key("chain.b", Chain, nonneg(), "0", "B̃, weight of the d^6 term of F(d) = d^{3/2} + B̃ d^6 (0 = pure 3/2 law)"),
-    key("effects.precompression", Chain, Ty::Effect, "off", "constant precompression held by end forces"),
-    key("effects.precompression.delta", Chain, Ty::Float { min: 0.0, min_open: true, max: 1.0, max_open: false }, "(required)", "static overlap δ of every contact"),
-    key("effects.gravity", Chain, Ty::Effect, "off", "vertical column: each grain's weight, bottom grain on a rigid wall"),
-    key("effects.gravity.g", Chain, Ty::Float { min: 0.0, min_open: true, max: INF, max_open: true }, "(required)", "weight of one grain g; contact below grain k carries k·g"),
-    key("effects.wall", Chain, Ty::Effect, "off (on with gravity)", "rigid wall below the last grain, same contact law"),
-    key("integrator.method", Both, Ty::Choice(&["gear6", "verlet", "rk4", "dop853", "event", "soft"]), "gear6 | event", "chain: gear6, verlet, rk4, dop853; gas: event (instantaneous collisions) or soft (finite contacts)"),
-    key("integrator.dt", Both, pos(), "1e-3 (chain), 1e-2 (soft gas)", "fixed time step (initial step for dop853)"),
-    key("integrator.alpha0", Chain, Ty::Choice(&["3/20", "3/16"]), "3/20", "Gear corrector α0: 3/20 for position-only forces (thesis), 3/16 for velocity-dependent"),
-    key("integrator.tolerance", Chain, Ty::Float { min: 0.0, min_open: true, max: 1.0, max_open: true }, "1e-9", "relative tolerance of dop853"),
-    key("integrator.impact", Chain, Ty::Effect, "off", "small steps through the first impact, then the main dt"),
-    key("integrator.impact.until", Chain, pos(), "(required)", "simulated time spent at the small step"),
-    key("integrator.impact.dt", Chain, pos(), "(required)", "the small step"),
-    key("integrator.active_region", Chain, Ty::Bool, "true", "integrate only the grains the pulse has reached (bit-identical to all grains)"),
-    key("gas.grains", Gas, count(2), "(required)", "number of grains N"),
-    key("gas.length", Gas, pos(), "= gas.grains (density 1)", "length L of the segment [0, L]"),
-    key("effects.dissipation", Gas, Ty::Effect, "off (elastic)", "viscous collisions"),
-    key("effects.dissipation.model", Gas, Ty::Choice(&["momentum-conserving", "momentum-dissipating"]), "(required)", "model M (damping on relative velocity) or model D (on absolute velocities)"),
-    key("effects.dissipation.gamma", Gas, Ty::Float { min: 0.0, min_open: true, max: INF, max_open: true }, "(required)", "damping γ (model M: < √2, model D: < 2√2)"),
-    key("effects.walls", Gas, Ty::Effect, "off (hard elastic walls)", "thermal walls at both ends"),
-    key("effects.walls.kind", Gas, Ty::Choice(&["flux-weighted", "gaussian"]), "flux-weighted", "re-emission law; gaussian is the known wrong one, for contrast"),
-    key("effects.walls.t_left", Gas, pos(), "(required)", "temperature of the left wall (x = 0)"),
-    key("effects.walls.t_right", Gas, pos(), "(required)", "temperature of the right wall (x = L)"),
-    key("initial.temperature", Gas, pos(), "1", "initial temperature of the gas (Maxwellian velocities)"),
-    key("initial.placement", Gas, Ty::Choice(&["random", "lattice"]), "random", "initial positions: uniform random or evenly spaced"),
-    key("run.t_end", Both, pos(), "(chain: required)", "simulated time to stop at"),
-    key("run.collisions", Gas, count(1), "none", "gas: stop after this many collisions (alternative to run.t_end)"),
-    key("run.seed", Both, count(0), "1", "random seed (same scene + seed = bit-identical frames)"),
-    key("record.every", Both, count(1), "1", "record every k-th step or event"),
-    key("record.keyframe_every", Both, count(1), "10000", "full-state keyframe every this many steps or events"),
-    key("observe.fit_skip", Chain, count(0), "min(20, N/5)", "grains skipped at the struck end before the pulse-speed fit"),
-    key("observe.fit_tail", Chain, count(0), "min(10, N/10)", "grains left out at the far end of the fit"),
-    key("observe.local_window", Chain, count(2), "10", "window (grains) of the local pulse speed under gravity"),
-    key("observe.snapshots", Chain, Ty::FloatList { min: 0.0 }, "[]", "times at which grain momenta are snapshotted"),
-    key("observe.bins", Gas, count(1), "20", "bins of the temperature and density profiles"),
-    key("observe.warmup_fraction", Gas, Ty::Float { min: 0.0, min_open: false, max: 1.0, max_open: true }, "0.25", "fraction of the run discarded before steady-state averages"),
-    key("observe.sample_dt", Gas, pos(), "L / (50 √T_max)", "sampling interval of profiles and ⟨ρ²⟩"),
+    key(
+        "kind",
+        Both,
+        Ty::Choice(&["chain", "gas"]),
+        "(required)",
+        "which system: an O-ring chain or a granular gas",
+    ),
+    key(
+        "name",
+        Both,
+        Ty::Text,
+        "file stem",
+        "short name used for recordings",
+    ),
+    key(
+        "description",
+        Both,
+        Ty::Text,
+        "\"\"",
+        "one line shown in the scene picker",
+    ),
+    key(
+        "chain.grains",
+        Chain,
+        count(2),
+        "(required)",
+        "number of grains N; grain 1 is struck with unit speed",
+    ),
+    key(
+        "chain.b",
+        Chain,
+        nonneg(),
+        "0",
+        "B̃, weight of the d^6 term of F(d) = d^{3/2} + B̃ d^6 (0 = pure 3/2 law)",
+    ),
+    key(
+        "effects.precompression",
+        Chain,
+        Ty::Effect,
+        "off",
+        "constant precompression held by end forces",
+    ),
+    key(
+        "effects.precompression.delta",
+        Chain,
+        Ty::Float {
+            min: 0.0,
+            min_open: true,
+            max: 1.0,
+            max_open: false,
+        },
+        "(required)",
+        "static overlap δ of every contact",
+    ),
+    key(
+        "effects.gravity",
+        Chain,
+        Ty::Effect,
+        "off",
+        "vertical column: each grain's weight, bottom grain on a rigid wall",
+    ),
+    key(
+        "effects.gravity.g",
+        Chain,
+        Ty::Float {
+            min: 0.0,
+            min_open: true,
+            max: INF,
+            max_open: true,
+        },
+        "(required)",
+        "weight of one grain g; contact below grain k carries k·g",
+    ),
+    key(
+        "effects.wall",
+        Chain,
+        Ty::Effect,
+        "off (on with gravity)",
+        "rigid wall below the last grain, same contact law",
+    ),
+    key(
+        "integrator.method",
+        Both,
+        Ty::Choice(&["gear6", "verlet", "rk4", "dop853", "event", "soft"]),
+        "gear6 | event",
+        "chain: gear6, verlet, rk4, dop853; gas: event (instantaneous collisions) or soft (finite contacts)",
+    ),
+    key(
+        "integrator.dt",
+        Both,
+        pos(),
+        "1e-3 (chain), 1e-2 (soft gas)",
+        "fixed time step (initial step for dop853)",
+    ),
+    key(
+        "integrator.alpha0",
+        Chain,
+        Ty::Choice(&["3/20", "3/16"]),
+        "3/20",
+        "Gear corrector α0: 3/20 for position-only forces (thesis), 3/16 for velocity-dependent",
+    ),
+    key(
+        "integrator.tolerance",
+        Chain,
+        Ty::Float {
+            min: 0.0,
+            min_open: true,
+            max: 1.0,
+            max_open: true,
+        },
+        "1e-9",
+        "relative tolerance of dop853",
+    ),
+    key(
+        "integrator.impact",
+        Chain,
+        Ty::Effect,
+        "off",
+        "small steps through the first impact, then the main dt",
+    ),
+    key(
+        "integrator.impact.until",
+        Chain,
+        pos(),
+        "(required)",
+        "simulated time spent at the small step",
+    ),
+    key(
+        "integrator.impact.dt",
+        Chain,
+        pos(),
+        "(required)",
+        "the small step",
+    ),
+    key(
+        "integrator.active_region",
+        Chain,
+        Ty::Bool,
+        "true",
+        "integrate only the grains the pulse has reached (bit-identical to all grains)",
+    ),
+    key(
+        "gas.grains",
+        Gas,
+        count(2),
+        "(required)",
+        "number of grains N",
+    ),
+    key(
+        "gas.length",
+        Gas,
+        pos(),
+        "= gas.grains (density 1)",
+        "length L of the segment [0, L]",
+    ),
+    key(
+        "effects.dissipation",
+        Gas,
+        Ty::Effect,
+        "off (elastic)",
+        "viscous collisions",
+    ),
+    key(
+        "effects.dissipation.model",
+        Gas,
+        Ty::Choice(&["momentum-conserving", "momentum-dissipating"]),
+        "(required)",
+        "model M (damping on relative velocity) or model D (on absolute velocities)",
+    ),
+    key(
+        "effects.dissipation.gamma",
+        Gas,
+        Ty::Float {
+            min: 0.0,
+            min_open: true,
+            max: INF,
+            max_open: true,
+        },
+        "(required)",
+        "damping γ (model M: < √2, model D: < 2√2)",
+    ),
+    key(
+        "effects.walls",
+        Gas,
+        Ty::Effect,
+        "off (hard elastic walls)",
+        "thermal walls at both ends",
+    ),
+    key(
+        "effects.walls.kind",
+        Gas,
+        Ty::Choice(&["flux-weighted", "gaussian"]),
+        "flux-weighted",
+        "re-emission law; gaussian is the known wrong one, for contrast",
+    ),
+    key(
+        "effects.walls.t_left",
+        Gas,
+        pos(),
+        "(required)",
+        "temperature of the left wall (x = 0)",
+    ),
+    key(
+        "effects.walls.t_right",
+        Gas,
+        pos(),
+        "(required)",
+        "temperature of the right wall (x = L)",
+    ),
+    key(
+        "initial.temperature",
+        Gas,
+        pos(),
+        "1",
+        "initial temperature of the gas (Maxwellian velocities)",
+    ),
+    key(
+        "initial.placement",
+        Gas,
+        Ty::Choice(&["random", "lattice"]),
+        "random",
+        "initial positions: uniform random or evenly spaced",
+    ),
+    key(
+        "run.t_end",
+        Both,
+        pos(),
+        "(chain: required)",
+        "simulated time to stop at",
+    ),
+    key(
+        "run.collisions",
+        Gas,
+        count(1),
+        "none",
+        "gas: stop after this many collisions (alternative to run.t_end)",
+    ),
+    key(
+        "run.seed",
+        Both,
+        count(0),
+        "1",
+        "random seed (same scene + seed = bit-identical frames)",
+    ),
+    key(
+        "record.every",
+        Both,
+        count(1),
+        "1",
+        "record every k-th step or event",
+    ),
+    key(
+        "record.keyframe_every",
+        Both,
+        count(1),
+        "10000",
+        "full-state keyframe every this many steps or events",
+    ),
+    key(
+        "observe.fit_skip",
+        Chain,
+        count(0),
+        "min(20, N/5)",
+        "grains skipped at the struck end before the pulse-speed fit",
+    ),
+    key(
+        "observe.fit_tail",
+        Chain,
+        count(0),
+        "min(10, N/10)",
+        "grains left out at the far end of the fit",
+    ),
+    key(
+        "observe.local_window",
+        Chain,
+        count(2),
+        "10",
+        "window (grains) of the local pulse speed under gravity",
+    ),
+    key(
+        "observe.snapshots",
+        Chain,
+        Ty::FloatList { min: 0.0 },
+        "[]",
+        "times at which grain momenta are snapshotted",
+    ),
+    key(
+        "observe.bins",
+        Gas,
+        count(1),
+        "20",
+        "bins of the temperature and density profiles",
+    ),
+    key(
+        "observe.warmup_fraction",
+        Gas,
+        Ty::Float {
+            min: 0.0,
+            min_open: false,
+            max: 1.0,
+            max_open: true,
+        },
+        "0.25",
+        "fraction of the run discarded before steady-state averages",
+    ),
+    key(
+        "observe.sample_dt",
+        Gas,
+        pos(),
+        "L / (50 √T_max)",
+        "sampling interval of profiles and ⟨ρ²⟩",
+    ),
 ];
 
 /// Tables that only group keys (always allowed, never effects).
-pub const GROUPS: &[&str] = &["chain", "gas", "effects", "integrator", "initial", "run", "record", "observe"];
+pub const GROUPS: &[&str] = &[
+    "chain",
+    "gas",
+    "effects",
+    "integrator",
+    "initial",
+    "run",
+    "record",
+    "observe",
+];
 
 pub fn find(key: &str) -> Option<&'static KeyDef> {
     KEYS.iter().find(|k| k.key == key)
@@ -107,7 +419,12 @@ impl Ty {
     /// What would be accepted, for messages.
     pub fn accepted(&self) -> String {
         match *self {
-            Ty::Float { min, min_open, max, max_open } => match (min.is_finite(), max.is_finite()) {
+            Ty::Float {
+                min,
+                min_open,
+                max,
+                max_open,
+            } => match (min.is_finite(), max.is_finite()) {
                 (true, false) => format!("a number {} {min}", if min_open { ">" } else { "≥" }),
                 (true, true) => format!(
                     "a number in {}{min}, {max}{}",
@@ -143,7 +460,9 @@ fn edit_distance(a: &str, b: &str) -> usize {
     for (i, ca) in a.chars().enumerate() {
         let mut cur = vec![i + 1; b.len() + 1];
         for (j, cb) in b.iter().enumerate() {
-            cur[j + 1] = (prev[j] + usize::from(ca != *cb)).min(prev[j + 1] + 1).min(cur[j] + 1);
+            cur[j + 1] = (prev[j] + usize::from(ca != *cb))
+                .min(prev[j + 1] + 1)
+                .min(cur[j] + 1);
         }
         prev = cur;
     }

@@ -59,12 +59,27 @@ impl Flat {
         let doc = toml_edit::ImDocument::parse(text.to_string()).map_err(|e| {
             let (line, col) = line_col(text, e.span().map_or(0, |s| s.start));
             let msg = e.message().trim().to_lowercase();
-            SceneError::new(Origin::File { path: path.into(), line, col }, "", format!("not valid toml: {msg}"))
+            SceneError::new(
+                Origin::File {
+                    path: path.into(),
+                    line,
+                    col,
+                },
+                "",
+                format!("not valid toml: {msg}"),
+            )
         })?;
-        let mut flat = Flat { entries: BTreeMap::new(), source: path.to_string() };
+        let mut flat = Flat {
+            entries: BTreeMap::new(),
+            source: path.to_string(),
+        };
         let at = |span: Option<std::ops::Range<usize>>| {
             let (line, col) = line_col(text, span.map_or(0, |s| s.start));
-            Origin::File { path: path.to_string(), line, col }
+            Origin::File {
+                path: path.to_string(),
+                line,
+                col,
+            }
         };
         walk_table(doc.as_table(), "", &mut flat, &at)?;
         Ok(flat)
@@ -75,21 +90,36 @@ impl Flat {
     pub fn set(&mut self, assignment: &str) -> Result<(), SceneError> {
         let origin = Origin::Flag(assignment.to_string());
         let Some((key, raw)) = assignment.split_once('=') else {
-            return Err(SceneError::new(origin, "", "expected key=value, e.g. --set chain.grains=2000"));
+            return Err(SceneError::new(
+                origin,
+                "",
+                "expected key=value, e.g. --set chain.grains=2000",
+            ));
         };
         let key = key.trim().to_string();
         let raw = raw.trim();
         if key.is_empty() || key.split('.').any(|p| p.is_empty()) {
-            return Err(SceneError::new(origin, key, "the key must be a dotted name like chain.b"));
+            return Err(SceneError::new(
+                origin,
+                key,
+                "the key must be a dotted name like chain.b",
+            ));
         }
         match raw {
             "off" | "none" => {
                 let prefix = format!("{key}.");
-                self.entries.retain(|k, _| k != &key && !k.starts_with(&prefix));
+                self.entries
+                    .retain(|k, _| k != &key && !k.starts_with(&prefix));
                 return Ok(());
             }
             "on" => {
-                self.entries.insert(key, Entry { val: Val::Table, origin });
+                self.entries.insert(
+                    key,
+                    Entry {
+                        val: Val::Table,
+                        origin,
+                    },
+                );
                 return Ok(());
             }
             _ => {}
@@ -135,7 +165,9 @@ fn from_value(v: &toml_edit::Value) -> Option<Val> {
         toml_edit::Value::Integer(i) => Val::Int(*i.value()),
         toml_edit::Value::String(s) => Val::Str(s.value().clone()),
         toml_edit::Value::Boolean(b) => Val::Bool(*b.value()),
-        toml_edit::Value::Array(a) => Val::List(a.iter().map(from_value).collect::<Option<Vec<_>>>()?),
+        toml_edit::Value::Array(a) => {
+            Val::List(a.iter().map(from_value).collect::<Option<Vec<_>>>()?)
+        }
         _ => return None,
     })
 }
@@ -147,27 +179,51 @@ fn walk_table(
     at: &dyn Fn(Option<std::ops::Range<usize>>) -> Origin,
 ) -> Result<(), SceneError> {
     for (k, item) in table.iter() {
-        let key = if prefix.is_empty() { k.to_string() } else { format!("{prefix}.{k}") };
+        let key = if prefix.is_empty() {
+            k.to_string()
+        } else {
+            format!("{prefix}.{k}")
+        };
         let key_span = table.key(k).and_then(|kk| kk.span());
         match item {
             toml_edit::Item::Table(t) => {
-                flat.entries.insert(key.clone(), Entry { val: Val::Table, origin: at(t.span().or(key_span)) });
+                flat.entries.insert(
+                    key.clone(),
+                    Entry {
+                        val: Val::Table,
+                        origin: at(t.span().or(key_span)),
+                    },
+                );
                 walk_table(t, &key, flat, at)?;
             }
             toml_edit::Item::Value(toml_edit::Value::InlineTable(t)) => {
-                flat.entries.insert(key.clone(), Entry { val: Val::Table, origin: at(key_span) });
+                flat.entries.insert(
+                    key.clone(),
+                    Entry {
+                        val: Val::Table,
+                        origin: at(key_span),
+                    },
+                );
                 let t = t.clone().into_table();
                 walk_table(&t, &key, flat, at)?;
             }
             toml_edit::Item::Value(v) => {
                 let origin = at(v.span().or(key_span));
                 let Some(val) = from_value(v) else {
-                    return Err(SceneError::new(origin, key, "dates and nested arrays are not scene values"));
+                    return Err(SceneError::new(
+                        origin,
+                        key,
+                        "dates and nested arrays are not scene values",
+                    ));
                 };
                 flat.entries.insert(key, Entry { val, origin });
             }
             toml_edit::Item::ArrayOfTables(a) => {
-                return Err(SceneError::new(at(a.span().or(key_span)), key, "arrays of tables are not scene values"));
+                return Err(SceneError::new(
+                    at(a.span().or(key_span)),
+                    key,
+                    "arrays of tables are not scene values",
+                ));
             }
             toml_edit::Item::None => {}
         }

@@ -29,7 +29,9 @@ impl DissipationModel {
     /// Contact duration t0 for damping γ.
     pub fn contact_time(self, gamma: f64) -> f64 {
         match self {
-            DissipationModel::MomentumConserving => std::f64::consts::PI / (2.0 - gamma * gamma).sqrt(),
+            DissipationModel::MomentumConserving => {
+                std::f64::consts::PI / (2.0 - gamma * gamma).sqrt()
+            }
             DissipationModel::MomentumDissipating => {
                 2.0 * std::f64::consts::PI / (8.0 - gamma * gamma).sqrt()
             }

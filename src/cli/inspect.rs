@@ -1,0 +1,118 @@
+//! `grainline inspect FILE.mcap`: what a recording holds, and whether it was finished.
+
+use super::{CliResult, Failure};
+use crate::record::Recording;
+use serde_json::json;
+use std::path::PathBuf;
+
+#[derive(Debug, clap::Args)]
+pub struct InspectArgs {
+    /// A recording written by `grainline run` (finished or cut off by a kill).
+    pub file: PathBuf,
+    /// One JSON object on stdout.
+    #[arg(long)]
+    pub json: bool,
+    /// Also print the recorded scene (text mode).
+    #[arg(long)]
+    pub scene: bool,
+}
+
+pub fn main(args: &InspectArgs) -> CliResult {
+    let rec = Recording::open(&args.file).map_err(|e| Failure::Input(e.into()))?;
+    let v = describe(&rec);
+    if args.json {
+        println!(
+            "{}",
+            serde_json::to_string_pretty(&v).expect("json values serialise")
+        );
+        return Ok(());
+    }
+    let m = &rec.meta;
+    println!("{}", rec.path.display());
+    println!(
+        "  scene    {} ({}), seed {}, grainline {}, schema v{}",
+        m.scene_name, m.kind, m.seed, m.version, rec.schema_version
+    );
+    let state = match (&rec.end, rec.finished()) {
+        (Some(e), true) => format!(
+            "finished: {}{}",
+            e.reason,
+            if e.detail.is_empty() {
+                String::new()
+            } else {
+                format!(" ({})", e.detail)
+            }
+        ),
+        (None, true) => "finished (no end record)".into(),
+        (_, false) => format!(
+            "UNFINISHED ({:?}): readable up to step {}",
+            rec.tail, rec.frames.last_index
+        ),
+    };
+    println!("  state    {state}");
+    let f = &rec.frames;
+    println!(
+        "  frames   {} (steps {}..={}, every {}), t = {} .. {}",
+        f.count, f.first_index, f.last_index, m.every, f.t_first, f.t_last
+    );
+    let kf: Vec<String> = rec.keyframes.iter().map(|k| k.index.to_string()).collect();
+    println!(
+        "  keyframes {} at steps [{}] (every {})",
+        kf.len(),
+        kf.join(", "),
+        m.keyframe_every
+    );
+    for s in &rec.steers {
+        println!("  steer    after step {}: {}", s.index, s.change.describe());
+    }
+    println!(
+        "  size     {} bytes ({:.1} bytes per frame)",
+        rec.bytes,
+        per_frame(&rec)
+    );
+    for c in &rec.channels {
+        println!(
+            "  channel  {:<16} {:>10} messages  {} ({})",
+            c.topic, c.messages, c.schema, c.encoding
+        );
+    }
+    if args.scene {
+        print!("\n{}", m.scene_toml);
+    }
+    Ok(())
+}
+
+fn per_frame(rec: &Recording) -> f64 {
+    if rec.frames.count == 0 {
+        0.0
+    } else {
+        rec.bytes as f64 / rec.frames.count as f64
+    }
+}
+
+/// The `--json` object (also what `scripts/check-mcap.py` compares against).
+pub fn describe(rec: &Recording) -> serde_json::Value {
+    let m = &rec.meta;
+    json!({
+        "path": rec.path.display().to_string(),
+        "finished": rec.finished(),
+        "tail": rec.tail,
+        "end": rec.end,
+        "scene_name": m.scene_name,
+        "kind": m.kind,
+        "seed": m.seed,
+        "version": m.version,
+        "schema_version": rec.schema_version,
+        "every": m.every,
+        "keyframe_every": m.keyframe_every,
+        "steps": rec.frames.last_index,
+        "frames": rec.frames,
+        "time_span": [rec.frames.t_first, rec.frames.t_last],
+        "keyframes": rec.keyframes.iter().map(|k| json!({"index": k.index, "t": k.t, "bytes": k.state.len()})).collect::<Vec<_>>(),
+        "steers": rec.steers.iter().map(|s| json!({"index": s.index, "t": s.t, "change": s.change})).collect::<Vec<_>>(),
+        "channels": rec.channels,
+        "bytes": rec.bytes,
+        "bytes_per_frame": per_frame(rec),
+        "scene_toml": m.scene_toml,
+    })
+}

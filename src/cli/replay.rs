@@ -1,0 +1,101 @@
+//! `grainline replay FILE.mcap`: the TUI playback, or `--headless --at STEP` to print the
+//! state reconstructed at a step (nearest keyframe + re-simulation).
+
+use super::{CliResult, Failure};
+use crate::record::Recording;
+use crate::replay::{self, Engines, ReplayError};
+use serde_json::json;
+use std::path::PathBuf;
+
+#[derive(Debug, clap::Args)]
+pub struct ReplayArgs {
+    /// A recording written by `grainline run`.
+    pub file: PathBuf,
+    /// No TUI: print the state at `--at` and exit.
+    #[arg(long)]
+    pub headless: bool,
+    /// One JSON object on stdout.
+    #[arg(long)]
+    pub json: bool,
+    /// The step to reconstruct (default: the last one recorded).
+    #[arg(long, value_name = "STEP")]
+    pub at: Option<u64>,
+}
+
+pub fn main(args: &ReplayArgs) -> CliResult {
+    let rec = Recording::open(&args.file).map_err(|e| Failure::Input(e.into()))?;
+    if !args.headless {
+        return Err(Failure::Input(anyhow::anyhow!(
+            "the replay view is not in this build yet; use --headless"
+        )));
+    }
+    let input = |e: ReplayError| Failure::Input(e.into());
+    let step = args.at.unwrap_or_else(|| replay::seek::last_step(&rec));
+    // Reach step - 1, then take one step, so the re-simulated frame can be compared.
+    let (sim, frame) = if step == 0 {
+        (replay::seek_with(&rec, &Engines, 0).map_err(input)?, None)
+    } else {
+        let mut sim = replay::seek_with(&rec, &Engines, step - 1).map_err(input)?;
+        let frame = sim.step();
+        for s in replay::steers_after(&rec, step - 1, u64::MAX)
+            .into_iter()
+            .filter(|s| s.index == step)
+        {
+            sim.steer(&s.change)
+                .map_err(|e| Failure::Input(anyhow::anyhow!("steer at step {step}: {e}")))?;
+        }
+        (sim, Some(frame))
+    };
+    let recorded = rec
+        .frames_from(step)
+        .next()
+        .transpose()
+        .map_err(|e| Failure::Input(e.into()))?
+        .filter(|f| f.index() == step);
+    let matches = match (&recorded, &frame) {
+        (Some(r), Some(f)) => Some(replay::verify::compare(r, f).is_none()),
+        _ => None,
+    };
+    let snap = sim.snapshot();
+    let live: serde_json::Map<String, serde_json::Value> = sim
+        .live()
+        .into_iter()
+        .map(|(k, v)| (k.to_string(), v.into()))
+        .collect();
+    let v = json!({
+        "step": sim.index(),
+        "t": sim.time(),
+        "from_keyframe": rec.keyframe_before(step.saturating_sub(1)).map(|k| k.index),
+        "frame": frame,
+        "recorded_frame": recorded,
+        "matches_recording": matches,
+        "snapshot": snap,
+        "live": live,
+        "summary": sim.summary(),
+    });
+    if args.json {
+        println!(
+            "{}",
+            serde_json::to_string_pretty(&v).expect("json values serialise")
+        );
+    } else {
+        println!(
+            "step {} t = {}: {} grains",
+            sim.index(),
+            sim.time(),
+            snap.positions.len()
+        );
+        for (k, val) in &live {
+            println!("  {k:<16} {val}");
+        }
+        if let Some(m) = matches {
+            println!("  matches the recording: {m}");
+        }
+    }
+    match matches {
+        Some(false) => Err(Failure::Check(anyhow::anyhow!(
+            "the re-simulated frame at step {step} differs from the recording"
+        ))),
+        _ => Ok(()),
+    }
+}

@@ -1,0 +1,160 @@
+//! Recordings: every frame of a run to an MCAP file (protobuf channels, zstd chunks) and
+//! back. The sink survives Ctrl-C, SIGTERM and panics; the reader survives SIGKILLed,
+//! truncated and corrupted files with an error instead of a panic.
+
+pub mod proto;
+pub mod reader;
+pub mod scan;
+pub mod schema;
+pub mod sink;
+
+pub use reader::{ChannelInfo, FrameSpan, KeyframeEntry, RecordedEnd, Recording, SteerEntry};
+pub use scan::Tail;
+pub use schema::SCHEMA_VERSION;
+pub use sink::McapSink;
+
+use crate::run::RunMeta;
+use std::path::{Path, PathBuf};
+
+pub const TOPIC_CHAIN: &str = "/chain/step";
+pub const TOPIC_GAS: &str = "/gas/event";
+pub const TOPIC_KEYFRAME: &str = "/run/keyframe";
+pub const TOPIC_STEER: &str = "/run/steer";
+pub const TOPIC_SCENE: &str = "/run/scene";
+pub const TOPIC_END: &str = "/run/end";
+/// Name of the MCAP metadata record that repeats the `/run/scene` facts.
+pub const METADATA_NAME: &str = "grainline";
+
+/// The per-frame topic for a scene kind (`chain` or `gas`).
+pub fn frame_topic(kind: &str) -> &'static str {
+    if kind == "gas" {
+        TOPIC_GAS
+    } else {
+        TOPIC_CHAIN
+    }
+}
+
+/// `sessions/runs/<scene>-<UTC timestamp>.mcap`, relative to the working directory.
+pub fn default_path(scene_name: &str) -> PathBuf {
+    let name: String = scene_name
+        .chars()
+        .map(|c| {
+            if c.is_ascii_alphanumeric() || c == '-' || c == '_' || c == '.' {
+                c
+            } else {
+                '_'
+            }
+        })
+        .collect();
+    let secs = std::time::SystemTime::now()
+        .duration_since(std::time::UNIX_EPOCH)
+        .map(|d| d.as_secs())
+        .unwrap_or(0);
+    Path::new("sessions")
+        .join("runs")
+        .join(format!("{name}-{}.mcap", utc_stamp(secs)))
+}
+
+/// `YYYYMMDDTHHMMSSZ` for seconds since the epoch (civil-from-days, no date crate).
+fn utc_stamp(secs: u64) -> String {
+    let (days, rem) = ((secs / 86_400) as i64, secs % 86_400);
+    let z = days + 719_468;
+    let era = z.div_euclid(146_097);
+    let doe = z - era * 146_097;
+    let yoe = (doe - doe / 1460 + doe / 36_524 - doe / 146_096) / 365;
+    let doy = doe - (365 * yoe + yoe / 4 - yoe / 100);
+    let mp = (5 * doy + 2) / 153;
+    let d = doy - (153 * mp + 2) / 5 + 1;
+    let m = if mp < 10 { mp + 3 } else { mp - 9 };
+    let y = yoe + era * 400 + i64::from(m <= 2);
+    format!(
+        "{y:04}{m:02}{d:02}T{:02}{:02}{:02}Z",
+        rem / 3600,
+        rem / 60 % 60,
+        rem % 60
+    )
+}
+
+/// Create the file (and its folder) for a recording of the run described by `meta`.
+pub fn open_sink(path: &Path, meta: &RunMeta) -> Result<McapSink, RecordError> {
+    McapSink::create(path, meta)
+}
+
+/// What `grainline run --record FILE | --no-record` asks for: `None` = don't record,
+/// otherwise the open sink and its path (the default path when no file was given).
+pub fn sink_for(
+    record: Option<&Path>,
+    no_record: bool,
+    meta: &RunMeta,
+) -> Result<Option<(McapSink, PathBuf)>, RecordError> {
+    if no_record {
+        return Ok(None);
+    }
+    let path = record
+        .map(Path::to_path_buf)
+        .unwrap_or_else(|| default_path(&meta.scene_name));
+    Ok(Some((open_sink(&path, meta)?, path)))
+}
+
+#[derive(Debug, thiserror::Error)]
+pub enum RecordError {
+    #[error("cannot {action} {path}: {source}")]
+    Io {
+        action: &'static str,
+        path: String,
+        source: std::io::Error,
+    },
+    #[error("damaged recording: {0}")]
+    Corrupt(String),
+    #[error("truncated recording: {what} at byte {offset}")]
+    Truncated { offset: usize, what: String },
+    #[error("undecodable message: {0}")]
+    Decode(String),
+    #[error("not a grainline recording: {0}")]
+    Format(String),
+    #[error("cannot write recording: {0}")]
+    Write(String),
+}
+
+impl RecordError {
+    pub fn corrupt(s: impl Into<String>) -> Self {
+        RecordError::Corrupt(s.into())
+    }
+    pub fn truncated(offset: usize, what: &str) -> Self {
+        RecordError::Truncated {
+            offset,
+            what: what.to_string(),
+        }
+    }
+    pub fn decode(s: impl Into<String>) -> Self {
+        RecordError::Decode(s.into())
+    }
+}
+
+impl From<mcap::McapError> for RecordError {
+    fn from(e: mcap::McapError) -> Self {
+        RecordError::Write(e.to_string())
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    #[test]
+    fn timestamps_are_civil_utc() {
+        assert_eq!(super::utc_stamp(0), "19700101T000000Z");
+        assert_eq!(super::utc_stamp(1_709_251_199), "20240229T235959Z");
+    }
+
+    #[test]
+    fn default_path_is_under_sessions_runs() {
+        let p = super::default_path("gas m/3 6");
+        assert!(p.starts_with("sessions/runs"));
+        assert!(
+            p.file_name()
+                .unwrap()
+                .to_str()
+                .unwrap()
+                .starts_with("gas_m_3_6-")
+        );
+    }
+}

@@ -1,0 +1,307 @@
+//! The recording's message types: protobuf encode/decode for each channel and the
+//! FileDescriptorSet that makes the channels self-describing (Foxglove, Rerun, Python `mcap`).
+
+use super::RecordError;
+use super::proto::{Dec, Enc};
+use crate::run::{ChainFrame, Frame, GasEventKind, GasFrame, Steer};
+
+/// Bumped when a message layout changes incompatibly.
+pub const SCHEMA_VERSION: u32 = 1;
+pub const PACKAGE: &str = "grainline";
+
+pub fn encode_chain(f: &ChainFrame, out: &mut Vec<u8>) {
+    let mut e = Enc::new(out);
+    e.uint(1, f.step);
+    e.double(2, f.t);
+    e.double(3, f.energy);
+    e.uint(4, f.pulse_grain as u64);
+    e.double(5, f.max_velocity);
+    e.fixed64(6, f.digest);
+}
+
+pub fn encode_gas(f: &GasFrame, out: &mut Vec<u8>) {
+    let mut e = Enc::new(out);
+    e.uint(1, f.event);
+    e.double(2, f.t);
+    e.uint(3, f.kind as u64);
+    e.uint(4, f.grain as u64);
+    e.double(5, f.e_inj_left);
+    e.double(6, f.e_abs_left);
+    e.double(7, f.e_inj_right);
+    e.double(8, f.e_abs_right);
+    e.double(9, f.e_dis);
+    e.fixed64(10, f.digest);
+}
+
+pub fn decode_chain(b: &[u8]) -> Result<ChainFrame, RecordError> {
+    let mut f = ChainFrame {
+        step: 0,
+        t: 0.0,
+        energy: 0.0,
+        pulse_grain: 0,
+        max_velocity: 0.0,
+        digest: 0,
+    };
+    let mut d = Dec::new(b);
+    while let Some((n, v)) = d.field()? {
+        match n {
+            1 => f.step = v.as_u64("step")?,
+            2 => f.t = v.as_f64("t")?,
+            3 => f.energy = v.as_f64("energy")?,
+            4 => f.pulse_grain = small(v.as_u64("pulse_grain")?, "pulse_grain")?,
+            5 => f.max_velocity = v.as_f64("max_velocity")?,
+            6 => f.digest = v.as_u64("digest")?,
+            _ => {}
+        }
+    }
+    Ok(f)
+}
+
+pub fn decode_gas(b: &[u8]) -> Result<GasFrame, RecordError> {
+    let mut f = GasFrame {
+        event: 0,
+        t: 0.0,
+        kind: GasEventKind::Collision,
+        grain: 0,
+        e_inj_left: 0.0,
+        e_abs_left: 0.0,
+        e_inj_right: 0.0,
+        e_abs_right: 0.0,
+        e_dis: 0.0,
+        digest: 0,
+    };
+    let mut d = Dec::new(b);
+    while let Some((n, v)) = d.field()? {
+        match n {
+            1 => f.event = v.as_u64("event")?,
+            2 => f.t = v.as_f64("t")?,
+            3 => f.kind = kind_from(v.as_u64("kind")?)?,
+            4 => f.grain = small(v.as_u64("grain")?, "grain")?,
+            5 => f.e_inj_left = v.as_f64("e_inj_left")?,
+            6 => f.e_abs_left = v.as_f64("e_abs_left")?,
+            7 => f.e_inj_right = v.as_f64("e_inj_right")?,
+            8 => f.e_abs_right = v.as_f64("e_abs_right")?,
+            9 => f.e_dis = v.as_f64("e_dis")?,
+            10 => f.digest = v.as_u64("digest")?,
+            _ => {}
+        }
+    }
+    Ok(f)
+}
+
+pub fn decode_frame(kind: &str, b: &[u8]) -> Result<Frame, RecordError> {
+    Ok(if kind == "gas" {
+        Frame::Gas(decode_gas(b)?)
+    } else {
+        Frame::Chain(decode_chain(b)?)
+    })
+}
+
+fn small(v: u64, what: &str) -> Result<u32, RecordError> {
+    u32::try_from(v).map_err(|_| RecordError::decode(format!("{what} = {v} does not fit 32 bits")))
+}
+
+fn kind_from(v: u64) -> Result<GasEventKind, RecordError> {
+    Ok(match v {
+        0 => GasEventKind::Collision,
+        1 => GasEventKind::WallLeft,
+        2 => GasEventKind::WallRight,
+        3 => GasEventKind::Step,
+        _ => return Err(RecordError::decode(format!("unknown gas event kind {v}"))),
+    })
+}
+
+/// A full-state keyframe after frame `index`.
+pub fn encode_keyframe(index: u64, t: f64, state: &[u8]) -> Vec<u8> {
+    let mut out = Vec::with_capacity(state.len() + 32);
+    let mut e = Enc::new(&mut out);
+    e.uint(1, index);
+    e.double(2, t);
+    e.bytes(3, state);
+    out
+}
+
+pub fn decode_keyframe(b: &[u8]) -> Result<(u64, f64, Vec<u8>), RecordError> {
+    let (mut index, mut t, mut state) = (0, 0.0, Vec::new());
+    let mut d = Dec::new(b);
+    while let Some((n, v)) = d.field()? {
+        match n {
+            1 => index = v.as_u64("index")?,
+            2 => t = v.as_f64("t")?,
+            3 => state = v.as_bytes("state")?.to_vec(),
+            _ => {}
+        }
+    }
+    Ok((index, t, state))
+}
+
+/// Steers carry both plot-friendly fields and their serde JSON, which is what is decoded.
+pub fn encode_steer(index: u64, t: f64, s: &Steer) -> Vec<u8> {
+    let mut out = Vec::new();
+    let mut e = Enc::new(&mut out);
+    e.uint(1, index);
+    e.double(2, t);
+    match s {
+        Steer::WallTemperatures { t_left, t_right } => {
+            e.string(3, "walls");
+            e.double(4, *t_left);
+            e.double(5, *t_right);
+        }
+        Steer::Gamma(g) => {
+            e.string(3, "gamma");
+            e.double(6, *g);
+        }
+    }
+    e.string(7, &serde_json::to_string(s).expect("steers serialise"));
+    out
+}
+
+pub fn decode_steer(b: &[u8]) -> Result<(u64, f64, Steer), RecordError> {
+    let (mut index, mut t, mut json) = (0, 0.0, "");
+    let mut d = Dec::new(b);
+    while let Some((n, v)) = d.field()? {
+        match n {
+            1 => index = v.as_u64("index")?,
+            2 => t = v.as_f64("t")?,
+            7 => json = v.as_str("json")?,
+            _ => {}
+        }
+    }
+    let s =
+        serde_json::from_str(json).map_err(|e| RecordError::decode(format!("steer json: {e}")))?;
+    Ok((index, t, s))
+}
+
+#[derive(Clone, Copy)]
+pub enum Ty {
+    Double = 1,
+    Uint64 = 4,
+    Fixed64 = 6,
+    String = 9,
+    Bytes = 12,
+    Uint32 = 13,
+    Enum = 14,
+}
+
+/// (message name, fields as (name, number, type)).
+pub type MessageDef = (&'static str, &'static [(&'static str, u32, Ty)]);
+
+pub const CHAIN_STEP: MessageDef = (
+    "ChainStep",
+    &[
+        ("step", 1, Ty::Uint64),
+        ("t", 2, Ty::Double),
+        ("energy", 3, Ty::Double),
+        ("pulse_grain", 4, Ty::Uint32),
+        ("max_velocity", 5, Ty::Double),
+        ("digest", 6, Ty::Fixed64),
+    ],
+);
+pub const GAS_EVENT: MessageDef = (
+    "GasEvent",
+    &[
+        ("event", 1, Ty::Uint64),
+        ("t", 2, Ty::Double),
+        ("kind", 3, Ty::Enum),
+        ("grain", 4, Ty::Uint32),
+        ("e_inj_left", 5, Ty::Double),
+        ("e_abs_left", 6, Ty::Double),
+        ("e_inj_right", 7, Ty::Double),
+        ("e_abs_right", 8, Ty::Double),
+        ("e_dis", 9, Ty::Double),
+        ("digest", 10, Ty::Fixed64),
+    ],
+);
+pub const KEYFRAME: MessageDef = (
+    "Keyframe",
+    &[
+        ("index", 1, Ty::Uint64),
+        ("t", 2, Ty::Double),
+        ("state", 3, Ty::Bytes),
+    ],
+);
+pub const STEER: MessageDef = (
+    "Steer",
+    &[
+        ("index", 1, Ty::Uint64),
+        ("t", 2, Ty::Double),
+        ("parameter", 3, Ty::String),
+        ("t_left", 4, Ty::Double),
+        ("t_right", 5, Ty::Double),
+        ("gamma", 6, Ty::Double),
+        ("json", 7, Ty::String),
+    ],
+);
+pub const SCENE: MessageDef = (
+    "Scene",
+    &[
+        ("scene_toml", 1, Ty::String),
+        ("scene_name", 2, Ty::String),
+        ("kind", 3, Ty::String),
+        ("seed", 4, Ty::Uint64),
+        ("version", 5, Ty::String),
+        ("schema_version", 6, Ty::Uint32),
+        ("every", 7, Ty::Uint64),
+        ("keyframe_every", 8, Ty::Uint64),
+    ],
+);
+pub const RUN_END: MessageDef = (
+    "RunEnd",
+    &[
+        ("reason", 1, Ty::String),
+        ("detail", 2, Ty::String),
+        ("index", 3, Ty::Uint64),
+        ("t", 4, Ty::Double),
+        ("wall_s", 5, Ty::Double),
+        ("summary_json", 6, Ty::String),
+    ],
+);
+pub const MESSAGES: [MessageDef; 6] = [CHAIN_STEP, GAS_EVENT, KEYFRAME, STEER, SCENE, RUN_END];
+pub const GAS_EVENT_KINDS: [(&str, i32); 4] = [
+    ("COLLISION", 0),
+    ("WALL_LEFT", 1),
+    ("WALL_RIGHT", 2),
+    ("STEP", 3),
+];
+
+/// `grainline.<name>`: the schema name the MCAP protobuf profile expects.
+pub fn full_name(def: &MessageDef) -> String {
+    format!("{PACKAGE}.{}", def.0)
+}
+
+/// The serialized `google.protobuf.FileDescriptorSet` for `grainline.proto` (all messages).
+pub fn descriptor_set() -> Vec<u8> {
+    let mut out = Vec::new();
+    Enc::new(&mut out).message(1, |file| {
+        file.string(1, "grainline.proto");
+        file.string(2, PACKAGE);
+        for (name, fields) in MESSAGES {
+            file.message(4, |m| {
+                m.string(1, name);
+                for &(fname, number, ty) in fields {
+                    m.message(2, |f| {
+                        f.string(1, fname);
+                        f.uint(3, number as u64);
+                        f.uint(4, 1); // LABEL_OPTIONAL
+                        f.uint(5, ty as u64);
+                        if matches!(ty, Ty::Enum) {
+                            f.string(6, ".grainline.GasEventKind");
+                        }
+                        f.string(10, fname);
+                    });
+                }
+            });
+        }
+        file.message(5, |en| {
+            en.string(1, "GasEventKind");
+            for (vname, number) in GAS_EVENT_KINDS {
+                en.message(2, |v| {
+                    v.string(1, vname);
+                    v.uint(2, number as u64);
+                });
+            }
+        });
+        file.string(12, "proto3");
+    });
+    out
+}
