@@ -1,10 +1,13 @@
 //! Command-line flags (clap) → validated configuration. Raw flags live here; each
 //! subcommand's behaviour lives in its own file under `cli/`.
 
+pub mod accuracy;
 pub mod inspect;
+pub mod progress;
 pub mod replay;
 pub mod run;
 pub mod scenes;
+pub mod sweep;
 pub mod verify;
 
 use clap::{Parser, Subcommand};
@@ -33,6 +36,10 @@ pub enum Command {
     Run(run::RunArgs),
     /// List the preset scenes (built into the binary and in sessions/), or every scene key.
     Scenes(scenes::ScenesArgs),
+    /// What accuracy costs in time: error vs wall time per method and step.
+    Accuracy(accuracy::AccuracyArgs),
+    /// Parameter sweeps and seed ensembles on all cores (resumable; SLURM job arrays).
+    Sweep(sweep::SweepArgs),
     /// What a recording holds: scene, seed, channels, counts, keyframes, finished or not.
     Inspect(inspect::InspectArgs),
     /// Re-simulate a recording and compare every frame bit for bit (exit 1 on a mismatch).

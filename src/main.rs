@@ -8,6 +8,8 @@ fn main() {
     let result = match &cli.command {
         Some(Command::Run(a)) => cli::run::main(a),
         Some(Command::Scenes(a)) => cli::scenes::main(a),
+        Some(Command::Accuracy(a)) => cli::accuracy::main(a),
+        Some(Command::Sweep(a)) => cli::sweep::main(a),
         Some(Command::Inspect(a)) => cli::inspect::main(a),
         Some(Command::Verify(a)) => cli::verify::main(a),
         Some(Command::Replay(a)) => cli::replay::main(a),

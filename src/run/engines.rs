@@ -26,3 +26,9 @@ pub fn restore(scene: &Scene, _state: &[u8]) -> Result<Box<dyn Simulation>, Buil
         scene.kind()
     )))
 }
+
+/// The binary collision approximation's pulse speed for a chain scene (None for a gas).
+pub fn bca_speed(scene: &Scene) -> Option<f64> {
+    let _ = scene;
+    None
+}
