@@ -233,6 +233,18 @@ impl Recording {
     }
 }
 
+impl std::fmt::Debug for Recording {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        f.debug_struct("Recording")
+            .field("path", &self.path)
+            .field("tail", &self.tail)
+            .field("frames", &self.frames)
+            .field("keyframes", &self.keyframes.len())
+            .field("bytes", &self.bytes)
+            .finish_non_exhaustive()
+    }
+}
+
 /// Streams frames chunk by chunk (memory bounded by one chunk).
 pub struct Frames<'a> {
     rec: &'a Recording,

@@ -1,0 +1,201 @@
+//! Files a crash leaves behind: killed mid-run (readable up to the last flush), a panic
+//! (finished as `aborted`), truncated or with a flipped byte (exit 2, never a panic).
+
+#[path = "support/mock.rs"]
+mod mock;
+
+use grainline::record::{McapSink, Recording, Tail};
+use grainline::replay::{self, Engine, VerifyOptions};
+use grainline::run::Sink;
+use mock::{MockEngine, meta, record};
+use std::path::Path;
+use std::process::Command;
+
+/// Writes `steps` frames, flushing after `flush_at`, then vanishes like a SIGKILLed process.
+fn killed_run(path: &Path, steps: u64, flush_at: u64) {
+    let (scene, meta) = meta("chain", 1, 400);
+    let mut sim = MockEngine { steps }.build(&scene).unwrap();
+    let mut sink = McapSink::create(path, &meta).unwrap();
+    sink.start(&meta, Some(&sim.keyframe())).unwrap();
+    while !sim.finished() {
+        let f = sim.step();
+        sink.frame(&f).unwrap();
+        if f.index() % 400 == 0 {
+            sink.keyframe(f.index(), sim.time(), &sim.keyframe())
+                .unwrap();
+        }
+        if f.index() == flush_at {
+            sink.tick().unwrap();
+        }
+    }
+    // No finish, no drop: buffered bytes and the open chunk are lost, as after SIGKILL.
+    std::mem::forget(sink);
+}
+
+#[test]
+fn a_killed_run_reads_up_to_the_last_flush_and_verifies() {
+    let dir = tempfile::tempdir().unwrap();
+    let path = dir.path().join("killed.mcap");
+    killed_run(&path, 3000, 1500);
+    let rec = Recording::open(&path).unwrap();
+    assert!(!rec.finished());
+    assert_ne!(rec.tail, Tail::Finished);
+    assert!(rec.end.is_none());
+    assert!(
+        rec.frames.count >= 1500 && rec.frames.count < 3000,
+        "{}",
+        rec.frames.count
+    );
+    assert_eq!(rec.frames.last_index, rec.frames.count);
+    let r =
+        replay::verify_with(&rec, &MockEngine { steps: 3000 }, &VerifyOptions::default()).unwrap();
+    assert_eq!((r.mismatch, r.frames_checked), (None, rec.frames.count));
+    // The CLI says so too.
+    let out = Command::new(env!("CARGO_BIN_EXE_grainline"))
+        .arg("inspect")
+        .arg("--json")
+        .arg(&path)
+        .output()
+        .unwrap();
+    assert_eq!(
+        out.status.code(),
+        Some(0),
+        "{}",
+        String::from_utf8_lossy(&out.stderr)
+    );
+    let v: serde_json::Value = serde_json::from_slice(&out.stdout).unwrap();
+    assert_eq!(v["finished"], false);
+    assert_eq!(v["steps"], rec.frames.last_index);
+}
+
+#[test]
+fn a_run_killed_right_after_start_still_has_its_scene() {
+    let dir = tempfile::tempdir().unwrap();
+    let path = dir.path().join("early.mcap");
+    killed_run(&path, 50, 0);
+    let rec = Recording::open(&path).unwrap();
+    assert_eq!((rec.finished(), rec.keyframes.len()), (false, 1));
+    assert_eq!(rec.meta.kind, "chain");
+}
+
+#[test]
+fn a_panicking_run_leaves_a_finished_file_marked_aborted() {
+    let dir = tempfile::tempdir().unwrap();
+    let path = dir.path().join("panic.mcap");
+    let p = path.clone();
+    let joined = std::thread::spawn(move || {
+        let (scene, meta) = meta("gas", 1, 100);
+        let mut sim = MockEngine { steps: 1000 }.build(&scene).unwrap();
+        let mut sink = McapSink::create(&p, &meta).unwrap();
+        sink.start(&meta, Some(&sim.keyframe())).unwrap();
+        for _ in 0..321 {
+            sink.frame(&sim.step()).unwrap();
+        }
+        panic!("engine blew up");
+    })
+    .join();
+    assert!(joined.is_err());
+    let rec = Recording::open(&path).unwrap();
+    assert!(rec.finished());
+    let end = rec.end.unwrap();
+    assert_eq!(
+        (end.reason.as_str(), end.index, rec.frames.count),
+        ("aborted", 321, 321)
+    );
+}
+
+fn lcg(state: &mut u64) -> u64 {
+    *state = state
+        .wrapping_mul(6364136223846793005)
+        .wrapping_add(1442695040888963407);
+    *state >> 33
+}
+
+fn no_panic_open(bytes: Vec<u8>) -> Result<Recording, String> {
+    std::panic::catch_unwind(|| Recording::from_bytes(bytes, Path::new("x.mcap")))
+        .map_err(|_| "reader panicked".to_string())
+        .and_then(|r| r.map_err(|e| e.to_string()))
+}
+
+#[test]
+fn every_single_byte_flip_is_an_error_never_a_panic() {
+    let dir = tempfile::tempdir().unwrap();
+    let path = dir.path().join("flip.mcap");
+    record(&path, "gas", 600, 1, 200);
+    let good = std::fs::read(&path).unwrap();
+    let mut seed = 7;
+    for _ in 0..1500 {
+        let mut b = good.clone();
+        let at = lcg(&mut seed) as usize % b.len();
+        b[at] ^= 1 << (lcg(&mut seed) % 8);
+        let r = no_panic_open(b);
+        assert!(
+            r.is_err(),
+            "flip at byte {at} of {} went unnoticed",
+            good.len()
+        );
+        assert!(
+            !r.unwrap_err().contains("panicked"),
+            "flip at byte {at} panicked"
+        );
+    }
+}
+
+#[test]
+fn truncation_anywhere_inside_a_record_is_an_error() {
+    let dir = tempfile::tempdir().unwrap();
+    let path = dir.path().join("cut.mcap");
+    record(&path, "chain", 3000, 1, 500);
+    let good = std::fs::read(&path).unwrap();
+    let mut seed = 11;
+    for _ in 0..300 {
+        let cut = 1 + lcg(&mut seed) as usize % (good.len() - 1);
+        let r = no_panic_open(good[..cut].to_vec());
+        // A cut exactly between two records before the data end reads as a killed run.
+        if let Ok(rec) = &r {
+            assert!(!rec.finished(), "cut at {cut} looks finished");
+            continue;
+        }
+        assert!(!r.unwrap_err().contains("panicked"));
+    }
+}
+
+#[test]
+fn every_reader_command_exits_2_on_ten_truncations() {
+    let dir = tempfile::tempdir().unwrap();
+    let path = dir.path().join("whole.mcap");
+    record(&path, "chain", 4000, 1, 1000);
+    let good = std::fs::read(&path).unwrap();
+    let mut seed = 3;
+    let mut tried = 0;
+    while tried < 10 {
+        let cut = 8 + lcg(&mut seed) as usize % (good.len() - 8);
+        if Recording::from_bytes(good[..cut].to_vec(), &path).is_ok() {
+            continue; // a record boundary: a valid unfinished file, not a truncation
+        }
+        tried += 1;
+        let bad = dir.path().join(format!("cut-{cut}.mcap"));
+        std::fs::write(&bad, &good[..cut]).unwrap();
+        for args in [
+            &["inspect", "--json"][..],
+            &["verify"],
+            &["replay", "--headless", "--json", "--at", "10"],
+        ] {
+            let out = Command::new(env!("CARGO_BIN_EXE_grainline"))
+                .args(args)
+                .arg(&bad)
+                .output()
+                .unwrap();
+            let err = String::from_utf8_lossy(&out.stderr);
+            assert_eq!(
+                out.status.code(),
+                Some(2),
+                "{args:?} on a cut at {cut}: {err}"
+            );
+            assert!(
+                err.contains("recording") && !err.contains("panicked"),
+                "{args:?}: {err}"
+            );
+        }
+    }
+}
