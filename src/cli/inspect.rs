@@ -15,11 +15,31 @@ pub struct InspectArgs {
     /// Also print the recorded scene (text mode).
     #[arg(long)]
     pub scene: bool,
+    /// Include the recorded frame at this step, decoded (repeatable; JSON `frames_at`).
+    #[arg(long = "frame", value_name = "STEP")]
+    pub frames: Vec<u64>,
 }
 
 pub fn main(args: &InspectArgs) -> CliResult {
     let rec = Recording::open(&args.file).map_err(|e| Failure::Input(e.into()))?;
-    let v = describe(&rec);
+    let mut v = describe(&rec);
+    let mut at = Vec::new();
+    for &step in &args.frames {
+        let f = rec
+            .frames_from(step)
+            .next()
+            .transpose()
+            .map_err(|e| Failure::Input(e.into()))?;
+        match f.filter(|f| f.index() == step) {
+            Some(f) => at.push(f),
+            None => {
+                return Err(Failure::Input(anyhow::anyhow!(
+                    "no frame recorded at step {step}"
+                )));
+            }
+        }
+    }
+    v["frames_at"] = serde_json::to_value(&at).expect("frames serialise");
     if args.json {
         println!(
             "{}",
@@ -74,6 +94,12 @@ pub fn main(args: &InspectArgs) -> CliResult {
         println!(
             "  channel  {:<16} {:>10} messages  {} ({})",
             c.topic, c.messages, c.schema, c.encoding
+        );
+    }
+    for f in &at {
+        println!(
+            "  frame    {}",
+            serde_json::to_string(f).expect("frames serialise")
         );
     }
     if args.scene {
