@@ -11,6 +11,9 @@ fn main() {
         Some(Command::Bca(a)) => cli::bca::main(a),
         Some(Command::Accuracy(a)) => cli::accuracy::main(a),
         Some(Command::Sweep(a)) => cli::sweep::main(a),
+        Some(Command::Inspect(a)) => cli::inspect::main(a),
+        Some(Command::Verify(a)) => cli::verify::main(a),
+        Some(Command::Replay(a)) => cli::replay::main(a),
         None => Err(cli::Failure::Input(anyhow::anyhow!(
             "the TUI is not available in this build yet; try `grainline scenes`"
         ))),
