@@ -26,6 +26,12 @@ pub struct RunArgs {
     /// One JSON object on stdout (progress stays on stderr).
     #[arg(long)]
     pub json: bool,
+    /// Record every step to this MCAP file (default: sessions/runs/<scene>-<time>.mcap).
+    #[arg(long, value_name = "FILE.mcap", conflicts_with = "no_record")]
+    pub record: Option<std::path::PathBuf>,
+    /// Do not record.
+    #[arg(long)]
+    pub no_record: bool,
 }
 
 pub fn main(args: &RunArgs) -> CliResult {
@@ -38,10 +44,20 @@ pub fn main(args: &RunArgs) -> CliResult {
         return Ok(());
     }
     let sim = run::engines::build(&loaded.scene).map_err(|e| Failure::Input(e.into()))?;
-    let ctl = Controller::new(sim, meta_for(&loaded.scene));
+    let meta = meta_for(&loaded.scene);
+    let mut ctl = Controller::new(sim, meta.clone());
+    let recording = crate::record::sink_for(args.record.as_deref(), args.no_record, &meta)
+        .map_err(|e| Failure::Input(e.into()))?;
+    let path = recording.map(|(sink, path)| {
+        ctl.add_sink(Box::new(sink), run::SinkRole::Recording);
+        path
+    });
     install_signals(&ctl.stop)?;
     let end = headless(ctl, &loaded.scene)?;
-    report(&end, args.json)
+    if let Some(p) = &path {
+        eprintln!("recording: {}", p.display());
+    }
+    report(&end, args.json, path.as_deref())
 }
 
 /// What every recording of this scene carries.
@@ -70,7 +86,8 @@ pub fn install_signals(stop: &Arc<AtomicBool>) -> Result<(), Failure> {
 }
 
 /// Run on a worker thread while this thread reports progress.
-pub fn headless(ctl: Controller, scene: &Scene) -> Result<RunEnd, Failure> {
+pub fn headless(mut ctl: Controller, scene: &Scene) -> Result<RunEnd, Failure> {
+    ctl.status_snapshots = false;
     let status = Arc::new(Mutex::new(Status::default()));
     let st = Arc::clone(&status);
     let worker = std::thread::Builder::new()
@@ -105,9 +122,12 @@ fn fraction(scene: &Scene, s: &Status) -> (f64, String) {
 }
 
 /// Print the results and pick the exit status.
-pub fn report(end: &RunEnd, json: bool) -> CliResult {
+pub fn report(end: &RunEnd, json: bool, recording: Option<&std::path::Path>) -> CliResult {
     let mut out = end.summary.clone();
     if let Some(obj) = out.as_object_mut() {
+        if let Some(p) = recording {
+            obj.insert("recording".into(), p.display().to_string().into());
+        }
         obj.insert(
             "end".into(),
             serde_json::to_value(&end.reason).expect("serialisable"),

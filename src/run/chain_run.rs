@@ -171,7 +171,7 @@ impl Simulation for ChainRun {
         Snapshot {
             index: self.sim.steps(),
             t: self.sim.time(),
-            positions: self.sim.positions(),
+            positions: self.sim.display_positions(),
             velocities: self.sim.velocities(),
             profile: Vec::new(),
             extent: self.setup.chain.grains as f64,

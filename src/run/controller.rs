@@ -63,6 +63,8 @@ pub struct Controller {
     pub stop: Arc<AtomicBool>,
     guard_every: u64,
     status_every: Duration,
+    /// Put a full `Snapshot` into every published status (views need it; progress lines don't).
+    pub status_snapshots: bool,
 }
 
 impl Controller {
@@ -74,6 +76,7 @@ impl Controller {
             stop: Arc::new(AtomicBool::new(false)),
             guard_every: 256,
             status_every: Duration::from_millis(33),
+            status_snapshots: true,
         }
     }
 
@@ -211,6 +214,7 @@ impl Controller {
                 publish(
                     st,
                     &*self.sim,
+                    self.status_snapshots,
                     paused && pending_steps == 0,
                     recording,
                     speed.0,
@@ -313,6 +317,7 @@ impl Controller {
             publish(
                 st,
                 &*self.sim,
+                self.status_snapshots,
                 true,
                 recording,
                 0.0,
@@ -327,16 +332,22 @@ impl Controller {
     }
 }
 
+#[allow(clippy::too_many_arguments)]
 fn publish(
     st: &Arc<Mutex<Status>>,
     sim: &dyn Simulation,
+    snapshots: bool,
     paused: bool,
     recording: bool,
     steps_per_s: f64,
     errors: &[String],
     end: Option<RunEnd>,
 ) {
-    let snapshot = sim.snapshot();
+    let snapshot = if snapshots {
+        sim.snapshot()
+    } else {
+        Snapshot::default()
+    };
     let live = sim.live();
     let mut s = st.lock().expect("status lock");
     s.index = sim.index();
