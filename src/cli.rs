@@ -2,12 +2,16 @@
 //! subcommand's behaviour lives in its own file under `cli/`.
 
 pub mod accuracy;
+pub mod bca;
 pub mod export;
+pub mod inspect;
 pub mod progress;
+pub mod replay;
 pub mod rerun_args;
 pub mod run;
 pub mod scenes;
 pub mod sweep;
+pub mod verify;
 
 use clap::{Parser, Subcommand};
 
@@ -35,12 +39,20 @@ pub enum Command {
     Run(run::RunArgs),
     /// List the preset scenes (built into the binary and in sessions/), or every scene key.
     Scenes(scenes::ScenesArgs),
+    /// The binary collision approximation alone: pulse speed, residence time, z_max (no simulation).
+    Bca(bca::BcaArgs),
     /// What accuracy costs in time: error vs wall time per method and step.
     Accuracy(accuracy::AccuracyArgs),
     /// Parameter sweeps and seed ensembles on all cores (resumable; SLURM job arrays).
     Sweep(sweep::SweepArgs),
     /// Convert an MCAP recording into a Rerun `.rrd` file (same layout as `run --rerun`).
     Export(export::ExportArgs),
+    /// What a recording holds: scene, seed, channels, counts, keyframes, finished or not.
+    Inspect(inspect::InspectArgs),
+    /// Re-simulate a recording and compare every frame bit for bit (exit 1 on a mismatch).
+    Verify(verify::VerifyArgs),
+    /// Play a recording back (TUI), or `--headless --at STEP` to print the state at a step.
+    Replay(replay::ReplayArgs),
 }
 
 /// The failure classes the process exits with.

@@ -8,9 +8,13 @@ fn main() {
     let result = match &cli.command {
         Some(Command::Run(a)) => cli::run::main(a),
         Some(Command::Scenes(a)) => cli::scenes::main(a),
+        Some(Command::Bca(a)) => cli::bca::main(a),
         Some(Command::Accuracy(a)) => cli::accuracy::main(a),
         Some(Command::Sweep(a)) => cli::sweep::main(a),
         Some(Command::Export(a)) => cli::export::main(a),
+        Some(Command::Inspect(a)) => cli::inspect::main(a),
+        Some(Command::Verify(a)) => cli::verify::main(a),
+        Some(Command::Replay(a)) => cli::replay::main(a),
         None => Err(cli::Failure::Input(anyhow::anyhow!(
             "the TUI is not available in this build yet; try `grainline scenes`"
         ))),
