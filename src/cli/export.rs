@@ -106,13 +106,26 @@ mod source {
     }
 
     pub fn end_of(rec: &Recording) -> Option<RunEnd> {
-        let RecordedEnd { reason, detail, index, t, wall_s, summary } = rec.end.clone()?;
+        let RecordedEnd {
+            reason,
+            detail,
+            index,
+            t,
+            wall_s,
+            summary,
+        } = rec.end.clone()?;
         let reason = match reason.as_str() {
             "finished" => EndReason::Finished,
             "interrupted" => EndReason::Interrupted,
             _ => EndReason::Unstable(format!("{reason}: {detail}")),
         };
-        Some(RunEnd { reason, index, t, wall_s, summary })
+        Some(RunEnd {
+            reason,
+            index,
+            t,
+            wall_s,
+            summary,
+        })
     }
 
     /// Frames in order, each followed by the keyframes and steers recorded after it. A read

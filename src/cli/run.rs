@@ -32,6 +32,8 @@ pub struct RunArgs {
     /// Do not record.
     #[arg(long)]
     pub no_record: bool,
+    #[command(flatten)]
+    pub rerun: super::rerun_args::RerunArgs,
 }
 
 pub fn main(args: &RunArgs) -> CliResult {
@@ -52,6 +54,11 @@ pub fn main(args: &RunArgs) -> CliResult {
         ctl.add_sink(Box::new(sink), run::SinkRole::Recording);
         path
     });
+    if let Some(sink) =
+        super::rerun_args::sink_for(&args.rerun, &meta).map_err(|e| Failure::Input(e.into()))?
+    {
+        ctl.add_sink(sink, run::SinkRole::Stream);
+    }
     install_signals(&ctl.stop)?;
     let end = headless(ctl, &loaded.scene)?;
     if let Some(p) = &path {
