@@ -3,6 +3,7 @@
 
 pub mod scenes;
 pub mod run;
+pub mod tui;
 
 use clap::{Parser, Subcommand};
 

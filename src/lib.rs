@@ -5,3 +5,4 @@ pub mod physics;
 pub mod scene;
 pub mod cli;
 pub mod run;
+pub mod tui;

@@ -8,7 +8,7 @@ fn main() {
     let result = match &cli.command {
         Some(Command::Run(a)) => cli::run::main(a),
         Some(Command::Scenes(a)) => cli::scenes::main(a),
-        None => Err(cli::Failure::Input(anyhow::anyhow!("the TUI is not available in this build yet; try `grainline scenes`"))),
+        None => cli::tui::picker(&cli::tui::TuiOptions::default(), grainline::tui::Hooks::default()),
     };
     if let Err(f) = result {
         let (cli::Failure::Input(e) | cli::Failure::Check(e)) = &f;

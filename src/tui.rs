@@ -1,0 +1,26 @@
+//! The terminal UI: scene picker, parameter form, live chain and gas views with steering,
+//! replay, help. Reads Status and Frames, sends Commands; no physics here.
+
+pub mod app;
+pub mod chain_view;
+pub mod columns;
+pub mod form;
+pub mod gas_view;
+pub mod help;
+pub mod live;
+pub mod panels;
+pub mod picker;
+pub mod replay;
+pub mod series;
+pub mod steer;
+pub mod term;
+pub mod theme;
+pub mod view;
+
+pub use app::{App, Hooks, Mode, OpenRecording};
+pub use live::{LiveRun, LiveState, SimFactory, SinkFactory, meta_for};
+pub use replay::{FrameSource, MemorySource, Replay};
+pub use theme::Theme;
+
+/// The default frame-rate cap.
+pub const DEFAULT_FPS: f64 = 15.0;

@@ -1,0 +1,392 @@
+//! The App: which screen is showing (a mode enum), the runs and recordings behind it, and
+//! what each key does there. Drawing is in `view.rs`; the terminal loop in `term.rs`.
+
+use super::form::Form;
+use super::live::{LiveRun, SimFactory, SinkFactory};
+use super::picker::Picker;
+use super::replay::{FrameSource, PLAY_SPEEDS, Replay};
+use super::theme::Theme;
+use crate::run::{Command, RunEnd};
+use crate::scene::Loaded;
+use crossterm::event::{KeyCode, KeyEvent, KeyModifiers};
+
+/// Opens a recording for replay (the MCAP reader; absent until it is given).
+pub type OpenRecording = Box<dyn Fn(&str) -> Result<Box<dyn FrameSource>, String>>;
+
+/// What the App needs from the outside world, injectable for tests.
+pub struct Hooks {
+    pub build: SimFactory,
+    pub sinks: SinkFactory,
+    pub open_recording: Option<OpenRecording>,
+}
+
+impl Default for Hooks {
+    fn default() -> Self {
+        Hooks {
+            build: super::live::default_build(),
+            sinks: Box::new(|_| Ok(Vec::new())),
+            open_recording: None,
+        }
+    }
+}
+
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum Mode {
+    Picker,
+    Form,
+    Live,
+    Replay,
+}
+
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum PromptKind {
+    OpenPath,
+    Steer,
+    Jump,
+}
+
+#[derive(Clone, Debug, PartialEq)]
+pub struct Prompt {
+    pub kind: PromptKind,
+    pub text: String,
+}
+
+pub struct App {
+    pub mode: Mode,
+    pub theme: Theme,
+    pub hooks: Hooks,
+    pub picker: Picker,
+    pub form: Option<Form>,
+    /// Where Esc in the form goes back to.
+    form_from: Mode,
+    pub live: Option<LiveRun>,
+    pub replay: Option<Replay>,
+    /// Esc from a run or replay goes back here (None = quit).
+    pub back: Option<Mode>,
+    pub help: bool,
+    pub prompt: Option<Prompt>,
+    /// The last thing worth telling (error or confirmation).
+    pub message: Option<(String, bool)>,
+    pub quit: bool,
+    /// How every run started here ended, in order.
+    pub ends: Vec<RunEnd>,
+}
+
+impl App {
+    fn with(mode: Mode, hooks: Hooks, theme: Theme) -> Self {
+        App {
+            mode,
+            theme,
+            hooks,
+            picker: Picker::from_presets(),
+            form: None,
+            form_from: Mode::Picker,
+            live: None,
+            replay: None,
+            back: Some(Mode::Picker),
+            help: false,
+            prompt: None,
+            message: None,
+            quit: false,
+            ends: Vec::new(),
+        }
+    }
+
+    pub fn picker(hooks: Hooks, theme: Theme) -> Self {
+        App::with(Mode::Picker, hooks, theme)
+    }
+
+    /// Straight into a run (`grainline run SCENE`): Esc quits instead of going to the picker.
+    pub fn live(loaded: Loaded, hooks: Hooks, theme: Theme) -> Result<Self, String> {
+        let mut app = App::with(Mode::Live, hooks, theme);
+        app.back = None;
+        app.start(loaded)?;
+        Ok(app)
+    }
+
+    pub fn replay(
+        source: Box<dyn FrameSource>,
+        hooks: Hooks,
+        theme: Theme,
+    ) -> Result<Self, String> {
+        let mut app = App::with(Mode::Replay, hooks, theme);
+        app.back = None;
+        app.replay = Some(Replay::new(source)?);
+        Ok(app)
+    }
+
+    pub(super) fn say(&mut self, msg: impl Into<String>, error: bool) {
+        self.message = Some((msg.into(), error));
+    }
+
+    /// Start (or restart) a run; the previous one is stopped and its recording finished.
+    pub fn start(&mut self, loaded: Loaded) -> Result<(), String> {
+        self.stop_run();
+        let run = LiveRun::start(loaded, &self.hooks.build, &mut self.hooks.sinks)?;
+        self.live = Some(run);
+        self.mode = Mode::Live;
+        Ok(())
+    }
+
+    fn stop_run(&mut self) {
+        if let Some(mut run) = self.live.take()
+            && let Some(end) = run.stop()
+        {
+            self.ends.push(end);
+        }
+    }
+
+    /// Called once per drawn frame: copy the run's status, advance playback.
+    pub fn tick(&mut self, dt: f64) {
+        if let Some(run) = &mut self.live {
+            run.poll();
+        }
+        if let Some(r) = &mut self.replay {
+            r.advance(dt);
+            r.refresh();
+        }
+    }
+
+    /// Stop everything (on quit, SIGTERM): recordings are finished before this returns.
+    pub fn shutdown(&mut self) {
+        self.stop_run();
+    }
+
+    pub fn handle_key(&mut self, key: KeyEvent) {
+        if key.modifiers.contains(KeyModifiers::CONTROL) && key.code == KeyCode::Char('c') {
+            self.quit = true;
+            return;
+        }
+        if self.prompt.is_some() {
+            return self.prompt_key(key);
+        }
+        let typing =
+            self.mode == Mode::Form && self.form.as_ref().is_some_and(|f| f.editing.is_some());
+        if !typing {
+            match key.code {
+                KeyCode::Char('?') => return self.help = !self.help,
+                KeyCode::Esc if self.help => return self.help = false,
+                KeyCode::Char('q') => return self.quit = true,
+                _ => {}
+            }
+        }
+        self.message = None;
+        match self.mode {
+            Mode::Picker => self.picker_key(key),
+            Mode::Form => self.form_key(key),
+            Mode::Live => self.live_key(key),
+            Mode::Replay => self.replay_key(key),
+        }
+    }
+
+    fn go_back(&mut self) {
+        match self.back {
+            Some(m) => {
+                self.stop_run();
+                self.replay = None;
+                self.mode = m;
+            }
+            None => self.quit = true,
+        }
+    }
+
+    fn picker_key(&mut self, key: KeyEvent) {
+        match key.code {
+            KeyCode::Up | KeyCode::Char('k') => self.picker.move_by(-1),
+            KeyCode::Down | KeyCode::Char('j') => self.picker.move_by(1),
+            KeyCode::PageUp => self.picker.move_by(-10),
+            KeyCode::PageDown => self.picker.move_by(10),
+            KeyCode::Tab
+            | KeyCode::Left
+            | KeyCode::Right
+            | KeyCode::Char('h')
+            | KeyCode::Char('l') => self.picker.switch_group(),
+            KeyCode::Enter | KeyCode::Char('e') => {
+                let Some(entry) = self.picker.current() else {
+                    return;
+                };
+                match entry.loaded.clone() {
+                    Ok(l) if key.code == KeyCode::Enter => {
+                        if let Err(e) = self.start(l) {
+                            self.say(e, true);
+                        }
+                    }
+                    Ok(l) => {
+                        self.form = Some(Form::new(l));
+                        self.form_from = Mode::Picker;
+                        self.mode = Mode::Form;
+                    }
+                    Err(e) => self.say(e, true),
+                }
+            }
+            KeyCode::Char('o') => {
+                self.prompt = Some(Prompt {
+                    kind: PromptKind::OpenPath,
+                    text: String::new(),
+                })
+            }
+            KeyCode::Esc => self.quit = true,
+            _ => {}
+        }
+    }
+
+    fn form_key(&mut self, key: KeyEvent) {
+        let Some(form) = &mut self.form else { return };
+        if let Some(text) = &mut form.editing {
+            match key.code {
+                KeyCode::Enter => form.commit(),
+                KeyCode::Esc => form.editing = None,
+                KeyCode::Backspace => {
+                    text.pop();
+                }
+                KeyCode::Char(c) => text.push(c),
+                _ => {}
+            }
+            return;
+        }
+        match key.code {
+            KeyCode::Up | KeyCode::Char('k') => form.move_by(-1),
+            KeyCode::Down | KeyCode::Char('j') => form.move_by(1),
+            KeyCode::PageUp => form.move_by(-10),
+            KeyCode::PageDown => form.move_by(10),
+            KeyCode::Enter => form.begin_edit(),
+            KeyCode::Char('r') | KeyCode::Char('s') => {
+                let loaded = form.current.clone();
+                if let Err(e) = self.start(loaded) {
+                    self.say(e, true);
+                }
+            }
+            KeyCode::Esc => self.mode = self.form_from,
+            _ => {}
+        }
+    }
+
+    fn live_key(&mut self, key: KeyEvent) {
+        let Some(run) = &mut self.live else {
+            return self.go_back();
+        };
+        let paused = run.state.status.paused;
+        match key.code {
+            KeyCode::Char(' ') | KeyCode::Char('p') => run.send(if paused {
+                Command::Resume
+            } else {
+                Command::Pause
+            }),
+            KeyCode::Char('s') => run.send(Command::Step(1)),
+            KeyCode::Char('S') => run.send(Command::Step(100)),
+            KeyCode::Char('+') | KeyCode::Char('=') => self.set_rate(1),
+            KeyCode::Char('-') => self.set_rate(-1),
+            KeyCode::Char('[') => self.scale_wall(0, 0.9),
+            KeyCode::Char(']') => self.scale_wall(0, 1.1),
+            KeyCode::Char('{') => self.scale_wall(1, 0.9),
+            KeyCode::Char('}') => self.scale_wall(1, 1.1),
+            KeyCode::Char('g') => self.scale_gamma(0.5),
+            KeyCode::Char('G') => self.scale_gamma(2.0),
+            KeyCode::Char(':') => {
+                self.prompt = Some(Prompt {
+                    kind: PromptKind::Steer,
+                    text: String::new(),
+                })
+            }
+            KeyCode::Char('R') => {
+                let on = !run.state.status.recording;
+                run.send(Command::Record(on));
+                self.say(if on { "recording on" } else { "recording off" }, false);
+            }
+            KeyCode::Char('r') => {
+                let loaded = run.state.loaded.clone();
+                if let Err(e) = self.start(loaded) {
+                    self.say(e, true);
+                }
+            }
+            KeyCode::Char('e') => {
+                self.form = Some(Form::new(run.state.loaded.clone()));
+                self.form_from = Mode::Live;
+                self.mode = Mode::Form;
+            }
+            KeyCode::Esc => self.go_back(),
+            _ => {}
+        }
+    }
+
+    fn replay_key(&mut self, key: KeyEvent) {
+        let Some(r) = &mut self.replay else {
+            return self.go_back();
+        };
+        match key.code {
+            KeyCode::Char(' ') | KeyCode::Char('p') => r.playing = !r.playing && r.pos < r.last(),
+            KeyCode::Right | KeyCode::Char('l') => r.step(1),
+            KeyCode::Left | KeyCode::Char('h') => r.step(-1),
+            KeyCode::Char(']') | KeyCode::PageDown => r.step(100),
+            KeyCode::Char('[') | KeyCode::PageUp => r.step(-100),
+            KeyCode::Home | KeyCode::Char('g') => r.seek(0),
+            KeyCode::End | KeyCode::Char('G') => r.seek(usize::MAX),
+            KeyCode::Char('+') | KeyCode::Char('=') => {
+                r.speed = (r.speed + 1).min(PLAY_SPEEDS.len() - 1)
+            }
+            KeyCode::Char('-') => r.speed = r.speed.saturating_sub(1),
+            KeyCode::Char(':') => {
+                self.prompt = Some(Prompt {
+                    kind: PromptKind::Jump,
+                    text: String::new(),
+                })
+            }
+            KeyCode::Esc => self.go_back(),
+            _ => {}
+        }
+        if let Some(r) = &mut self.replay {
+            r.refresh();
+        }
+    }
+
+    fn prompt_key(&mut self, key: KeyEvent) {
+        let Some(p) = &mut self.prompt else { return };
+        match key.code {
+            KeyCode::Esc => self.prompt = None,
+            KeyCode::Backspace => {
+                p.text.pop();
+            }
+            KeyCode::Char(c) => p.text.push(c),
+            KeyCode::Enter => {
+                let p = self.prompt.take().expect("prompt is open");
+                self.message = None;
+                self.run_prompt(p);
+            }
+            _ => {}
+        }
+    }
+
+    fn run_prompt(&mut self, p: Prompt) {
+        let text = p.text.trim().to_string();
+        match p.kind {
+            PromptKind::OpenPath if text.ends_with(".mcap") => {
+                let opened = match &self.hooks.open_recording {
+                    Some(open) => open(&text).and_then(Replay::new),
+                    None => Err("replay is not available in this build".into()),
+                };
+                match opened {
+                    Ok(r) => {
+                        self.replay = Some(r);
+                        self.back = Some(Mode::Picker);
+                        self.mode = Mode::Replay;
+                    }
+                    Err(e) => self.say(e, true),
+                }
+            }
+            PromptKind::OpenPath => {
+                if let Err(e) = self.picker.open(&text) {
+                    self.say(e, true);
+                }
+            }
+            PromptKind::Steer => self.steer_text(&text),
+            PromptKind::Jump => {
+                if let Some(Err(e)) = self.replay.as_mut().map(|r| r.jump(&text)) {
+                    self.say(e, true);
+                }
+                if let Some(r) = &mut self.replay {
+                    r.refresh();
+                }
+            }
+        }
+    }
+}

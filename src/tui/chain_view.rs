@@ -1,0 +1,108 @@
+//! The live chain view: pulse position vs time, pulse speed against the BCA prediction,
+//! energy drift, throughput, and the grains as a strip with the pulse highlighted.
+
+use super::columns;
+use super::live::{LiveState, RATES};
+use super::panels::{self, opt};
+use super::series::num;
+use super::theme::Theme;
+use ratatui::buffer::Buffer;
+use ratatui::layout::{Constraint, Layout, Rect};
+use ratatui::text::Span;
+use ratatui::widgets::{Block, Paragraph, Widget};
+
+pub struct ChainView<'a> {
+    pub state: &'a LiveState,
+    pub theme: Theme,
+}
+
+impl Widget for ChainView<'_> {
+    fn render(self, area: Rect, buf: &mut Buffer) {
+        let (s, t) = (self.state, self.theme);
+        let grains = s.loaded.scene.chain().map_or(0, |c| c.chain.grains);
+        let strip_h = if area.height >= 16 { 7 } else { 5 };
+        let [top, strip] =
+            Layout::vertical([Constraint::Min(4), Constraint::Length(strip_h)]).areas(area);
+        let num_w = if top.width >= 70 { 30 } else { 26 };
+        let [plot, nums] =
+            Layout::horizontal([Constraint::Min(10), Constraint::Length(num_w)]).areas(top);
+
+        let block = Block::bordered().title(Span::styled(" pulse position ", t.title()));
+        let inner = block.inner(plot);
+        block.render(plot, buf);
+        panels::spark(buf, inner, "grain", &s.pulse, Some(grains as f64), t);
+
+        let block = Block::bordered().title(Span::styled(" pulse vs BCA ", t.title()));
+        let inner = block.inner(nums);
+        block.render(nums, buf);
+        let st = &s.status;
+        let rel = s.live("rel_error");
+        let rate = match RATES[s.rate] {
+            Some(r) => format!("{}/s", num(r)),
+            None => "max".into(),
+        };
+        let rows = [
+            (
+                "pulse grain",
+                s.pulse_grain().map(|p| format!("{} / {grains}", num(p))),
+            ),
+            ("speed", opt(s.live("pulse_speed"))),
+            ("BCA speed", opt(s.live("bca_speed"))),
+            ("rel. error", rel.map(|r| format!("{} %", num(r * 100.0)))),
+            ("energy", opt(s.live("energy"))),
+            ("drift", opt(s.live("energy_drift"))),
+            ("sim t", Some(num(st.t))),
+            ("step", Some(st.index.to_string())),
+            ("steps/s", Some(num(st.steps_per_s))),
+            ("grain-steps/s", Some(num(st.grain_steps_per_s))),
+            ("speed cap", Some(rate)),
+        ];
+        let rows = if s.replay { &rows[..8] } else { &rows[..] };
+        panels::readouts(buf, inner, rows, t);
+
+        strip_view(buf, strip, &st.snapshot.velocities, s.pulse_grain(), t);
+    }
+}
+
+/// |velocity| along the chain, downsampled to the width (each cell the fastest grain it
+/// covers), the pulse's cell highlighted, grain numbers on the axis row.
+pub fn strip_view(buf: &mut Buffer, area: Rect, velocities: &[f64], pulse: Option<f64>, t: Theme) {
+    let vmax = velocities.iter().fold(
+        0.0f64,
+        |m, v| if v.is_finite() { m.max(v.abs()) } else { m },
+    );
+    let title = format!(" |v| along the chain · max {} ", num(vmax));
+    let block = Block::bordered().title(Span::styled(title, t.title()));
+    let inner = block.inner(area);
+    block.render(area, buf);
+    if inner.height < 2 || velocities.is_empty() {
+        Paragraph::new("no snapshot yet")
+            .style(t.dim())
+            .render(inner, buf);
+        return;
+    }
+    let n = velocities.len();
+    let cols = columns::downsample_max_abs(velocities, inner.width as usize);
+    let cell_w = (inner.width as usize / cols.len()).max(1);
+    let hl = pulse.map(|p| columns::column_of((p as usize).saturating_sub(1), n, cols.len()));
+    let bars = Rect {
+        height: inner.height - 1,
+        ..inner
+    };
+    columns::draw(buf, bars, &cols, vmax, t.bars(), hl.map(|h| (h, t.pulse())));
+    let axis_y = inner.y + inner.height - 1;
+    let right = format!("{n}");
+    buf.set_string(inner.x, axis_y, "1", t.dim());
+    buf.set_string(
+        inner.x + inner.width.saturating_sub(right.len() as u16),
+        axis_y,
+        &right,
+        t.dim(),
+    );
+    if let Some(h) = hl {
+        let x = inner.x + (h * cell_w) as u16;
+        let label = format!("▲{}", num(pulse.unwrap_or(0.0)));
+        let x = x.min(inner.x + inner.width.saturating_sub(label.chars().count() as u16));
+        buf.set_string(x, axis_y, &label, t.pulse());
+    }
+}

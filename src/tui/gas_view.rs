@@ -1,0 +1,114 @@
+//! The live gas view: heat rates at the hot and cold walls and the dissipation rate as
+//! sparklines, the energy ledger, ⟨ρ²⟩, collisions/s and the temperature profile as bars.
+
+use super::columns;
+use super::live::{LiveState, RATES};
+use super::panels::{self, opt};
+use super::series::num;
+use super::theme::Theme;
+use ratatui::buffer::Buffer;
+use ratatui::layout::{Constraint, Layout, Rect};
+use ratatui::text::Span;
+use ratatui::widgets::{Block, Paragraph, Widget};
+
+pub struct GasView<'a> {
+    pub state: &'a LiveState,
+    pub theme: Theme,
+}
+
+impl Widget for GasView<'_> {
+    fn render(self, area: Rect, buf: &mut Buffer) {
+        let (s, t) = (self.state, self.theme);
+        let prof_h = if area.height >= 16 { 7 } else { 5 };
+        let [top, prof] =
+            Layout::vertical([Constraint::Min(4), Constraint::Length(prof_h)]).areas(area);
+        let num_w = if top.width >= 70 { 30 } else { 25 };
+        let [plot, nums] =
+            Layout::horizontal([Constraint::Min(10), Constraint::Length(num_w)]).areas(top);
+
+        let block =
+            Block::bordered().title(Span::styled(" wall heat & dissipation rates ", t.title()));
+        let inner = block.inner(plot);
+        block.render(plot, buf);
+        let parts = Layout::vertical([Constraint::Ratio(1, 3); 3]).split(inner);
+        panels::spark(buf, parts[0], "Q_hot", &s.q_hot, None, t);
+        panels::spark(buf, parts[1], "Q_cold", &s.q_cold, None, t);
+        panels::spark(buf, parts[2], "dissip.", &s.dis_rate, None, t);
+
+        let block = Block::bordered().title(Span::styled(" energy ledger ", t.title()));
+        let inner = block.inner(nums);
+        block.render(nums, buf);
+        let st = &s.status;
+        let rate = match RATES[s.rate] {
+            Some(r) => format!("{}/s", num(r)),
+            None => "max".into(),
+        };
+        let rows = [
+            ("E_inj left", opt(s.live("e_inj_left"))),
+            ("E_abs left", opt(s.live("e_abs_left"))),
+            ("E_inj right", opt(s.live("e_inj_right"))),
+            ("E_abs right", opt(s.live("e_abs_right"))),
+            ("E_dis", opt(s.live("e_dis"))),
+            ("⟨ρ²⟩", opt(s.live("rho2"))),
+            ("collisions/s", opt(s.live("collisions_per_s"))),
+            ("sim t", Some(num(st.t))),
+            ("events/s", Some(num(st.steps_per_s))),
+            (
+                "T_left | T_right",
+                s.walls.map(|(l, r)| format!("{} | {}", num(l), num(r))),
+            ),
+            ("γ", s.gamma.map(num).or(Some("0 (elastic)".into()))),
+            ("speed cap", Some(rate)),
+        ];
+        let rows = if s.replay { &rows[..8] } else { &rows[..] };
+        panels::readouts(buf, inner, rows, t);
+
+        profile_view(buf, prof, &st.snapshot.profile, s.walls, t);
+    }
+}
+
+/// The temperature profile T(x) per bin as bars from zero, walls' temperatures on the axis.
+pub fn profile_view(
+    buf: &mut Buffer,
+    area: Rect,
+    profile: &[f64],
+    walls: Option<(f64, f64)>,
+    t: Theme,
+) {
+    let tmax = profile
+        .iter()
+        .copied()
+        .filter(|v| v.is_finite())
+        .fold(0.0, f64::max);
+    let title = format!(
+        " temperature profile ⟨v²⟩ · {} bins · 0 … {} ",
+        profile.len(),
+        num(tmax)
+    );
+    let block = Block::bordered().title(Span::styled(title, t.title()));
+    let inner = block.inner(area);
+    block.render(area, buf);
+    if inner.height < 2 || profile.is_empty() {
+        Paragraph::new("no profile yet")
+            .style(t.dim())
+            .render(inner, buf);
+        return;
+    }
+    let bars = Rect {
+        height: inner.height - 1,
+        ..inner
+    };
+    columns::draw(buf, bars, profile, tmax, t.bars(), None);
+    let y = inner.y + inner.height - 1;
+    let (l, r) = match walls {
+        Some((l, r)) => (format!("x=0 T={}", num(l)), format!("T={} x=L", num(r))),
+        None => ("x=0".into(), "x=L".into()),
+    };
+    buf.set_string(inner.x, y, &l, t.dim());
+    buf.set_string(
+        inner.x + inner.width.saturating_sub(r.chars().count() as u16),
+        y,
+        &r,
+        t.dim(),
+    );
+}

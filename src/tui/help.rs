@@ -1,0 +1,155 @@
+//! Every key, per screen: the `?` overlay and the one-line hints at the bottom come from
+//! these tables, so what is shown is what is bound.
+
+use super::theme::Theme;
+use ratatui::buffer::Buffer;
+use ratatui::layout::Rect;
+use ratatui::text::{Line, Span};
+use ratatui::widgets::{Block, Clear, Paragraph, Widget, Wrap};
+
+pub type Keys = &'static [(&'static str, &'static str)];
+
+pub const GLOBAL: Keys = &[
+    ("?", "show / hide this help"),
+    ("q", "quit (a running recording is finished first)"),
+    ("Ctrl-C", "quit"),
+];
+
+pub const PICKER: Keys = &[
+    ("↑↓ / k j", "select a scene"),
+    ("Tab ←→ / h l", "jump between the chain and gas groups"),
+    ("Enter", "run the selected scene"),
+    ("e", "edit its parameters before running"),
+    ("o", "open a scene file (or a .mcap recording) by path"),
+    ("Esc", "quit"),
+];
+
+pub const FORM: Keys = &[
+    ("↑↓ / k j", "select a key (PgUp/PgDn: by page)"),
+    (
+        "Enter",
+        "edit the value / accept it (effects toggle on/off)",
+    ),
+    ("Esc", "cancel typing, or go back"),
+    ("r", "start the run with these parameters"),
+];
+
+pub const LIVE: Keys = &[
+    ("Space / p", "pause / resume"),
+    ("s / S", "one step / 100 steps (pauses)"),
+    ("+ / -", "faster / slower (steps per second cap)"),
+    ("[ ]", "gas: left wall temperature −10% / +10%"),
+    ("{ }", "gas: right wall temperature −10% / +10%"),
+    ("g / G", "gas: damping γ ÷2 / ×2"),
+    (
+        ":",
+        "type a change: t_left=4, t_right=6, gamma=1e-3, rate=1000",
+    ),
+    ("R", "recording on / off"),
+    ("r", "restart with the same parameters"),
+    ("e", "edit parameters, then r restarts"),
+    ("Esc", "stop and go back to the picker"),
+];
+
+pub const REPLAY: Keys = &[
+    ("Space / p", "play / pause"),
+    ("→ ← / l h", "one frame forward / back"),
+    ("] [", "100 frames forward / back"),
+    ("Home End / g G", "first / last frame"),
+    ("+ / -", "faster / slower playback"),
+    (":", "jump: a step number, or t=TIME"),
+    ("Esc", "back"),
+];
+
+/// The bottom line's short forms, most used first (the line is cut at the right edge).
+pub const PICKER_HINTS: Keys = &[
+    ("↑↓", "select"),
+    ("Enter", "run"),
+    ("e", "edit"),
+    ("o", "open"),
+    ("q", "quit"),
+];
+pub const FORM_HINTS: Keys = &[
+    ("↑↓", "select"),
+    ("Enter", "edit"),
+    ("r", "run"),
+    ("Esc", "back"),
+];
+pub const CHAIN_HINTS: Keys = &[
+    ("Space", "pause"),
+    ("s", "step"),
+    ("+-", "speed"),
+    ("R", "rec"),
+    ("e", "edit"),
+    ("r", "restart"),
+    ("Esc", "back"),
+];
+pub const GAS_HINTS: Keys = &[
+    ("Space", "pause"),
+    ("s", "step"),
+    ("+-", "speed"),
+    ("[]{}", "walls"),
+    ("gG", "γ"),
+    (":", "set"),
+    ("R", "rec"),
+];
+pub const REPLAY_HINTS: Keys = &[
+    ("Space", "play"),
+    ("←→", "frame"),
+    ("[]", "±100"),
+    ("+-", "speed"),
+    (":", "jump"),
+    ("Esc", "back"),
+];
+
+/// The bottom line: `?` first so it survives any width.
+pub fn hints(keys: Keys, theme: Theme) -> Line<'static> {
+    let mut spans = vec![Span::styled("?", theme.key()), Span::raw(" help  ")];
+    for (k, what) in keys {
+        spans.push(Span::styled(*k, theme.key()));
+        spans.push(Span::raw(format!(" {what}  ")));
+    }
+    Line::from(spans)
+}
+
+pub struct HelpOverlay {
+    pub title: &'static str,
+    pub keys: Keys,
+    pub theme: Theme,
+}
+
+impl Widget for HelpOverlay {
+    fn render(self, area: Rect, buf: &mut Buffer) {
+        let t = self.theme;
+        let rows = self.keys.len() + GLOBAL.len() + 3;
+        let w = area.width.saturating_sub(4).min(72);
+        let h = (rows as u16 + 2).min(area.height);
+        let popup = Rect {
+            x: area.x + (area.width - w) / 2,
+            y: area.y + (area.height - h) / 2,
+            width: w,
+            height: h,
+        };
+        Clear.render(popup, buf);
+        let kw = self
+            .keys
+            .iter()
+            .chain(GLOBAL)
+            .map(|k| k.0.chars().count())
+            .max()
+            .unwrap_or(0);
+        let mut lines = vec![Line::styled(self.title, t.title())];
+        for (k, what) in self.keys.iter().chain(GLOBAL) {
+            lines.push(Line::from(vec![
+                Span::styled(format!("{k:<kw$}  "), t.key()),
+                Span::raw(*what),
+            ]));
+        }
+        lines.push(Line::raw(""));
+        lines.push(Line::styled("? or Esc closes this help", t.dim()));
+        Paragraph::new(lines)
+            .wrap(Wrap { trim: false })
+            .block(Block::bordered().title(Span::styled(" keys ", t.title())))
+            .render(popup, buf);
+    }
+}

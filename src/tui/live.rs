@@ -1,0 +1,307 @@
+//! A run started from the TUI: the controller on its own thread (the UI only sends Commands
+//! and copies the latest Status, so it never holds the simulation up), and the view's state —
+//! that Status plus the whole-run histories the sparklines draw.
+
+use super::series::History;
+use crate::run::{
+    Command, Controller, RunEnd, RunMeta, Simulation, SinkRole, Status, Steer, engines,
+};
+use crate::scene::{Loaded, Scene};
+use std::sync::atomic::{AtomicBool, Ordering};
+use std::sync::mpsc::{Sender, channel};
+use std::sync::{Arc, Mutex};
+use std::thread::JoinHandle;
+
+/// Builds the simulation for a scene (the engines; a mock in tests).
+pub type SimFactory = Box<dyn Fn(&Scene) -> Result<Box<dyn Simulation>, String>>;
+/// The sinks of one run (recording, streams); called again for every restart.
+pub type SinkFactory =
+    Box<dyn FnMut(&Loaded) -> Result<Vec<(Box<dyn crate::run::Sink>, SinkRole)>, String>>;
+
+/// The facts every recording carries, from the resolved scene.
+pub fn meta_for(scene: &Scene) -> RunMeta {
+    RunMeta {
+        scene_toml: crate::scene::emit::to_toml(scene),
+        scene_name: scene.name.clone(),
+        kind: scene.kind().to_string(),
+        seed: scene.run.seed,
+        version: env!("CARGO_PKG_VERSION").to_string(),
+        every: scene.record.every,
+        keyframe_every: scene.record.keyframe_every,
+    }
+}
+
+/// Speeds offered by `+`/`-`, in steps (or events) per second; `None` = as fast as possible.
+pub const RATES: [Option<f64>; 7] = [
+    Some(10.0),
+    Some(100.0),
+    Some(1e3),
+    Some(1e4),
+    Some(1e5),
+    Some(1e6),
+    None,
+];
+
+const HISTORY: usize = 2048;
+
+/// What a live view draws: the latest Status and the histories built from it.
+#[derive(Clone, Debug)]
+pub struct LiveState {
+    pub loaded: Loaded,
+    pub status: Status,
+    /// Chain: pulse grain (1-based) vs time.
+    pub pulse: History,
+    /// Gas: heat rates at the hot and cold walls, dissipation rate.
+    pub q_hot: History,
+    pub q_cold: History,
+    pub dis_rate: History,
+    /// Current steerable values (gas), as last sent.
+    pub walls: Option<(f64, f64)>,
+    pub gamma: Option<f64>,
+    pub rate: usize,
+    /// Drawn from a recording: no throughput or speed cap to show.
+    pub replay: bool,
+    /// Changes sent this run, newest last (shown, and recorded by the controller's sinks).
+    pub changes: Vec<String>,
+    prev: Option<(f64, [f64; 3])>,
+}
+
+impl LiveState {
+    pub fn new(loaded: Loaded) -> Self {
+        let gas = loaded.scene.gas().map(|g| g.gas.clone());
+        LiveState {
+            walls: gas
+                .as_ref()
+                .and_then(|g| g.walls.map(|w| (w.t_left, w.t_right))),
+            gamma: gas.as_ref().and_then(|g| g.dissipation.map(|d| d.gamma)),
+            loaded,
+            status: Status::default(),
+            pulse: History::new(HISTORY),
+            q_hot: History::new(HISTORY),
+            q_cold: History::new(HISTORY),
+            dis_rate: History::new(HISTORY),
+            rate: RATES.len() - 1,
+            replay: false,
+            changes: Vec::new(),
+            prev: None,
+        }
+    }
+
+    pub fn is_chain(&self) -> bool {
+        self.loaded.scene.chain().is_some()
+    }
+
+    /// A live number by name, if the engine provides it.
+    pub fn live(&self, name: &str) -> Option<f64> {
+        self.status
+            .live
+            .iter()
+            .find(|(n, _)| *n == name)
+            .map(|(_, v)| *v)
+            .filter(|v| !v.is_nan())
+    }
+
+    /// The pulse grain, 1-based: the engine's number, else the fastest grain of the snapshot.
+    pub fn pulse_grain(&self) -> Option<f64> {
+        self.live("pulse_grain").or_else(|| {
+            let v = &self.status.snapshot.velocities;
+            let (i, _) = v
+                .iter()
+                .enumerate()
+                .max_by(|a, b| a.1.abs().total_cmp(&b.1.abs()))?;
+            Some(i as f64 + 1.0)
+        })
+    }
+
+    /// Take a new Status and extend the histories (only when simulated time moved).
+    pub fn absorb(&mut self, status: Status) {
+        let moved = status.t > self.status.t || self.pulse.is_empty() && self.q_hot.is_empty();
+        self.status = status;
+        if !moved {
+            return;
+        }
+        let t = self.status.t;
+        if self.is_chain() {
+            if let Some(p) = self.pulse_grain() {
+                self.pulse.push(t, p);
+            }
+            return;
+        }
+        let cum = [
+            self.live("e_inj_left")
+                .zip(self.live("e_abs_left"))
+                .map(|(i, a)| i - a),
+            self.live("e_inj_right")
+                .zip(self.live("e_abs_right"))
+                .map(|(i, a)| i - a),
+            self.live("e_dis"),
+        ];
+        let derived = match (self.prev, cum) {
+            (Some((t0, c0)), [Some(l), Some(r), Some(d)]) if t > t0 => {
+                let dt = t - t0;
+                Some([(l - c0[0]) / dt, (r - c0[1]) / dt, (d - c0[2]) / dt])
+            }
+            _ => None,
+        };
+        if let [Some(l), Some(r), Some(d)] = cum {
+            self.prev = Some((t, [l, r, d]));
+        }
+        let left_hot = self.walls.is_none_or(|(l, r)| l >= r);
+        let (hot, cold) = match derived {
+            Some([l, r, _]) if left_hot => (Some(l), Some(r)),
+            Some([l, r, _]) => (Some(r), Some(l)),
+            None => (None, None),
+        };
+        if let Some(v) = self.live("q_hot").or(hot) {
+            self.q_hot.push(t, v);
+        }
+        if let Some(v) = self.live("q_cold").or(cold) {
+            self.q_cold.push(t, v);
+        }
+        if let Some(v) = self.live("dissipation_rate").or(derived.map(|d| d[2])) {
+            self.dis_rate.push(t, v);
+        }
+    }
+}
+
+/// A running (or finished) controller thread and the view of it.
+pub struct LiveRun {
+    pub state: LiveState,
+    tx: Sender<Command>,
+    shared: Arc<Mutex<Status>>,
+    stop: Arc<AtomicBool>,
+    handle: Option<JoinHandle<RunEnd>>,
+    pub end: Option<RunEnd>,
+    /// The simulation thread panicked: its message.
+    pub crashed: Option<String>,
+}
+
+impl LiveRun {
+    /// Build the simulation and its sinks and start stepping on a new thread.
+    pub fn start(
+        loaded: Loaded,
+        build: &SimFactory,
+        sinks: &mut SinkFactory,
+    ) -> Result<Self, String> {
+        let sim = build(&loaded.scene)?;
+        let mut ctl = Controller::new(sim, meta_for(&loaded.scene));
+        for (sink, role) in sinks(&loaded)? {
+            ctl.add_sink(sink, role);
+        }
+        let (tx, rx) = channel();
+        let shared = Arc::new(Mutex::new(Status::default()));
+        let stop = ctl.stop.clone();
+        let st = shared.clone();
+        let handle = std::thread::Builder::new()
+            .name("simulation".into())
+            .spawn(move || ctl.run(Some(rx), Some(st)))
+            .map_err(|e| format!("cannot start the simulation thread: {e}"))?;
+        Ok(LiveRun {
+            state: LiveState::new(loaded),
+            tx,
+            shared,
+            stop,
+            handle: Some(handle),
+            end: None,
+            crashed: None,
+        })
+    }
+
+    /// A view with no thread behind it (screen tests; a run whose thread is gone).
+    pub fn detached(state: LiveState) -> Self {
+        let (tx, _) = channel();
+        let shared = Arc::new(Mutex::new(state.status.clone()));
+        LiveRun {
+            state,
+            tx,
+            shared,
+            stop: Arc::new(AtomicBool::new(false)),
+            handle: None,
+            end: None,
+            crashed: None,
+        }
+    }
+
+    pub fn running(&self) -> bool {
+        self.handle.is_some()
+    }
+
+    /// Copy the latest Status (a short lock; the controller never waits on us) and reap the
+    /// thread once it has ended.
+    pub fn poll(&mut self) {
+        let status = self
+            .shared
+            .lock()
+            .unwrap_or_else(|e| e.into_inner())
+            .clone();
+        self.state.absorb(status);
+        if self.handle.as_ref().is_some_and(|h| h.is_finished()) {
+            self.join();
+        }
+    }
+
+    fn join(&mut self) {
+        if let Some(h) = self.handle.take() {
+            match h.join() {
+                Ok(end) => self.end = Some(end),
+                Err(p) => {
+                    let msg = p
+                        .downcast_ref::<String>()
+                        .cloned()
+                        .or_else(|| p.downcast_ref::<&str>().map(|s| s.to_string()))
+                        .unwrap_or_else(|| "unknown panic".into());
+                    self.crashed = Some(msg);
+                }
+            }
+            let status = self
+                .shared
+                .lock()
+                .unwrap_or_else(|e| e.into_inner())
+                .clone();
+            self.state.absorb(status);
+        }
+    }
+
+    pub fn send(&mut self, cmd: Command) {
+        match &cmd {
+            Command::Rate(_) => {}
+            Command::Steer(s) => {
+                match s {
+                    Steer::WallTemperatures { t_left, t_right } => {
+                        self.state.walls = Some((*t_left, *t_right))
+                    }
+                    Steer::Gamma(g) => self.state.gamma = Some(*g),
+                }
+                self.state.changes.push(format!(
+                    "t = {}: {}",
+                    super::series::num(self.state.status.t),
+                    s.describe()
+                ));
+            }
+            _ => {}
+        }
+        // A finished run has dropped its receiver; nothing to tell it.
+        let _ = self.tx.send(cmd);
+    }
+
+    /// Stop the run (recordings are finished by the controller) and wait for the thread.
+    pub fn stop(&mut self) -> Option<RunEnd> {
+        let _ = self.tx.send(Command::Stop);
+        self.stop.store(true, Ordering::Relaxed);
+        self.join();
+        self.end.clone()
+    }
+}
+
+impl Drop for LiveRun {
+    fn drop(&mut self) {
+        if self.handle.is_some() {
+            self.stop();
+        }
+    }
+}
+
+/// The engines, and no sinks: what a bare picker run uses until a recording sink is given.
+pub fn default_build() -> SimFactory {
+    Box::new(|scene| engines::build(scene).map_err(|e| e.to_string()))
+}

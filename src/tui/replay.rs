@@ -1,0 +1,231 @@
+//! Replay: a recording seen through the small `FrameSource` trait (the MCAP reader plugs in
+//! behind it), playback state, and the live views fed from recorded frames.
+
+use super::live::LiveState;
+use crate::run::{Frame, RunMeta, Snapshot, Status, Steer};
+use crate::scene;
+
+/// What the replay view needs from a recording.
+pub trait FrameSource {
+    fn meta(&self) -> &RunMeta;
+    fn len(&self) -> usize;
+    fn is_empty(&self) -> bool {
+        self.len() == 0
+    }
+    fn frame(&self, i: usize) -> Frame;
+    /// The full picture at frame `i` if the recording can give it (keyframe, re-simulation).
+    fn snapshot_at(&self, i: usize) -> Option<Snapshot>;
+    /// Whether frame `i` matched a fresh re-simulation (`None` = not checked).
+    fn verified(&self, i: usize) -> Option<bool>;
+    /// Parameters changed during the run: (after frame index, t, change).
+    fn steers(&self) -> Vec<(u64, f64, Steer)> {
+        Vec::new()
+    }
+    /// The first frame that failed verification.
+    fn first_mismatch(&self) -> Option<usize> {
+        (0..self.len()).find(|&i| self.verified(i) == Some(false))
+    }
+}
+
+/// Frames held in memory (tests; a finished run's `MemorySink`).
+pub struct MemorySource {
+    pub meta: RunMeta,
+    pub frames: Vec<Frame>,
+    pub snapshots: std::collections::BTreeMap<usize, Snapshot>,
+    pub verified: Option<Vec<bool>>,
+    pub steers: Vec<(u64, f64, Steer)>,
+}
+
+impl FrameSource for MemorySource {
+    fn meta(&self) -> &RunMeta {
+        &self.meta
+    }
+    fn len(&self) -> usize {
+        self.frames.len()
+    }
+    fn frame(&self, i: usize) -> Frame {
+        self.frames[i]
+    }
+    fn snapshot_at(&self, i: usize) -> Option<Snapshot> {
+        self.snapshots.get(&i).cloned()
+    }
+    fn verified(&self, i: usize) -> Option<bool> {
+        self.verified.as_ref().and_then(|v| v.get(i).copied())
+    }
+    fn steers(&self) -> Vec<(u64, f64, Steer)> {
+        self.steers.clone()
+    }
+}
+
+/// Playback speeds offered by `+`/`-`, in frames per second.
+pub const PLAY_SPEEDS: [f64; 8] = [1.0, 10.0, 100.0, 1e3, 1e4, 1e5, 1e6, 1e7];
+const SAMPLES: usize = 512;
+
+pub struct Replay {
+    pub source: Box<dyn FrameSource>,
+    pub pos: usize,
+    pub playing: bool,
+    pub speed: usize,
+    acc: f64,
+    /// The live view's state, rebuilt from frames up to `pos`.
+    pub view: LiveState,
+    shown: Option<usize>,
+    first_energy: Option<f64>,
+    pub first_mismatch: Option<usize>,
+}
+
+impl Replay {
+    pub fn new(source: Box<dyn FrameSource>) -> Result<Self, String> {
+        let m = source.meta();
+        let loaded = scene::from_text(&m.scene_toml, "<recorded scene>", &m.scene_name, &[])
+            .map_err(|e| format!("the recorded scene does not load: {e}"))?;
+        let first_energy = match (source.is_empty(), source.len()) {
+            (false, _) => match source.frame(0) {
+                Frame::Chain(f) => Some(f.energy),
+                Frame::Gas(_) => None,
+            },
+            _ => None,
+        };
+        let first_mismatch = source.first_mismatch();
+        let mut r = Replay {
+            source,
+            pos: 0,
+            playing: false,
+            speed: 2,
+            acc: 0.0,
+            view: LiveState::new(loaded),
+            shown: None,
+            first_energy,
+            first_mismatch,
+        };
+        r.refresh();
+        Ok(r)
+    }
+
+    pub fn last(&self) -> usize {
+        self.source.len().saturating_sub(1)
+    }
+
+    pub fn step(&mut self, delta: isize) {
+        self.playing = false;
+        self.pos = (self.pos as isize + delta).clamp(0, self.last() as isize) as usize;
+    }
+
+    pub fn seek(&mut self, pos: usize) {
+        self.pos = pos.min(self.last());
+    }
+
+    /// Advance playback by `dt` seconds of wall time.
+    pub fn advance(&mut self, dt: f64) {
+        if !self.playing {
+            return;
+        }
+        self.acc += PLAY_SPEEDS[self.speed] * dt;
+        let n = self.acc.floor();
+        self.acc -= n;
+        self.pos = (self.pos + n as usize).min(self.last());
+        if self.pos == self.last() {
+            self.playing = false;
+        }
+    }
+
+    /// "1234" = the frame at step/event 1234; "t=12.5" or "12.5s" = the frame at that time.
+    pub fn jump(&mut self, text: &str) -> Result<(), String> {
+        let s = text.trim();
+        let time = s
+            .strip_prefix("t=")
+            .or_else(|| s.strip_suffix('s'))
+            .map(str::trim);
+        let n = self.source.len();
+        let target = if let Some(t) = time {
+            let t: f64 = t
+                .parse()
+                .map_err(|_| format!("`{s}`: expected a time like t=12.5"))?;
+            partition(n, |i| self.source.frame(i).time() < t)
+        } else {
+            let k: u64 = s
+                .parse()
+                .map_err(|_| format!("`{s}`: expected a step number, or t=TIME"))?;
+            partition(n, |i| self.source.frame(i).index() < k)
+        };
+        self.playing = false;
+        self.seek(target);
+        Ok(())
+    }
+
+    /// Rebuild the view for the current frame (only when it changed).
+    pub fn refresh(&mut self) {
+        if self.shown == Some(self.pos) || self.source.is_empty() {
+            return;
+        }
+        self.shown = Some(self.pos);
+        let mut view = LiveState::new(self.view.loaded.clone());
+        view.replay = true;
+        view.changes = self
+            .source
+            .steers()
+            .iter()
+            .filter(|(i, _, _)| *i <= self.source.frame(self.pos).index())
+            .map(|(_, t, s)| format!("t = {}: {}", super::series::num(*t), s.describe()))
+            .collect();
+        let k = SAMPLES.min(self.pos + 1);
+        for j in 0..k {
+            let i = if k == 1 {
+                self.pos
+            } else {
+                j * self.pos / (k - 1)
+            };
+            view.absorb(self.status_at(i, false));
+        }
+        view.absorb(self.status_at(self.pos, true));
+        self.view = view;
+    }
+
+    fn status_at(&self, i: usize, with_snapshot: bool) -> Status {
+        let f = self.source.frame(i);
+        let live: Vec<(&'static str, f64)> = match f {
+            Frame::Chain(c) => {
+                let mut v = vec![
+                    ("pulse_grain", c.pulse_grain as f64 + 1.0),
+                    ("energy", c.energy),
+                    ("max_velocity", c.max_velocity),
+                ];
+                if let Some(e0) = self.first_energy.filter(|e| *e != 0.0) {
+                    v.push(("energy_drift", (c.energy - e0) / e0.abs()));
+                }
+                v
+            }
+            Frame::Gas(g) => vec![
+                ("e_inj_left", g.e_inj_left),
+                ("e_abs_left", g.e_abs_left),
+                ("e_inj_right", g.e_inj_right),
+                ("e_abs_right", g.e_abs_right),
+                ("e_dis", g.e_dis),
+            ],
+        };
+        let snapshot = if with_snapshot {
+            self.source.snapshot_at(i).unwrap_or_default()
+        } else {
+            Snapshot::default()
+        };
+        Status {
+            index: f.index(),
+            t: f.time(),
+            paused: !self.playing,
+            live,
+            snapshot,
+            last_frame: Some(f),
+            ..Status::default()
+        }
+    }
+}
+
+/// The first i in [0, n) for which `before(i)` is false (frames are in index and time order).
+fn partition(n: usize, before: impl Fn(usize) -> bool) -> usize {
+    let (mut lo, mut hi) = (0, n);
+    while lo < hi {
+        let mid = (lo + hi) / 2;
+        if before(mid) { lo = mid + 1 } else { hi = mid }
+    }
+    lo
+}

@@ -1,0 +1,207 @@
+//! Time series for the sparklines: a bounded whole-run history, resampled onto stable time
+//! columns (so unchanged columns are not redrawn over SSH), and the honest mapping of signed
+//! values onto the unsigned bars a sparkline draws.
+
+/// Samples (t, value), decimated by half when full so the whole run fits in bounded memory.
+#[derive(Clone, Debug, Default)]
+pub struct History {
+    cap: usize,
+    samples: Vec<(f64, f64)>,
+}
+
+impl History {
+    pub fn new(cap: usize) -> Self {
+        History {
+            cap: cap.max(16),
+            samples: Vec::new(),
+        }
+    }
+    pub fn push(&mut self, t: f64, v: f64) {
+        if !t.is_finite() || !v.is_finite() {
+            return;
+        }
+        if let Some(&(t0, _)) = self.samples.last()
+            && t < t0
+        {
+            // Time went backwards: a restart. Start over.
+            self.samples.clear();
+        }
+        if self.samples.len() >= self.cap {
+            let kept: Vec<_> = self.samples.iter().copied().step_by(2).collect();
+            self.samples = kept;
+        }
+        self.samples.push((t, v));
+    }
+    pub fn clear(&mut self) {
+        self.samples.clear();
+    }
+    pub fn last(&self) -> Option<(f64, f64)> {
+        self.samples.last().copied()
+    }
+    pub fn len(&self) -> usize {
+        self.samples.len()
+    }
+    pub fn is_empty(&self) -> bool {
+        self.samples.is_empty()
+    }
+
+    /// One value per time column (the last sample in it, carried forward over gaps), over
+    /// [0, t_last]. Column width is a power of two in time, so columns only move when the run
+    /// doubles in length. Returns the values and the time span covered.
+    pub fn columns(&self, width: usize) -> (Vec<f64>, f64) {
+        let Some(&(t_last, _)) = self.samples.last() else {
+            return (Vec::new(), 0.0);
+        };
+        if width == 0 {
+            return (Vec::new(), 0.0);
+        }
+        let t0 = self.samples[0].0.min(0.0);
+        let span = (t_last - t0).max(f64::MIN_POSITIVE);
+        // Steps of 2^k × {1, 1.25, 1.5, 1.75}: columns fill ≥ 80% of the width and only
+        // move when the run grows past the next step.
+        let base = span / width as f64;
+        let p = 2f64.powf(base.log2().floor());
+        let dt = [1.0, 1.25, 1.5, 1.75, 2.0]
+            .iter()
+            .map(|m| m * p)
+            .find(|d| *d >= base)
+            .unwrap_or(2.0 * p);
+        let n = ((span / dt).floor() as usize + 1).min(width);
+        let mut out = vec![f64::NAN; n];
+        for &(t, v) in &self.samples {
+            let k = (((t - t0) / dt) as usize).min(n - 1);
+            out[k] = v;
+        }
+        let mut prev = self.samples[0].1;
+        for x in &mut out {
+            if x.is_nan() {
+                *x = prev;
+            } else {
+                prev = *x;
+            }
+        }
+        (out, n as f64 * dt)
+    }
+}
+
+/// Bar heights for a sparkline plus the value range they stand for.
+#[derive(Clone, Debug, PartialEq)]
+pub struct Bars {
+    pub data: Vec<u64>,
+    /// The value drawn as an empty bar: 0 for non-negative series, the minimum otherwise.
+    pub base: f64,
+    pub hi: f64,
+}
+
+pub const SCALE: u64 = 1000;
+
+/// Non-negative series are drawn from zero (bar height ∝ value); a series that goes negative
+/// is drawn from its minimum, and the label says so.
+pub fn bars(values: &[f64]) -> Bars {
+    let finite = values.iter().copied().filter(|v| v.is_finite());
+    let lo = finite.clone().fold(f64::INFINITY, f64::min);
+    let hi = finite.fold(f64::NEG_INFINITY, f64::max);
+    if !lo.is_finite() {
+        return Bars {
+            data: vec![0; values.len()],
+            base: 0.0,
+            hi: 0.0,
+        };
+    }
+    let base = if lo >= 0.0 { 0.0 } else { lo };
+    let span = hi - base;
+    let data = values
+        .iter()
+        .map(|v| {
+            if !v.is_finite() {
+                0
+            } else if span <= 0.0 {
+                SCALE / 2
+            } else {
+                (((v - base) / span) * SCALE as f64)
+                    .round()
+                    .clamp(0.0, SCALE as f64) as u64
+            }
+        })
+        .collect();
+    Bars { data, base, hi }
+}
+
+/// "[0 … 1.23]", or "[-0.5 … 2] from min" for a series drawn from its (negative) minimum.
+pub fn range_label(b: &Bars) -> String {
+    if b.base < 0.0 {
+        format!("[{} … {}] from min", num(b.base), num(b.hi))
+    } else {
+        format!("[0 … {}]", num(b.hi))
+    }
+}
+
+/// A compact number: 4 significant digits, scientific outside [1e-3, 1e5).
+pub fn num(x: f64) -> String {
+    if !x.is_finite() {
+        return if x.is_nan() {
+            "–".into()
+        } else if x > 0.0 {
+            "∞".into()
+        } else {
+            "-∞".into()
+        };
+    }
+    let a = x.abs();
+    if a == 0.0 {
+        "0".into()
+    } else if (1e-3..1e5).contains(&a) {
+        let decimals = (3 - a.log10().floor() as i32).max(0) as usize;
+        let s = format!("{x:.decimals$}");
+        if s.contains('.') {
+            s.trim_end_matches('0').trim_end_matches('.').to_string()
+        } else {
+            s
+        }
+    } else {
+        let s = format!("{x:.3e}");
+        let (m, e) = s.split_once('e').unwrap_or((&s, "0"));
+        let m = if m.contains('.') {
+            m.trim_end_matches('0').trim_end_matches('.')
+        } else {
+            m
+        };
+        format!("{m}e{e}")
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn signed_series_are_drawn_from_their_minimum() {
+        let b = bars(&[-1.0, 0.0, 1.0]);
+        assert_eq!(b.data, vec![0, 500, 1000]);
+        assert_eq!(range_label(&b), "[-1 … 1] from min");
+        let p = bars(&[0.5, 1.0]);
+        assert_eq!(p.data, vec![500, 1000]);
+        assert_eq!(range_label(&p), "[0 … 1]");
+    }
+
+    #[test]
+    fn columns_are_stable_and_bounded() {
+        let mut h = History::new(64);
+        for i in 0..1000 {
+            h.push(i as f64 * 0.1, i as f64);
+        }
+        let (c, span) = h.columns(40);
+        assert!(c.len() <= 40 && span >= 99.9);
+        assert!(h.len() <= 64);
+        assert!(c.windows(2).all(|w| w[0] <= w[1]));
+    }
+
+    #[test]
+    fn numbers_are_compact() {
+        assert_eq!(num(0.0), "0");
+        assert_eq!(num(1234.5678), "1235");
+        assert_eq!(num(0.012345), "0.01235");
+        assert_eq!(num(1.5e-6), "1.5e-6");
+        assert_eq!(num(2.0e6), "2e6");
+    }
+}

@@ -1,0 +1,103 @@
+//! The terminal: raw mode + alternate screen in, always restored out — on quit, on a panic
+//! of the UI thread (a panicking simulation thread is shown instead), and on SIGTERM/SIGHUP
+//! /SIGINT. The draw → handle-events loop runs at a capped frame rate.
+
+use super::app::App;
+use crossterm::event::{self, Event, KeyEventKind};
+use crossterm::{cursor, execute, terminal};
+use ratatui::Terminal;
+use ratatui::backend::CrosstermBackend;
+use std::io::{self, Stdout};
+use std::sync::atomic::{AtomicBool, Ordering};
+use std::sync::{Arc, OnceLock};
+use std::thread::ThreadId;
+use std::time::{Duration, Instant};
+
+static UI_THREAD: OnceLock<ThreadId> = OnceLock::new();
+
+fn restore() {
+    let _ = terminal::disable_raw_mode();
+    let _ = execute!(io::stdout(), terminal::LeaveAlternateScreen, cursor::Show);
+}
+
+fn install_panic_hook() {
+    let _ = UI_THREAD.set(std::thread::current().id());
+    let previous = std::panic::take_hook();
+    std::panic::set_hook(Box::new(move |info| {
+        // Only the UI thread owns the screen; a simulation thread's panic is reported by
+        // the view (its join fails) and must not tear the terminal down under the UI.
+        if UI_THREAD.get() == Some(&std::thread::current().id()) {
+            restore();
+            previous(info);
+        }
+    }));
+}
+
+/// Run the App in the real terminal until it quits or a signal arrives; returns the App
+/// (with its runs stopped and recordings finished) for the caller to report on.
+pub fn run(mut app: App, fps: f64) -> io::Result<App> {
+    let signalled = Arc::new(AtomicBool::new(false));
+    for sig in [
+        signal_hook::consts::SIGTERM,
+        signal_hook::consts::SIGHUP,
+        signal_hook::consts::SIGINT,
+    ] {
+        signal_hook::flag::register(sig, signalled.clone())?;
+    }
+    install_panic_hook();
+    terminal::enable_raw_mode()?;
+    if let Err(e) = execute!(io::stdout(), terminal::EnterAlternateScreen) {
+        restore();
+        return Err(e);
+    }
+    let result = Terminal::new(CrosstermBackend::new(io::stdout())).and_then(|mut term| {
+        let r = event_loop(&mut term, &mut app, fps, &signalled);
+        app.shutdown();
+        r
+    });
+    restore();
+    result.map(|()| app)
+}
+
+fn event_loop(
+    term: &mut Terminal<CrosstermBackend<Stdout>>,
+    app: &mut App,
+    fps: f64,
+    signalled: &AtomicBool,
+) -> io::Result<()> {
+    let frame = Duration::from_secs_f64(1.0 / fps.clamp(0.5, 120.0));
+    let mut last = Instant::now();
+    let mut next = Instant::now();
+    loop {
+        let now = Instant::now();
+        app.tick(now.duration_since(last).as_secs_f64());
+        last = now;
+        // Ratatui diffs against the previous buffer: only changed cells reach the terminal.
+        term.draw(|f| f.render_widget(&*app, f.area()))?;
+        next = (next + frame).max(Instant::now());
+        loop {
+            if app.quit || signalled.load(Ordering::Relaxed) {
+                return Ok(());
+            }
+            let wait = next.saturating_duration_since(Instant::now());
+            if wait.is_zero() || !event::poll(wait)? {
+                break;
+            }
+            match event::read()? {
+                Event::Key(k) if k.kind != KeyEventKind::Release => {
+                    app.handle_key(k);
+                    // Answer keys at once (a keypress costs one extra frame at most).
+                    break;
+                }
+                Event::Resize(..) => {
+                    term.autoresize()?;
+                    break;
+                }
+                _ => {}
+            }
+        }
+        if app.quit || signalled.load(Ordering::Relaxed) {
+            return Ok(());
+        }
+    }
+}

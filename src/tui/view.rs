@@ -1,0 +1,227 @@
+//! Drawing the App: a header line, the current screen, a footer (prompt, message or key
+//! hints) and the help overlay. `impl Widget for &App`, so screens render to any backend.
+
+use super::app::{App, Mode, PromptKind};
+use super::chain_view::ChainView;
+use super::form::FormView;
+use super::gas_view::GasView;
+use super::help::{self, HelpOverlay};
+use super::live::LiveState;
+use super::picker::PickerView;
+use super::replay::{PLAY_SPEEDS, Replay};
+use super::series::num;
+use super::theme::Theme;
+use crate::run::EndReason;
+use ratatui::buffer::Buffer;
+use ratatui::layout::{Constraint, Layout, Rect};
+use ratatui::text::{Line, Span};
+use ratatui::widgets::{Paragraph, Widget, Wrap};
+
+pub const MIN_W: u16 = 40;
+pub const MIN_H: u16 = 10;
+
+impl Widget for &App {
+    fn render(self, area: Rect, buf: &mut Buffer) {
+        let t = self.theme;
+        if area.width < MIN_W || area.height < MIN_H {
+            let msg = format!(
+                "grainline needs at least {MIN_W}x{MIN_H} (this is {}x{}); q quits",
+                area.width, area.height
+            );
+            Paragraph::new(msg)
+                .wrap(Wrap { trim: true })
+                .render(area, buf);
+            return;
+        }
+        let [head, body, foot] = Layout::vertical([
+            Constraint::Length(1),
+            Constraint::Min(0),
+            Constraint::Length(1),
+        ])
+        .areas(area);
+        let (title, keys): (Line, help::Keys) = match self.mode {
+            Mode::Picker => (
+                Line::styled(" grainline · choose a scene", t.title()),
+                help::PICKER,
+            ),
+            Mode::Form => (
+                Line::styled(" grainline · parameters (validated like --set)", t.title()),
+                help::FORM,
+            ),
+            Mode::Live => (
+                self.live.as_ref().map_or(Line::raw(""), |r| {
+                    live_header(&r.state, r.crashed.as_deref(), t)
+                }),
+                help::LIVE,
+            ),
+            Mode::Replay => (
+                self.replay
+                    .as_ref()
+                    .map_or(Line::raw(""), |r| replay_header(r, t)),
+                help::REPLAY,
+            ),
+        };
+        Paragraph::new(title).render(head, buf);
+        match self.mode {
+            Mode::Picker => PickerView {
+                picker: &self.picker,
+                theme: t,
+            }
+            .render(body, buf),
+            Mode::Form => {
+                if let Some(f) = &self.form {
+                    FormView { form: f, theme: t }.render(body, buf)
+                }
+            }
+            Mode::Live => {
+                if let Some(r) = &self.live {
+                    state_view(&r.state, body, buf, t)
+                }
+            }
+            Mode::Replay => {
+                if let Some(r) = &self.replay {
+                    let [main, verify] =
+                        Layout::vertical([Constraint::Min(0), Constraint::Length(1)]).areas(body);
+                    state_view(&r.view, main, buf, t);
+                    Paragraph::new(replay_summary(r, t)).render(verify, buf);
+                }
+            }
+        }
+        let short = match self.mode {
+            Mode::Picker => help::PICKER_HINTS,
+            Mode::Form => help::FORM_HINTS,
+            Mode::Live if self.live.as_ref().is_some_and(|r| !r.state.is_chain()) => {
+                help::GAS_HINTS
+            }
+            Mode::Live => help::CHAIN_HINTS,
+            Mode::Replay => help::REPLAY_HINTS,
+        };
+        Paragraph::new(self.footer(short)).render(foot, buf);
+        if self.help {
+            let title = match self.mode {
+                Mode::Picker => "scene picker",
+                Mode::Form => "parameter form",
+                Mode::Live => "live run",
+                Mode::Replay => "replay",
+            };
+            HelpOverlay {
+                title,
+                keys,
+                theme: t,
+            }
+            .render(area, buf);
+        }
+    }
+}
+
+impl App {
+    fn footer(&self, keys: help::Keys) -> Line<'static> {
+        let t = self.theme;
+        if let Some(p) = &self.prompt {
+            let label = match p.kind {
+                PromptKind::OpenPath => "open scene or .mcap: ",
+                PromptKind::Steer => "change (t_left=, t_right=, gamma=, rate=): ",
+                PromptKind::Jump => "jump to step or t=TIME: ",
+            };
+            return Line::from(vec![
+                Span::styled(label, t.key()),
+                Span::raw(format!("{}▏", p.text)),
+            ]);
+        }
+        if let Some((m, err)) = &self.message {
+            return Line::styled(m.clone(), if *err { t.bad() } else { t.good() });
+        }
+        if let Some(e) = self
+            .live
+            .as_ref()
+            .and_then(|r| r.state.status.sink_errors.last())
+        {
+            return Line::styled(e.clone(), t.warn());
+        }
+        help::hints(keys, t)
+    }
+}
+
+fn state_view(s: &LiveState, area: Rect, buf: &mut Buffer, t: Theme) {
+    if s.is_chain() {
+        ChainView { state: s, theme: t }.render(area, buf)
+    } else {
+        GasView { state: s, theme: t }.render(area, buf)
+    }
+}
+
+fn live_header(s: &LiveState, crashed: Option<&str>, t: Theme) -> Line<'static> {
+    let st = &s.status;
+    let (state, style) = match (&st.end, crashed) {
+        (_, Some(msg)) => (format!("■ crashed: {msg}"), t.bad()),
+        (Some(end), _) => match &end.reason {
+            EndReason::Finished => ("■ finished".to_string(), t.good()),
+            EndReason::Interrupted => ("■ stopped".to_string(), t.warn()),
+            EndReason::Unstable(why) => (format!("■ unstable: {why}"), t.bad()),
+        },
+        _ if st.paused => ("⏸ paused".to_string(), t.warn()),
+        _ => ("▶ running".to_string(), t.good()),
+    };
+    let rec = if st.recording {
+        "● rec"
+    } else {
+        "○ rec off"
+    };
+    Line::from(vec![
+        Span::styled(format!(" {} ", s.loaded.scene.name), t.title()),
+        Span::styled(state, style),
+        Span::raw(format!(" · t {} · step {} · {rec}", num(st.t), st.index)),
+    ])
+}
+
+fn replay_header(r: &Replay, t: Theme) -> Line<'static> {
+    let n = r.source.len();
+    let st = &r.view.status;
+    let play = format!(
+        "{} {} fr/s",
+        if r.playing { "▶" } else { "⏸" },
+        num(PLAY_SPEEDS[r.speed])
+    );
+    let (v, vs) = match r.source.verified(r.pos) {
+        Some(true) => ("✓ verified", t.good()),
+        Some(false) => ("✗ MISMATCH", t.bad()),
+        None => ("· not verified", t.dim()),
+    };
+    Line::from(vec![
+        Span::styled(format!(" replay {} ", r.view.loaded.scene.name), t.title()),
+        Span::styled(v, vs),
+        Span::raw(format!(
+            " · t {} · frame {}/{n} · step {} · {play}",
+            num(st.t),
+            r.pos + 1,
+            st.index
+        )),
+    ])
+}
+
+fn replay_summary(r: &Replay, t: Theme) -> Line<'static> {
+    let verified = match (r.first_mismatch, r.source.verified(r.last())) {
+        (Some(i), _) => Span::styled(
+            format!(
+                " first mismatch at frame {} (step {})",
+                i + 1,
+                r.source.frame(i).index()
+            ),
+            t.bad(),
+        ),
+        (None, Some(true)) => {
+            Span::styled(format!(" all {} frames verified", r.source.len()), t.good())
+        }
+        _ => Span::styled(
+            " not verified (grainline verify checks it)".to_string(),
+            t.dim(),
+        ),
+    };
+    let change = r
+        .view
+        .changes
+        .last()
+        .map(|c| format!(" · changed {c}"))
+        .unwrap_or_default();
+    Line::from(vec![verified, Span::raw(change)])
+}

@@ -1,0 +1,313 @@
+//! Screen snapshots on ratatui's TestBackend: picker, form, chain and gas live views, replay,
+//! help overlay, at 80x24 and 60x20 (and a too-small terminal). Snapshots are plain text in
+//! tests/snapshots/; `UPDATE_SNAPSHOTS=1 cargo test --test tui_screens` rewrites them.
+
+use crossterm::event::{KeyCode, KeyEvent};
+use grainline::run::{ChainFrame, Frame, GasEventKind, GasFrame, Snapshot, Status};
+use grainline::scene;
+use grainline::tui::{App, Hooks, LiveRun, LiveState, MemorySource, Mode, Theme, meta_for};
+use ratatui::{Terminal, backend::TestBackend};
+
+fn render(app: &App, w: u16, h: u16) -> String {
+    let mut term = Terminal::new(TestBackend::new(w, h)).unwrap();
+    term.draw(|f| f.render_widget(app, f.area())).unwrap();
+    let buf = term.backend().buffer();
+    let mut out = String::new();
+    for y in 0..h {
+        let mut line = String::new();
+        for x in 0..w {
+            line.push_str(buf[(x, y)].symbol());
+        }
+        out.push_str(line.trim_end());
+        out.push('\n');
+    }
+    out
+}
+
+fn check(name: &str, got: &str) {
+    let path = format!("{}/tests/snapshots/{name}.txt", env!("CARGO_MANIFEST_DIR"));
+    let update = std::env::var_os("UPDATE_SNAPSHOTS").is_some();
+    match std::fs::read_to_string(&path) {
+        Ok(want) if !update => assert!(
+            want == got,
+            "snapshot {name} differs:\n--- want\n{want}\n--- got\n{got}"
+        ),
+        _ => std::fs::write(&path, got).unwrap(),
+    }
+}
+
+fn both(name: &str, app: &App) {
+    check(&format!("{name}_80x24"), &render(app, 80, 24));
+    check(&format!("{name}_60x20"), &render(app, 60, 20));
+}
+
+fn key(app: &mut App, c: KeyCode) {
+    app.handle_key(KeyEvent::from(c));
+}
+
+fn preset(name: &str) -> scene::Loaded {
+    scene::load(name, &[]).unwrap()
+}
+
+/// A chain run part-way: the pulse at grain ≈ 0.8 t, a bump of velocities around it.
+pub fn chain_state() -> LiveState {
+    let mut s = LiveState::new(preset("chain-sonic-b1e-5"));
+    for k in 0..=120 {
+        let t = k as f64;
+        let p = (0.8 * t).floor();
+        let velocities: Vec<f64> = (0..200)
+            .map(|i| 0.6 * (-((i as f64 + 1.0 - p) / 2.5).powi(2)).exp())
+            .collect();
+        s.absorb(Status {
+            index: k * 1000,
+            t,
+            recording: true,
+            steps_per_s: 1.234e6,
+            grain_steps_per_s: 2.468e8,
+            live: vec![
+                ("pulse_grain", p),
+                ("pulse_speed", 0.8123),
+                ("bca_speed", 0.82),
+                ("rel_error", -0.0094),
+                ("energy", 0.5),
+                ("energy_drift", 1.2e-9),
+            ],
+            snapshot: Snapshot {
+                index: k * 1000,
+                t,
+                positions: vec![0.0; 200],
+                velocities,
+                profile: vec![],
+                extent: 200.0,
+            },
+            ..Status::default()
+        });
+    }
+    s
+}
+
+/// A gas run: wall ledgers growing linearly (no q_* names: the view derives the rates).
+pub fn gas_state() -> LiveState {
+    let mut s = LiveState::new(preset("gas-m-3-6"));
+    for k in 0..=200u64 {
+        let t = k as f64 * 10.0;
+        let w = (k as f64 * 0.7).sin();
+        s.absorb(Status {
+            index: k * 5000,
+            t,
+            steps_per_s: 4.2e5,
+            live: vec![
+                ("e_inj_left", 3.0 * t),
+                ("e_abs_left", 2.9 * t - w),
+                ("e_inj_right", 6.0 * t),
+                ("e_abs_right", 6.05 * t + w),
+                ("e_dis", 0.05 * t),
+                ("rho2", 1.0213),
+                ("collisions_per_s", 3.1e6),
+            ],
+            snapshot: Snapshot {
+                profile: (0..20).map(|b| 3.0 + 3.0 * b as f64 / 19.0).collect(),
+                extent: 1000.0,
+                ..Snapshot::default()
+            },
+            ..Status::default()
+        });
+    }
+    s
+}
+
+fn live_app(state: LiveState) -> App {
+    let mut app = App::picker(Hooks::default(), Theme::plain());
+    app.live = Some(LiveRun::detached(state));
+    app.mode = Mode::Live;
+    app
+}
+
+#[test]
+fn picker_screens() {
+    let mut app = App::picker(Hooks::default(), Theme::plain());
+    both("picker", &app);
+    key(&mut app, KeyCode::Tab);
+    key(&mut app, KeyCode::Down);
+    both("picker_gas", &app);
+}
+
+#[test]
+fn form_screen_shows_cli_messages() {
+    let mut app = App::picker(Hooks::default(), Theme::plain());
+    key(&mut app, KeyCode::Char('e'));
+    assert_eq!(app.mode, Mode::Form);
+    // chain.grains is the 4th chain key: set it to 1 (invalid), then 300 (valid).
+    for _ in 0..3 {
+        key(&mut app, KeyCode::Down);
+    }
+    key(&mut app, KeyCode::Enter);
+    for _ in 0..5 {
+        key(&mut app, KeyCode::Backspace);
+    }
+    key(&mut app, KeyCode::Char('1'));
+    key(&mut app, KeyCode::Enter);
+    let err = app.form.as_ref().unwrap().error.clone().unwrap();
+    assert_eq!(
+        err,
+        "--set chain.grains=1: `chain.grains` = 1: expected a whole number ≥ 2"
+    );
+    both("form_error", &app);
+    assert_eq!(
+        app.form.as_ref().unwrap().editing.as_deref(),
+        Some("1"),
+        "the typed text stays for fixing"
+    );
+    key(&mut app, KeyCode::Backspace);
+    for c in "300".chars() {
+        key(&mut app, KeyCode::Char(c));
+    }
+    key(&mut app, KeyCode::Enter);
+    let f = app.form.as_ref().unwrap();
+    assert!(f.error.is_none());
+    assert_eq!(f.current.scene.chain().unwrap().chain.grains, 300);
+}
+
+#[test]
+fn chain_live_screens() {
+    both("chain_live", &live_app(chain_state()));
+}
+
+#[test]
+fn gas_live_screens() {
+    both("gas_live", &live_app(gas_state()));
+}
+
+#[test]
+fn missing_live_names_show_dashes() {
+    let mut s = LiveState::new(preset("chain-sonic-b1e-5"));
+    s.absorb(Status {
+        t: 1.0,
+        ..Status::default()
+    });
+    let screen = render(&live_app(s), 80, 24);
+    assert!(screen.contains("BCA speed     –"), "{screen}");
+    let mut g = LiveState::new(preset("gas-m-3-6"));
+    g.absorb(Status {
+        t: 1.0,
+        ..Status::default()
+    });
+    let screen = render(&live_app(g), 80, 24);
+    assert!(
+        screen.contains("Q_hot: no data") && screen.contains("no profile yet"),
+        "{screen}"
+    );
+}
+
+#[test]
+fn help_overlay_screens() {
+    let mut app = live_app(chain_state());
+    key(&mut app, KeyCode::Char('?'));
+    assert!(app.help);
+    both("help_live", &app);
+    key(&mut app, KeyCode::Esc);
+    assert!(!app.help && app.mode == Mode::Live);
+}
+
+pub fn chain_source(verified: Option<Vec<bool>>) -> MemorySource {
+    let loaded = preset("chain-sonic-b1e-5");
+    let frames = (1..=400u64)
+        .map(|i| {
+            let t = i as f64 * 0.25;
+            Frame::Chain(ChainFrame {
+                step: i,
+                t,
+                energy: 0.5 + 1e-9 * t,
+                pulse_grain: (0.8 * t) as u32,
+                max_velocity: 0.6,
+                digest: i,
+            })
+        })
+        .collect();
+    let mut snapshots = std::collections::BTreeMap::new();
+    let velocities = (0..200).map(|i| if i == 40 { 0.6 } else { 0.0 }).collect();
+    snapshots.insert(
+        199,
+        Snapshot {
+            index: 200,
+            t: 50.0,
+            velocities,
+            ..Snapshot::default()
+        },
+    );
+    MemorySource {
+        meta: meta_for(&loaded.scene),
+        frames,
+        snapshots,
+        verified,
+        steers: vec![],
+    }
+}
+
+#[test]
+fn replay_screens() {
+    let mut verified = vec![true; 400];
+    verified[300] = false;
+    let mut app = App::replay(
+        Box::new(chain_source(Some(verified))),
+        Hooks::default(),
+        Theme::plain(),
+    )
+    .unwrap();
+    key(&mut app, KeyCode::Char(':'));
+    for c in "200".chars() {
+        key(&mut app, KeyCode::Char(c));
+    }
+    key(&mut app, KeyCode::Enter);
+    assert_eq!(app.replay.as_ref().unwrap().pos, 199);
+    both("replay_chain", &app);
+}
+
+#[test]
+fn gas_replay_derives_rates() {
+    let loaded = preset("gas-m-3-6");
+    let frames = (1..=100u64)
+        .map(|i| {
+            let t = i as f64;
+            Frame::Gas(GasFrame {
+                event: i,
+                t,
+                kind: GasEventKind::Collision,
+                grain: 0,
+                e_inj_left: 3.0 * t,
+                e_abs_left: 2.0 * t,
+                e_inj_right: t,
+                e_abs_right: 2.0 * t,
+                e_dis: 0.1 * t,
+                digest: 0,
+            })
+        })
+        .collect();
+    let src = MemorySource {
+        meta: meta_for(&loaded.scene),
+        frames,
+        snapshots: Default::default(),
+        verified: None,
+        steers: vec![],
+    };
+    let mut app = App::replay(Box::new(src), Hooks::default(), Theme::plain()).unwrap();
+    key(&mut app, KeyCode::End);
+    let r = app.replay.as_ref().unwrap();
+    // Walls 3 | 6: the right wall is the hot one; rates are net energy into the gas per unit time.
+    let (_, q_hot) = r.view.q_hot.last().unwrap();
+    let (_, q_cold) = r.view.q_cold.last().unwrap();
+    let (_, dis) = r.view.dis_rate.last().unwrap();
+    assert!(
+        (q_hot + 1.0).abs() < 1e-9 && (q_cold - 1.0).abs() < 1e-9 && (dis - 0.1).abs() < 1e-9,
+        "{q_hot} {q_cold} {dis}"
+    );
+    let screen = render(&app, 80, 24);
+    assert!(screen.contains("not verified"), "{screen}");
+}
+
+#[test]
+fn too_small_terminal_says_so() {
+    let app = App::picker(Hooks::default(), Theme::plain());
+    let s = render(&app, 30, 8);
+    assert!(s.contains("needs at least 40x10"), "{s}");
+}
