@@ -1,8 +1,9 @@
 //! grainline: a terminal workbench for one-dimensional granular transport.
 //! Layers, top to bottom: cli → tui → run → record/replay → study → scene → physics.
 
-pub mod physics;
-pub mod scene;
 pub mod cli;
+pub mod physics;
 pub mod run;
+pub mod scene;
+pub mod study;
 pub mod tui;

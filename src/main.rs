@@ -8,6 +8,8 @@ fn main() {
     let result = match &cli.command {
         Some(Command::Run(a)) => cli::run::main(a),
         Some(Command::Scenes(a)) => cli::scenes::main(a),
+        Some(Command::Accuracy(a)) => cli::accuracy::main(a),
+        Some(Command::Sweep(a)) => cli::sweep::main(a),
         None => cli::tui::picker(&cli::tui::TuiOptions::default(), grainline::tui::Hooks::default()),
     };
     if let Err(f) = result {

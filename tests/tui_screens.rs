@@ -293,14 +293,14 @@ fn gas_replay_derives_rates() {
     let mut app = App::replay(Box::new(src), Hooks::default(), Theme::plain()).unwrap();
     key(&mut app, KeyCode::End);
     let r = app.replay.as_ref().unwrap();
-    // Walls 3 | 6: the right wall is the hot one; rates are net energy into the gas per unit time.
     let (_, q_hot) = r.view.q_hot.last().unwrap();
     let (_, q_cold) = r.view.q_cold.last().unwrap();
     let (_, dis) = r.view.dis_rate.last().unwrap();
-    assert!(
-        (q_hot + 1.0).abs() < 1e-9 && (q_cold - 1.0).abs() < 1e-9 && (dis - 0.1).abs() < 1e-9,
-        "{q_hot} {q_cold} {dis}"
-    );
+    // Walls 3 | 6, so the right wall is hot. Q_hot: into the gas there (1 - 2);
+    // Q_cold: out of the gas at the cold left wall (2 - 3).
+    assert!((q_hot + 1.0).abs() < 1e-9, "{q_hot}");
+    assert!((q_cold + 1.0).abs() < 1e-9, "{q_cold}");
+    assert!((dis - 0.1).abs() < 1e-9, "{dis}");
     let screen = render(&app, 80, 24);
     assert!(screen.contains("not verified"), "{screen}");
 }

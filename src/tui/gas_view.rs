@@ -44,13 +44,16 @@ impl Widget for GasView<'_> {
             None => "max".into(),
         };
         let rows = [
-            ("E_inj left", opt(s.live("e_inj_left"))),
-            ("E_abs left", opt(s.live("e_abs_left"))),
-            ("E_inj right", opt(s.live("e_inj_right"))),
-            ("E_abs right", opt(s.live("e_abs_right"))),
+            ("E_inj hot", opt(s.wall_energy("inj", true))),
+            ("E_abs hot", opt(s.wall_energy("abs", true))),
+            ("E_inj cold", opt(s.wall_energy("inj", false))),
+            ("E_abs cold", opt(s.wall_energy("abs", false))),
             ("E_dis", opt(s.live("e_dis"))),
             ("⟨ρ²⟩", opt(s.live("rho2"))),
-            ("collisions/s", opt(s.live("collisions_per_s"))),
+            (
+                "collisions/s",
+                opt(s.live("collisions_per_s").or(s.live("collision_rate"))),
+            ),
             ("sim t", Some(num(st.t))),
             ("events/s", Some(num(st.steps_per_s))),
             (

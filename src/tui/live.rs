@@ -101,6 +101,21 @@ impl LiveState {
             .filter(|v| !v.is_nan())
     }
 
+    /// Cumulative wall energy `kind` ("inj" or "abs") at the hot or cold wall: the engine's
+    /// hot/cold names, else its left/right ones mapped by the wall temperatures.
+    pub fn wall_energy(&self, kind: &str, hot: bool) -> Option<f64> {
+        let hc = if hot { "hot" } else { "cold" };
+        let left_hot = self.walls.is_none_or(|(l, r)| l >= r);
+        let side = if hot == left_hot { "left" } else { "right" };
+        let find = |name: String| {
+            let v = self.status.live.iter().find(|(n, _)| *n == name);
+            v.map(|(_, v)| *v)
+        };
+        find(format!("e_{kind}_{hc}"))
+            .or_else(|| find(format!("e_{kind}_{side}")))
+            .filter(|v| !v.is_nan())
+    }
+
     /// The pulse grain, 1-based: the engine's number, else the fastest grain of the snapshot.
     pub fn pulse_grain(&self) -> Option<f64> {
         self.live("pulse_grain").or_else(|| {
@@ -127,35 +142,30 @@ impl LiveState {
             }
             return;
         }
+        // Cumulative heat into the gas at the hot wall, out of it at the cold wall.
         let cum = [
-            self.live("e_inj_left")
-                .zip(self.live("e_abs_left"))
+            self.wall_energy("inj", true)
+                .zip(self.wall_energy("abs", true))
                 .map(|(i, a)| i - a),
-            self.live("e_inj_right")
-                .zip(self.live("e_abs_right"))
-                .map(|(i, a)| i - a),
+            self.wall_energy("abs", false)
+                .zip(self.wall_energy("inj", false))
+                .map(|(a, i)| a - i),
             self.live("e_dis"),
         ];
         let derived = match (self.prev, cum) {
-            (Some((t0, c0)), [Some(l), Some(r), Some(d)]) if t > t0 => {
+            (Some((t0, c0)), [Some(h), Some(c), Some(d)]) if t > t0 => {
                 let dt = t - t0;
-                Some([(l - c0[0]) / dt, (r - c0[1]) / dt, (d - c0[2]) / dt])
+                Some([(h - c0[0]) / dt, (c - c0[1]) / dt, (d - c0[2]) / dt])
             }
             _ => None,
         };
-        if let [Some(l), Some(r), Some(d)] = cum {
-            self.prev = Some((t, [l, r, d]));
+        if let [Some(h), Some(c), Some(d)] = cum {
+            self.prev = Some((t, [h, c, d]));
         }
-        let left_hot = self.walls.is_none_or(|(l, r)| l >= r);
-        let (hot, cold) = match derived {
-            Some([l, r, _]) if left_hot => (Some(l), Some(r)),
-            Some([l, r, _]) => (Some(r), Some(l)),
-            None => (None, None),
-        };
-        if let Some(v) = self.live("q_hot").or(hot) {
+        if let Some(v) = self.live("q_hot").or(derived.map(|d| d[0])) {
             self.q_hot.push(t, v);
         }
-        if let Some(v) = self.live("q_cold").or(cold) {
+        if let Some(v) = self.live("q_cold").or(derived.map(|d| d[1])) {
             self.q_cold.push(t, v);
         }
         if let Some(v) = self.live("dissipation_rate").or(derived.map(|d| d[2])) {
