@@ -4,3 +4,4 @@
 pub mod bca;
 pub mod chain;
 pub mod gas;
+pub mod integrate;
