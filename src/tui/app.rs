@@ -43,6 +43,7 @@ pub enum PromptKind {
     OpenPath,
     Steer,
     Jump,
+    FormSet,
 }
 
 #[derive(Clone, Debug, PartialEq)]
@@ -250,6 +251,12 @@ impl App {
             KeyCode::PageUp => form.move_by(-10),
             KeyCode::PageDown => form.move_by(10),
             KeyCode::Enter => form.begin_edit(),
+            KeyCode::Char(':') => {
+                self.prompt = Some(Prompt {
+                    kind: PromptKind::FormSet,
+                    text: String::new(),
+                })
+            }
             KeyCode::Char('r') | KeyCode::Char('s') => {
                 let loaded = form.current.clone();
                 if let Err(e) = self.start(loaded) {
@@ -379,6 +386,11 @@ impl App {
                 }
             }
             PromptKind::Steer => self.steer_text(&text),
+            PromptKind::FormSet => {
+                if let Some(f) = &mut self.form {
+                    f.assign(&text);
+                }
+            }
             PromptKind::Jump => {
                 if let Some(Err(e)) = self.replay.as_mut().map(|r| r.jump(&text)) {
                     self.say(e, true);

@@ -97,6 +97,15 @@ impl Form {
         }
     }
 
+    /// A typed `key=value` (the `:` prompt): selects that key's row and applies it.
+    pub fn assign(&mut self, assignment: &str) -> bool {
+        let key = assignment.split('=').next().unwrap_or("").trim();
+        if let Some(i) = self.keys.iter().position(|k| k.key == key) {
+            self.selected = i;
+        }
+        self.apply(assignment.trim().to_string())
+    }
+
     fn apply(&mut self, assignment: String) -> bool {
         let mut sets = self.sets.clone();
         sets.push(assignment);

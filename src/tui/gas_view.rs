@@ -78,15 +78,22 @@ pub fn profile_view(
     walls: Option<(f64, f64)>,
     t: Theme,
 ) {
-    let tmax = profile
-        .iter()
-        .copied()
-        .filter(|v| v.is_finite())
-        .fold(0.0, f64::max);
+    let finite = profile.iter().copied().filter(|v| v.is_finite());
+    let tmax = finite.clone().fold(f64::NEG_INFINITY, f64::max);
+    let tmin = finite.fold(f64::INFINITY, f64::min);
+    // A bulk gradient of a few percent would vanish in bars from zero: draw from a base a
+    // little under the minimum, and say so in the title.
+    let base = if tmax > tmin {
+        (tmin - 0.25 * (tmax - tmin)).max(0.0)
+    } else {
+        0.0
+    };
     let title = format!(
-        " temperature profile ⟨v²⟩ · {} bins · 0 … {} ",
+        " temperature ⟨v²⟩ · {} bins · {} … {} · bars from {} ",
         profile.len(),
-        num(tmax)
+        num(tmin),
+        num(tmax),
+        num(base)
     );
     let block = Block::bordered().title(Span::styled(title, t.title()));
     let inner = block.inner(area);
@@ -101,7 +108,8 @@ pub fn profile_view(
         height: inner.height - 1,
         ..inner
     };
-    columns::draw(buf, bars, profile, tmax, t.bars(), None);
+    let shifted: Vec<f64> = profile.iter().map(|v| v - base).collect();
+    columns::draw(buf, bars, &shifted, tmax - base, t.bars(), None);
     let y = inner.y + inner.height - 1;
     let (l, r) = match walls {
         Some((l, r)) => (format!("x=0 T={}", num(l)), format!("T={} x=L", num(r))),

@@ -31,6 +31,7 @@ pub const FORM: Keys = &[
         "edit the value / accept it (effects toggle on/off)",
     ),
     ("Esc", "cancel typing, or go back"),
+    (":", "type key=value for any key, as with --set"),
     ("r", "start the run with these parameters"),
 ];
 

@@ -32,7 +32,11 @@ impl Picker {
                 scene::from_text(pr.text, &format!("<built-in {}>", pr.name), pr.name, &[]);
             p.push(pr.name.to_string(), loaded.map_err(|e| e.to_string()));
         }
-        p.selected = p.order().first().copied().unwrap_or(0);
+        let default = p
+            .entries
+            .iter()
+            .position(|e| e.name == presets::DEFAULT_CHAIN);
+        p.selected = default.or(p.order().first().copied()).unwrap_or(0);
         p
     }
 

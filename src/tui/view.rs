@@ -122,6 +122,7 @@ impl App {
                 PromptKind::OpenPath => "open scene or .mcap: ",
                 PromptKind::Steer => "change (t_left=, t_right=, gamma=, rate=): ",
                 PromptKind::Jump => "jump to step or t=TIME: ",
+                PromptKind::FormSet => "set key=value: ",
             };
             return Line::from(vec![
                 Span::styled(label, t.key()),
