@@ -1,5 +1,6 @@
 //! Builds the Simulation a scene calls for (chain or gas engine), fresh or from a keyframe.
 
+use super::chain_run::ChainRun;
 use super::gas_run::GasRun;
 use super::simulation::Simulation;
 use crate::scene::{Scene, System};
@@ -16,9 +17,7 @@ pub enum BuildError {
 pub fn build(scene: &Scene) -> Result<Box<dyn Simulation>, BuildError> {
     match &scene.system {
         System::Gas(g) => Ok(Box::new(GasRun::new(scene, g))),
-        System::Chain(_) => Err(BuildError::Unsupported(
-            "no chain engine in this build yet".into(),
-        )),
+        System::Chain(c) => Ok(Box::new(ChainRun::new(scene, c))),
     }
 }
 
@@ -28,14 +27,13 @@ pub fn restore(scene: &Scene, state: &[u8]) -> Result<Box<dyn Simulation>, Build
         System::Gas(g) => Ok(Box::new(
             GasRun::restore(scene, g, state).map_err(BuildError::BadKeyframe)?,
         )),
-        System::Chain(_) => Err(BuildError::Unsupported(
-            "no chain engine in this build yet".into(),
+        System::Chain(c) => Ok(Box::new(
+            ChainRun::restore(scene, c, state).map_err(BuildError::BadKeyframe)?,
         )),
     }
 }
 
 /// The binary collision approximation's pulse speed for a chain scene (None for a gas).
 pub fn bca_speed(scene: &Scene) -> Option<f64> {
-    let _ = scene;
-    None
+    scene.chain().and_then(super::chain_run::bca_speed)
 }
