@@ -4,11 +4,14 @@
 pub mod accuracy;
 pub mod bca;
 pub mod inspect;
+pub mod mcap_source;
 pub mod progress;
 pub mod replay;
 pub mod run;
 pub mod scenes;
 pub mod sweep;
+pub mod tui;
+pub mod tui_default;
 pub mod verify;
 
 use clap::{Parser, Subcommand};

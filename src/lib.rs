@@ -8,3 +8,4 @@ pub mod replay;
 pub mod run;
 pub mod scene;
 pub mod study;
+pub mod tui;

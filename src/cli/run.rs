@@ -5,6 +5,7 @@ use super::progress::Progress;
 use super::{CliResult, Failure};
 use crate::run::{self, Controller, EndReason, RunEnd, RunMeta, Status};
 use crate::scene::{self, Scene};
+use std::io::IsTerminal;
 use std::sync::atomic::AtomicBool;
 use std::sync::{Arc, Mutex};
 use std::time::Duration;
@@ -42,6 +43,14 @@ pub fn main(args: &RunArgs) -> CliResult {
     if args.dry_run {
         print_resolved(&loaded.scene, args.json);
         return Ok(());
+    }
+    let interactive = !args.headless && !args.json && std::io::stdout().is_terminal() && std::io::stdin().is_terminal();
+    if interactive {
+        let ends = super::tui::live(loaded, recording_factory(args.record.clone(), args.no_record), &super::tui::TuiOptions::default())?;
+        return match ends.last() {
+            Some(end) => report(end, false, None),
+            None => Ok(()),
+        };
     }
     let sim = run::engines::build(&loaded.scene).map_err(|e| Failure::Input(e.into()))?;
     let meta = meta_for(&loaded.scene);
