@@ -7,6 +7,7 @@ pub mod reader;
 pub mod scan;
 pub mod schema;
 pub mod sink;
+pub mod write;
 
 pub use reader::{ChannelInfo, FrameSpan, KeyframeEntry, RecordedEnd, Recording, SteerEntry};
 pub use scan::Tail;

@@ -3,20 +3,18 @@
 //! reached `finish` (a panic), with the end reason `aborted`.
 
 use super::schema::{self, MessageDef};
+use super::write::McapWriter;
 use super::{
     METADATA_NAME, RecordError, TOPIC_END, TOPIC_KEYFRAME, TOPIC_SCENE, TOPIC_STEER, frame_topic,
 };
 use crate::run::{EndReason, Frame, RunEnd, RunMeta, Sink, SinkError, Steer};
-use mcap::records::{MessageHeader, Metadata};
-use mcap::{Compression, WriteOptions, Writer};
 use std::collections::BTreeMap;
 use std::fs::File;
-use std::io::BufWriter;
 use std::path::{Path, PathBuf};
 
 /// Uncompressed bytes per chunk: small enough that the open chunk a SIGKILL loses is
 /// short, large enough for zstd to find the repetition between frames.
-pub const CHUNK_SIZE: u64 = 512 * 1024;
+pub const CHUNK_SIZE: usize = 512 * 1024;
 
 #[derive(Clone, Copy)]
 struct Ids {
@@ -29,7 +27,7 @@ struct Ids {
 
 pub struct McapSink {
     path: PathBuf,
-    writer: Option<Writer<BufWriter<File>>>,
+    writer: Option<McapWriter>,
     ids: Ids,
     buf: Vec<u8>,
     seq: u32,
@@ -56,23 +54,12 @@ impl McapSink {
             path: path.display().to_string(),
             source,
         })?;
-        let options = WriteOptions::new()
-            .compression(Some(Compression::Zstd))
-            .chunk_size(Some(CHUNK_SIZE))
-            // Message indexes sit uncompressed after each chunk (16 bytes a message) and a
-            // kill can cut one in half; readers of ours and others' scan chunks without them.
-            .emit_message_indexes(false)
-            .compression_threads(0)
-            .library(format!("grainline {}", meta.version));
-        let mut w = Writer::with_options(BufWriter::with_capacity(1 << 16, file), options)?;
-        w.write_metadata(&Metadata {
-            name: METADATA_NAME.into(),
-            metadata: metadata_map(meta),
-        })?;
+        let mut w = McapWriter::create(file, &format!("grainline {}", meta.version), CHUNK_SIZE)?;
+        w.metadata(METADATA_NAME, &metadata_map(meta))?;
         let descriptor = schema::descriptor_set();
-        let mut channel = |def: &MessageDef, topic: &str| -> Result<u16, RecordError> {
-            let sid = w.add_schema(&schema::full_name(def), "protobuf", &descriptor)?;
-            Ok(w.add_channel(sid, topic, "protobuf", &BTreeMap::new())?)
+        let mut channel = |def: &MessageDef, topic: &str| -> u16 {
+            let sid = w.schema(&schema::full_name(def), "protobuf", &descriptor);
+            w.channel(sid, topic, "protobuf")
         };
         let gas = meta.kind == "gas";
         let ids = Ids {
@@ -83,11 +70,11 @@ impl McapSink {
                     &schema::CHAIN_STEP
                 },
                 frame_topic(&meta.kind),
-            )?,
-            keyframe: channel(&schema::KEYFRAME, TOPIC_KEYFRAME)?,
-            steer: channel(&schema::STEER, TOPIC_STEER)?,
-            scene: channel(&schema::SCENE, TOPIC_SCENE)?,
-            end: channel(&schema::RUN_END, TOPIC_END)?,
+            ),
+            keyframe: channel(&schema::KEYFRAME, TOPIC_KEYFRAME),
+            steer: channel(&schema::STEER, TOPIC_STEER),
+            scene: channel(&schema::SCENE, TOPIC_SCENE),
+            end: channel(&schema::RUN_END, TOPIC_END),
         };
         Ok(McapSink {
             path: path.to_path_buf(),
@@ -108,15 +95,9 @@ impl McapSink {
             .writer
             .as_mut()
             .ok_or_else(|| SinkError("recording already finished".into()))?;
-        let time = log_time(t);
-        let header = MessageHeader {
-            channel_id: channel,
-            sequence: self.seq,
-            log_time: time,
-            publish_time: time,
-        };
+        let seq = self.seq;
         self.seq = self.seq.wrapping_add(1);
-        w.write_to_known_channel(&header, data)
+        w.message(channel, seq, log_time(t), data)
             .map_err(|e| SinkError(format!("{}: {e}", self.path.display())))
     }
 
@@ -221,7 +202,7 @@ impl Sink for McapSink {
     fn tick(&mut self) -> Result<(), SinkError> {
         match self.writer.as_mut() {
             Some(w) => w
-                .flush()
+                .sync()
                 .map_err(|e| SinkError(format!("{}: {e}", self.path.display()))),
             None => Ok(()),
         }

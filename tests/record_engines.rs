@@ -1,0 +1,111 @@
+//! Recordings of the real engines: record → verify with zero mismatches, seek equals a
+//! straight run, a tampered value is caught.
+
+#[path = "support/mock.rs"]
+mod mock;
+
+use grainline::record::{McapSink, Recording};
+use grainline::replay::{self, VerifyOptions};
+use grainline::run::{Controller, RunMeta, SinkRole, engines};
+use grainline::scene::{self, Scene};
+use std::path::Path;
+
+fn scene(spec: &str, sets: &[&str]) -> Scene {
+    let sets: Vec<String> = sets.iter().map(|s| s.to_string()).collect();
+    scene::load(spec, &sets).expect("scene loads").scene
+}
+
+fn meta(scene: &Scene) -> RunMeta {
+    RunMeta {
+        scene_toml: scene::emit::to_toml(scene),
+        scene_name: scene.name.clone(),
+        kind: scene.kind().to_string(),
+        seed: scene.run.seed,
+        version: env!("CARGO_PKG_VERSION").to_string(),
+        every: scene.record.every,
+        keyframe_every: scene.record.keyframe_every,
+    }
+}
+
+fn record(path: &Path, scene: &Scene) -> Recording {
+    let sim = engines::build(scene).expect("engine builds");
+    let m = meta(scene);
+    let mut c = Controller::new(sim, m.clone());
+    c.add_sink(
+        Box::new(McapSink::create(path, &m).unwrap()),
+        SinkRole::Recording,
+    );
+    c.run(None, None);
+    Recording::open(path).unwrap()
+}
+
+const GAS: &[&str] = &[
+    "gas.grains=200",
+    "gas.length=200",
+    "run.collisions=30000",
+    "record.keyframe_every=7000",
+];
+
+#[test]
+fn gas_round_trip_verifies_with_zero_mismatches() {
+    let dir = tempfile::tempdir().unwrap();
+    let s = scene("gas-m-3-6", GAS);
+    let rec = record(&dir.path().join("gas.mcap"), &s);
+    assert!(rec.finished() && rec.frames.count > 30000, "{rec:?}");
+    for straight in [false, true] {
+        let r = replay::verify(
+            &rec,
+            &VerifyOptions {
+                straight,
+                jobs: None,
+            },
+        )
+        .unwrap();
+        assert_eq!(r.mismatch, None);
+        assert_eq!(r.frames_checked, rec.frames.count);
+    }
+}
+
+#[test]
+fn gas_seek_equals_a_straight_run() {
+    let dir = tempfile::tempdir().unwrap();
+    let s = scene("gas-m-3-6", GAS);
+    let rec = record(&dir.path().join("seek.mcap"), &s);
+    for step in [0, 1, 6999, 7000, 7001, 20000, rec.frames.last_index] {
+        let mut straight = engines::build(&s).unwrap();
+        while straight.index() < step {
+            straight.step();
+        }
+        assert_eq!(
+            replay::seek(&rec, step).unwrap().keyframe(),
+            straight.keyframe(),
+            "step {step}"
+        );
+    }
+}
+
+#[test]
+fn gas_tampered_file_fails_verify_at_that_event() {
+    let dir = tempfile::tempdir().unwrap();
+    let s = scene("gas-m-3-6", GAS);
+    let path = dir.path().join("t.mcap");
+    record(&path, &s);
+    let bad = dir.path().join("bad.mcap");
+    mock::rewrite(&path, &bad, |f| {
+        if let grainline::run::Frame::Gas(g) = f
+            && g.event == 12345
+        {
+            g.e_dis += 1e-12;
+        }
+    });
+    let out = std::process::Command::new(env!("CARGO_BIN_EXE_grainline"))
+        .args(["verify", "--json"])
+        .arg(&bad)
+        .output()
+        .unwrap();
+    assert_eq!(out.status.code(), Some(1));
+    let v: serde_json::Value = serde_json::from_slice(&out.stdout).unwrap();
+    assert_eq!(v["mismatch"]["step"], 12345);
+    assert_eq!(v["mismatch"]["field"], "e_dis");
+    assert!(String::from_utf8_lossy(&out.stderr).contains("step 12345"));
+}
