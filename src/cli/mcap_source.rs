@@ -27,7 +27,10 @@ pub struct McapSource {
 impl McapSource {
     pub fn open(path: &std::path::Path) -> Result<McapSource, String> {
         let rec = Recording::open(path).map_err(|e| e.to_string())?;
-        let frames = rec.frames().collect::<Result<Vec<_>, _>>().map_err(|e| e.to_string())?;
+        let frames = rec
+            .frames()
+            .collect::<Result<Vec<_>, _>>()
+            .map_err(|e| e.to_string())?;
         let rec = Arc::new(rec);
         let verdict = Arc::new(Mutex::new(Verdict::default()));
         let (r, v) = (Arc::clone(&rec), Arc::clone(&verdict));
@@ -40,7 +43,12 @@ impl McapSource {
             }
             v.done = true;
         });
-        Ok(McapSource { rec, frames, verdict, cache: RefCell::new(None) })
+        Ok(McapSource {
+            rec,
+            frames,
+            verdict,
+            cache: RefCell::new(None),
+        })
     }
 }
 
@@ -75,6 +83,10 @@ impl FrameSource for McapSource {
         Some(v.mismatch.is_none_or(|m| step < m))
     }
     fn steers(&self) -> Vec<(u64, f64, Steer)> {
-        self.rec.steers.iter().map(|s| (s.index, s.t, s.change.clone())).collect()
+        self.rec
+            .steers
+            .iter()
+            .map(|s| (s.index, s.t, s.change.clone()))
+            .collect()
     }
 }

@@ -44,9 +44,16 @@ pub fn main(args: &RunArgs) -> CliResult {
         print_resolved(&loaded.scene, args.json);
         return Ok(());
     }
-    let interactive = !args.headless && !args.json && std::io::stdout().is_terminal() && std::io::stdin().is_terminal();
+    let interactive = !args.headless
+        && !args.json
+        && std::io::stdout().is_terminal()
+        && std::io::stdin().is_terminal();
     if interactive {
-        let ends = super::tui::live(loaded, recording_factory(args.record.clone(), args.no_record), &super::tui::TuiOptions::default())?;
+        let ends = super::tui::live(
+            loaded,
+            recording_factory(args.record.clone(), args.no_record),
+            &super::tui::TuiOptions::default(),
+        )?;
         return match ends.last() {
             Some(end) => report(end, false, None),
             None => Ok(()),
@@ -67,6 +74,26 @@ pub fn main(args: &RunArgs) -> CliResult {
         eprintln!("recording: {}", p.display());
     }
     report(&end, args.json, path.as_deref())
+}
+
+/// Recording sinks for runs started from the TUI: one MCAP file per run (the first run may
+/// use the `--record FILE` path; restarts get default paths).
+pub fn recording_factory(first: Option<std::path::PathBuf>, off: bool) -> crate::tui::SinkFactory {
+    let mut first = first;
+    Box::new(move |loaded: &scene::Loaded| {
+        if off {
+            return Ok(Vec::new());
+        }
+        let meta = meta_for(&loaded.scene);
+        match crate::record::sink_for(first.take().as_deref(), false, &meta) {
+            Ok(Some((sink, _))) => Ok(vec![(
+                Box::new(sink) as Box<dyn run::Sink>,
+                run::SinkRole::Recording,
+            )]),
+            Ok(None) => Ok(Vec::new()),
+            Err(e) => Err(e.to_string()),
+        }
+    })
 }
 
 /// What every recording of this scene carries.

@@ -17,7 +17,9 @@ pub fn main() -> CliResult {
         };
         return super::tui::picker(&super::tui::TuiOptions::default(), hooks);
     }
-    eprintln!("not a terminal: running the default chain scene headless (`grainline run chain --headless`)");
+    eprintln!(
+        "not a terminal: running the default chain scene headless (`grainline run chain --headless`)"
+    );
     run::main(&run::RunArgs {
         scene: crate::scene::presets::DEFAULT_CHAIN.to_string(),
         sets: Vec::new(),

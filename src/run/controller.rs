@@ -257,6 +257,10 @@ impl Controller {
                 if self.sim.finished() {
                     break;
                 }
+                // Steps can grow dearer as a run goes on: never hold commands for long.
+                if (i & 63) == 0 && t0.elapsed() > Duration::from_millis(20) {
+                    break;
+                }
             }
             pending_steps = pending_steps.saturating_sub(n);
             let el = t0.elapsed();
