@@ -286,7 +286,10 @@ pub fn message(body: &[u8]) -> Result<(u16, u64, &[u8]), RecordError> {
     Ok((ch, log_time, c.rest()))
 }
 
-pub fn metadata(body: &[u8]) -> Result<(&str, Vec<(String, String)>), RecordError> {
+/// A metadata record: its name and key/value pairs.
+pub type MetadataRecord<'a> = (&'a str, Vec<(String, String)>);
+
+pub fn metadata(body: &[u8]) -> Result<MetadataRecord<'_>, RecordError> {
     let mut c = Cur::new(body);
     Ok((c.string("metadata name")?, c.map("metadata")?))
 }
