@@ -165,3 +165,80 @@ fn gear_impact_steps_switch_consistently() {
     let rel = (sa.pulse_speed.unwrap() / sb.pulse_speed.unwrap() - 1.0).abs();
     assert!(rel < 1e-5, "{rel}");
 }
+
+/// A whole crossing of a sonic-vacuum chain (and, with a wall, the reflection), long enough
+/// for the tail behind the pulse to break up into frozen grains in exact free flight and
+/// small islands of grains that meet again (scheduled thawing): the active-region run stays
+/// bit-identical to the full run at every checkpoint, and a restore from a state with a
+/// frozen tail continues bit-exactly.
+#[test]
+fn frozen_tail_and_islands_are_bit_identical_over_a_crossing() {
+    use grainline::physics::chain::params::ImpactSteps;
+    let n = 2000;
+    let cases = [
+        ("sonic vacuum", ChainParams::sonic_vacuum(n, 1e-5)),
+        (
+            "sonic vacuum B=4 wall",
+            ChainParams {
+                bottom_wall: true,
+                ..ChainParams::sonic_vacuum(n, 4.0)
+            },
+        ),
+    ];
+    for (name, chain) in cases {
+        for (m, dt, idt) in [(Method::Gear6, 1e-2, 1e-3), (Method::Verlet, 2e-3, 2e-4)] {
+            let obs = ChainObserve {
+                snapshots: vec![500.0, 2000.0],
+                ..ChainObserve::for_grains(n)
+            };
+            let integ = |active| IntegratorParams {
+                active_region: active,
+                impact: Some(ImpactSteps {
+                    until: 2.0,
+                    dt: idt,
+                }),
+                ..IntegratorParams::new(m, dt)
+            };
+            let mut full = ChainSim::new(&chain, &integ(false), &obs);
+            let mut act = ChainSim::new(&chain, &integ(true), &obs);
+            let (mut max_frozen, mut max_islands) = (0, 0);
+            let mut restored: Option<ChainSim> = None;
+            let mut t = 0.0;
+            while t < 2800.0 {
+                t += 200.0;
+                full.run_until(t, 0).unwrap();
+                act.run_until(t, 0).unwrap();
+                assert_eq!(full.digest(), act.digest(), "{name} {m:?} t={t}");
+                let a = act.summary().active;
+                max_frozen = max_frozen.max(a.frozen);
+                max_islands = max_islands.max(a.islands);
+                if let Some(r) = restored.as_mut() {
+                    r.run_until(t, 0).unwrap();
+                    assert_eq!(full.digest(), r.digest(), "{name} {m:?} restored, t={t}");
+                    assert_eq!(act.summary(), r.summary(), "{name} {m:?} restored, t={t}");
+                }
+                if t == 1200.0 {
+                    let st: ChainState =
+                        serde_json::from_str(&serde_json::to_string(&act.state()).unwrap())
+                            .unwrap();
+                    restored = Some(ChainSim::from_state(&chain, &integ(true), &obs, &st));
+                }
+            }
+            assert_eq!(full.positions(), act.positions(), "{name} {m:?}");
+            assert_eq!(full.velocities(), act.velocities(), "{name} {m:?}");
+            let (sf, sa) = (full.summary(), act.summary());
+            assert_eq!(sf.arrival_times, sa.arrival_times, "{name} {m:?}");
+            assert_eq!(sf.snapshots, sa.snapshots, "{name} {m:?}");
+            eprintln!(
+                "{name} {m:?}: max frozen {max_frozen}, max islands {max_islands}, {:?}",
+                sa.active
+            );
+            assert!(max_frozen > n / 2, "{name} {m:?}: only {max_frozen} frozen");
+            assert!(
+                sa.active.work_fraction < 0.1,
+                "{name} {m:?}: {:?}",
+                sa.active
+            );
+        }
+    }
+}

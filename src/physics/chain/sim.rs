@@ -11,22 +11,10 @@ pub use restore::ChainState;
 use super::engine::{self, Core};
 use super::observe::{Snapshot, Tracker};
 use super::params::{ChainObserve, ChainParams, IntegratorParams, Method};
-use crate::physics::integrate::{Span, gear6};
+use crate::physics::integrate::gear6;
 
 /// Relative energy deviation from E0 beyond which `guard` reports an instability.
 pub const GUARD_TOLERANCE: f64 = 0.05;
-
-/// Grains in exact free flight behind the active region (sonic vacuum only): grain k < lo
-/// moves by `Core::free_advance(·, rate[k])` each step from `x[k]` at step `since[k]`.
-#[derive(Clone, Debug, Default, PartialEq)]
-pub(crate) struct Tail {
-    pub since: Vec<u64>,
-    pub x: Vec<f64>,
-    pub rate: Vec<f64>,
-    /// Current position of grain lo − 1, advanced every step exactly as the kernel would.
-    pub boundary: f64,
-    pub kinetic: f64,
-}
 
 /// A running chain simulation (see the module docs of `physics::chain`).
 pub struct ChainSim {
@@ -41,9 +29,11 @@ pub struct ChainSim {
     pub(crate) dt_last: f64,
     /// Still taking the small impact steps.
     pub(crate) in_impact: bool,
-    pub(crate) lo: usize,
+    /// Integrated islands [a, b), sorted, disjoint, non-adjacent; the last ends at `hi`.
+    pub(crate) islands: Vec<(usize, usize)>,
+    /// End of the front island: grains from here on are exactly at rest.
     pub(crate) hi: usize,
-    pub(crate) tail: Tail,
+    pub(crate) frozen: active::Frozen,
     pub(crate) tracker: Tracker,
     pub(crate) e0: f64,
     pub(crate) e_checked: f64,
@@ -98,9 +88,9 @@ impl ChainSim {
             dt,
             dt_last: dt,
             in_impact,
-            lo: 0,
+            islands: vec![(0, hi)],
             hi,
-            tail: Tail::default(),
+            frozen: active::Frozen::default(),
             tracker: Tracker::new(n),
             e0: 0.0,
             e_checked: 0.0,
@@ -120,36 +110,35 @@ impl ChainSim {
             // Leave the impact steps: Gear's r_n = x^{(n)} dt^n/n! are rescaled by
             // (dt_new/dt_old)^n so they describe the same Taylor polynomial.
             let q = self.integ.dt / self.dt;
-            self.core.rescale(self.lo, self.hi, q);
+            for &(a, b) in &self.islands {
+                self.core.rescale(a, b, q);
+            }
             self.dt = self.integ.dt;
             self.in_impact = false;
         }
-        if self.lo > 0 {
-            self.secure_tail_boundary();
+        self.secure_boundaries();
+        // Every island is stepped with the same dt (islands exist only for fixed-step
+        // methods; DOP853 and RK4 always have exactly one).
+        let (mut taken, mut next) = (self.dt, self.dt);
+        for i in 0..self.islands.len() {
+            let (a, b) = self.islands[i];
+            (taken, next) = self.core.step(self.span(a, b), self.dt);
         }
-        let span = Span {
-            lo: self.lo,
-            hi: self.hi,
-            n: self.n,
-        };
-        let (taken, next) = self.core.step(span, self.dt);
-        self.grain_steps += (self.hi - self.lo) as u64;
+        let width = self.active_width();
+        self.grain_steps += width as u64;
         self.t += taken;
         self.steps += 1;
         self.dt_last = taken;
         self.dt = next;
-        if self.lo > 0 {
-            self.tail.boundary =
-                self.core
-                    .free_advance(self.tail.boundary, self.tail.rate[self.lo - 1], taken);
-        }
         if self.steps.is_multiple_of(gear6::FLUSH_EVERY) {
-            self.core.flush(self.lo, self.hi);
+            for &(a, b) in &self.islands {
+                self.core.flush(a, b);
+            }
         }
         if self.integ.active_region {
             self.extend_front();
-            self.freeze_tail();
-            self.max_width = self.max_width.max(self.hi - self.lo);
+            self.freeze();
+            self.max_width = self.max_width.max(self.active_width());
         }
         let (core, dt) = (&self.core, self.velocity_scale());
         self.tracker
@@ -199,19 +188,19 @@ impl ChainSim {
 
     /// Total energy relative to the exact static state: kinetic + contact potentials + the
     /// work of the external loads (end forces, weights, wall), summed over the active region
-    /// plus the free-flying tail (whose contacts are open, so only kinetic).
+    /// plus the frozen grains (whose contacts are open, so only kinetic). O(active grains).
     pub fn energy(&self) -> f64 {
         self.energy_probe().0
     }
 
     fn energy_probe(&self) -> (f64, f64) {
-        let span = Span {
-            lo: self.lo,
-            hi: self.hi,
-            n: self.n,
-        };
-        let (e, probe) = self.core.energy(span, self.velocity_scale());
-        (e + self.tail.kinetic, probe)
+        let (mut e, mut probe) = (0.0, 0.0);
+        for &(a, b) in &self.islands {
+            let (ei, pi) = self.core.energy(self.span(a, b), self.velocity_scale());
+            e += ei;
+            probe += pi;
+        }
+        (e + self.frozen.kinetic, probe)
     }
 
     /// The energy of the unit impact, 1/2.
@@ -267,7 +256,7 @@ impl ChainSim {
                 f64::INFINITY
             }
         };
-        let grain = (self.lo..self.hi)
+        let grain = (self.islands.iter().flat_map(|&(a, b)| a..b))
             .max_by(|&a, &b| bad(a).total_cmp(&bad(b)))
             .unwrap_or(0);
         Instability {

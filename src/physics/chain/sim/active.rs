@@ -1,25 +1,50 @@
-//! The active region [lo, hi): grains ahead of it are exactly at rest, grains behind it (sonic
-//! vacuum, Gear or Verlet) are in exact free flight. Both are maintained with O(1) work per
-//! step, and both reproduce the full-chain run bit for bit:
+//! The active region: a sorted list of disjoint, non-adjacent *islands* [a, b) of grains that
+//! are integrated; the last one (the *front* island) holds the pulse. Grains right of the
+//! front island are exactly at rest; grains between islands (sonic vacuum, Gear or Verlet)
+//! are *frozen* in exact free flight. All of it reproduces the full-chain run bit for bit:
 //!
 //! * Ahead: a grain whose every stored value is 0 and whose contacts carry exactly zero force
 //!   stays exactly 0 in a step (exact static state: G_j(0) = F(δ) − F(δ) = 0). Disturbances
 //!   travel at most a few grains per step (one per force evaluation stage), so keeping the
-//!   last `margin` grains of the region all-zero, scanned after each step, guarantees the
-//!   contact at `hi` carries exactly 0, as in the full run.
-//! * Behind: a grain with open contacts and no stored acceleration/higher derivatives moves
-//!   by the same increment every step in the full run too (Gear: r0 += r1 exactly, since
-//!   every other term is +0; Verlet: x = fma(dt, v, x)). Grains are frozen in order from the back
-//!   when, in addition, the grain behind is no faster (so their gap never closes). Before
-//!   each step the contact between the last frozen grain and the region is evaluated at the
-//!   predicted positions, exactly as the full run would; if it would carry force, the
-//!   frozen grain is thawed (its position replayed increment by increment) first.
+//!   last `margin` grains of the front island all-zero, scanned after each step, guarantees
+//!   the contact at `hi` carries exactly 0, as in the full run.
+//! * Frozen: a grain with no stored acceleration/higher derivatives whose contacts carry
+//!   exactly zero force moves by the same floating-point map every step in the full run too
+//!   (Gear: r0 ← r0 + r1, since every other term is +0; Verlet: x ← fma(dt, v, x)); its other
+//!   stored values do not change. That map, x ↦ fl(x + r), is *exactly affine* while x stays
+//!   inside one binade [2^e, 2^{e+1}): fl(x + r) = x + q with q = u·round(r/u), u = ulp, as
+//!   long as r/u is not a rounding tie (checked by evaluating the map at x and at x with its
+//!   last bit flipped: a tie would round the two differently). So a frozen grain is stored
+//!   as a *segment* (s0, x0, q, end): after step s ≤ end it is exactly at x0 + (s − s0)·q
+//!   (an exact product and sum of multiples of u inside the binade), where `end` keeps the
+//!   grain `|k| + 2` ulps away from the binade's edges. Nothing is replayed step by step.
+//! * Events: for two adjacent frozen grains the step at which their gap could first close is
+//!   computed from the two affine laws (conservatively: a few steps and a relative 1e-9
+//!   early, and "gap closes" is necessary for a nonzero force since F(d) = 0 for d ≤ D_MIN);
+//!   a min-heap of such events, and of segment ends, thaws the grains before that step into
+//!   a new island (thawing early only costs work: a free grain integrated by the kernel
+//!   moves by the same map). Events carry the grains' freeze generations; stale ones are
+//!   skipped, so the heap is a pure function of the frozen segments (restores rebuild it).
+//! * Island boundaries: before each step, the contact between an island's end grain and its
+//!   frozen neighbour is evaluated at the predicted positions, exactly as the full run would
+//!   (island grain: the kernel's predictor; frozen grain: its segment); if it would carry
+//!   force the neighbour is thawed into the island (islands that touch merge). The kernel
+//!   integrates each island with exactly-zero boundary forces, which is then the truth.
+//! * Freezing: after each step, islands are peeled from their ends (the front island only at
+//!   its back, at least `FREEZE_LAG` grains behind the pulse): a grain freezes when it is free
+//!   (`Core::free_rate`), every island neighbour's gap is strictly open, its segment is at
+//!   least `MIN_SEGMENT` steps long and no event with a frozen neighbour is due soon.
+//!
+//! Work per step: O(grains in islands + islands + events due); nothing scans the chain.
 
 use super::ChainSim;
 use crate::physics::chain::params::Method;
+use crate::physics::integrate::Span;
+use std::cmp::Reverse;
+use std::collections::BinaryHeap;
 
-/// Trailing all-zero grains kept inside the region: more than the distance a disturbance can
-/// travel in one step (Gear, Verlet: 1 grain; RK4: 2; DOP853's 12 stages: 6).
+/// Trailing all-zero grains kept inside the front island: more than the distance a
+/// disturbance can travel in one step (Gear, Verlet: 1 grain; RK4: 2; DOP853's 12 stages: 6).
 pub(crate) fn margin(m: Method) -> usize {
     match m {
         Method::Gear6 | Method::Verlet => 3,
@@ -30,94 +55,401 @@ pub(crate) fn margin(m: Method) -> usize {
 
 /// Frozen grains stay at least this far behind the pulse.
 const FREEZE_LAG: usize = 6;
+/// Shortest segment worth freezing a grain for (steps).
+const MIN_SEGMENT: u64 = 64;
+/// Events are processed this many steps before they are due; a freeze is refused if an
+/// event of the grain would be due within `2·LEAD` steps.
+const LEAD: u64 = 2;
+
+/// A frozen grain's exact free flight: after step s (s0 ≤ s ≤ end) it is at x0 + (s − s0)·q.
+#[derive(Clone, Copy, Debug, Default, PartialEq)]
+pub(crate) struct Segment {
+    pub s0: u64,
+    pub end: u64,
+    pub x0: f64,
+    pub q: f64,
+}
+
+impl Segment {
+    #[inline]
+    pub fn at(&self, s: u64) -> f64 {
+        debug_assert!(s >= self.s0 && s <= self.end);
+        self.x0 + (s - self.s0) as f64 * self.q
+    }
+}
+
+/// Per-grain frozen state (allocated when the first grain freezes).
+#[derive(Clone, Debug, Default)]
+pub(crate) struct Frozen {
+    pub seg: Vec<Segment>,
+    pub is: Vec<bool>,
+    pub generation: Vec<u32>,
+    pub count: usize,
+    /// Σ ½v² of the frozen grains.
+    pub kinetic: f64,
+    /// (due step, grain, kind 0 = pair (grain, grain+1) / 1 = segment end, gens).
+    pub events: BinaryHeap<Reverse<(u64, usize, u8, u32, u32)>>,
+}
+
+impl Frozen {
+    #[inline]
+    pub fn frozen(&self, k: usize) -> bool {
+        self.is.get(k).copied().unwrap_or(false)
+    }
+    fn ensure(&mut self, n: usize) {
+        if self.is.is_empty() {
+            self.seg = vec![Segment::default(); n];
+            self.is = vec![false; n];
+            self.generation = vec![0; n];
+        }
+    }
+    /// Earliest step at which the gap between frozen grains i and i+1 could close.
+    fn pair_due(&self, i: usize) -> u64 {
+        let (a, b) = (self.seg[i], self.seg[i + 1]);
+        let s = a.s0.max(b.s0);
+        if s > a.end.min(b.end) {
+            return s;
+        }
+        let d0 = a.at(s) - b.at(s);
+        if d0 >= 0.0 {
+            return s;
+        }
+        let dq = a.q - b.q;
+        if dq <= 0.0 {
+            return u64::MAX;
+        }
+        let t = (-d0 / dq) * (1.0 - 1e-9);
+        if t >= 1e18 {
+            return u64::MAX;
+        }
+        (s + t.floor() as u64).saturating_sub(3)
+    }
+    fn push_pair(&mut self, i: usize) {
+        let due = self.pair_due(i);
+        if due != u64::MAX {
+            self.events.push(Reverse((
+                due,
+                i,
+                0,
+                self.generation[i],
+                self.generation[i + 1],
+            )));
+        }
+    }
+    fn push_end(&mut self, k: usize) {
+        let due = self.seg[k].end;
+        if due != u64::MAX {
+            self.events
+                .push(Reverse((due, k, 1, self.generation[k], 0)));
+        }
+    }
+    /// Sets the frozen grains (a restore) and rebuilds the event heap from their segments.
+    pub fn restore(
+        &mut self,
+        n: usize,
+        frozen: impl Iterator<Item = (usize, Segment)>,
+        kinetic: f64,
+    ) {
+        *self = Frozen::default();
+        for (k, s) in frozen {
+            self.ensure(n);
+            self.seg[k] = s;
+            self.is[k] = true;
+            self.generation[k] = 1;
+            self.count += 1;
+        }
+        self.kinetic = kinetic;
+        self.rebuild_events();
+    }
+
+    fn rebuild_events(&mut self) {
+        self.events.clear();
+        for k in 0..self.is.len() {
+            if self.is[k] {
+                self.push_end(k);
+                if k + 1 < self.is.len() && self.is[k + 1] {
+                    self.push_pair(k);
+                }
+            }
+        }
+    }
+}
 
 impl ChainSim {
+    /// Integrated grains right now.
+    pub(crate) fn active_width(&self) -> usize {
+        self.islands.iter().map(|&(a, b)| b - a).sum()
+    }
+
+    pub(crate) fn span(&self, a: usize, b: usize) -> Span {
+        Span {
+            lo: a,
+            hi: b,
+            n: self.n,
+        }
+    }
+
     pub(crate) fn extend_front(&mut self) {
         if self.hi == self.n {
             return;
         }
+        let lo = self.islands.last().map_or(0, |i| i.0);
         let m = margin(self.integ.method);
-        let from = self.hi.saturating_sub(m).max(self.lo);
+        let from = self.hi.saturating_sub(m).max(lo);
         if let Some(k) = (from..self.hi).rev().find(|&k| !self.core.is_zero(k)) {
             self.hi = (k + 1 + m).min(self.n);
+            if let Some(last) = self.islands.last_mut() {
+                last.1 = self.hi;
+            }
         }
     }
 
-    /// Exact position of grain k (frozen grains are replayed from their freeze point).
+    /// Exact position of grain k (frozen grains from their segment).
     pub fn position(&self, k: usize) -> f64 {
-        if k >= self.lo {
-            return self.core.position(k);
+        if self.frozen.frozen(k) {
+            self.frozen.seg[k].at(self.steps)
+        } else {
+            self.core.position(k)
         }
-        if k + 1 == self.lo {
-            return self.tail.boundary;
-        }
-        let mut x = self.tail.x[k];
-        let rate = self.tail.rate[k];
-        for _ in self.tail.since[k]..self.steps {
-            x = self.core.free_advance(x, rate, self.dt);
-        }
-        x
     }
 
-    pub(crate) fn freeze_tail(&mut self) {
-        if self.in_impact || !self.core.free_when_open() {
+    /// The exact affine free flight of a grain at `x` with rate `rate` from step `now`.
+    fn segment(&self, x: f64, rate: f64, now: u64) -> Option<Segment> {
+        if !x.is_normal() || !rate.is_finite() {
+            return None;
+        }
+        let dt = self.dt;
+        let adv = |y: f64| self.core.free_advance(y, rate, dt);
+        let q = adv(x) - x;
+        let xp = f64::from_bits(x.to_bits() ^ 1);
+        if adv(xp) - xp != q {
+            return None; // a rounding tie: the map depends on the last bit
+        }
+        let bits = x.to_bits();
+        let frac = (bits & ((1u64 << 52) - 1)) as f64; // offset in the binade, in ulps
+        let u = f64::from_bits(bits & (0x7ffu64 << 52)).abs() * f64::EPSILON;
+        let k = q / u;
+        if k.fract() != 0.0 || !k.is_finite() {
+            return None;
+        }
+        let ka = if x > 0.0 { k } else { -k };
+        let margin = ka.abs() + 2.0;
+        let top = (1u64 << 52) as f64 - 1.0;
+        let avail = if ka > 0.0 {
+            ((top - margin - frac) / ka).floor()
+        } else if ka < 0.0 {
+            ((frac - margin) / -ka).floor()
+        } else {
+            1e18
+        };
+        if !(avail >= MIN_SEGMENT as f64) {
+            return None;
+        }
+        let end = if avail >= 1e18 {
+            u64::MAX
+        } else {
+            now + avail as u64
+        };
+        Some(Segment {
+            s0: now,
+            end,
+            x0: x,
+            q,
+        })
+    }
+
+    fn freezing_possible(&self) -> bool {
+        !self.in_impact && self.core.free_when_open()
+    }
+
+    /// Tries to freeze grain k (an end grain of an island); true if it froze.
+    fn try_freeze(&mut self, k: usize) -> bool {
+        if k + 1 >= self.n {
+            return false; // the last grain: its end contact (wall) is not tracked
+        }
+        let Some(rate) = self.core.free_rate(k) else {
+            return false;
+        };
+        let x = self.core.position(k);
+        let fr = &self.frozen;
+        // Island (unfrozen) neighbours: strictly open gaps.
+        if k > 0
+            && !fr.frozen(k - 1)
+            && (self.core.position(k - 1) - x).partial_cmp(&0.0) != Some(std::cmp::Ordering::Less)
+        {
+            return false;
+        }
+        if !fr.frozen(k + 1)
+            && (x - self.core.position(k + 1)).partial_cmp(&0.0) != Some(std::cmp::Ordering::Less)
+        {
+            return false;
+        }
+        let now = self.steps;
+        let Some(seg) = self.segment(x, rate, now) else {
+            return false;
+        };
+        let v = self.core.velocity(k, self.dt);
+        self.frozen.ensure(self.n);
+        let fr = &mut self.frozen;
+        let old = fr.seg[k];
+        fr.seg[k] = seg;
+        let soon = now + 2 * LEAD + 2;
+        let left = k > 0 && fr.is[k - 1];
+        let right = fr.is[k + 1];
+        if (left && fr.pair_due(k - 1) <= soon) || (right && fr.pair_due(k) <= soon) {
+            fr.seg[k] = old;
+            return false;
+        }
+        fr.is[k] = true;
+        fr.generation[k] = fr.generation[k].wrapping_add(1);
+        fr.count += 1;
+        fr.kinetic += 0.5 * v * v;
+        fr.push_end(k);
+        if left {
+            fr.push_pair(k - 1);
+        }
+        if right {
+            fr.push_pair(k);
+        }
+        true
+    }
+
+    /// Frozen grain k back into the core arrays (its other stored values never changed).
+    fn thaw(&mut self, k: usize) {
+        let x = self.frozen.seg[k].at(self.steps);
+        self.core.set_position(k, x);
+        let v = self.core.velocity(k, self.dt);
+        let fr = &mut self.frozen;
+        fr.is[k] = false;
+        fr.generation[k] = fr.generation[k].wrapping_add(1);
+        fr.count -= 1;
+        fr.kinetic -= 0.5 * v * v;
+        if fr.count == 0 {
+            fr.kinetic = 0.0;
+        }
+    }
+
+    /// Thaws grains lo..hi (all frozen) into a new island, merging with touching ones.
+    fn thaw_island(&mut self, lo: usize, hi: usize) {
+        for k in lo..hi {
+            self.thaw(k);
+        }
+        let i = self.islands.partition_point(|&(a, _)| a < lo);
+        self.islands.insert(i, (lo, hi));
+        // merge with the next and the previous island if they touch
+        if i + 1 < self.islands.len() && self.islands[i + 1].0 == hi {
+            self.islands[i].1 = self.islands[i + 1].1;
+            self.islands.remove(i + 1);
+        }
+        if i > 0 && self.islands[i - 1].1 == lo {
+            self.islands[i - 1].1 = self.islands[i].1;
+            self.islands.remove(i);
+        }
+    }
+
+    /// Before a step: thaw what the next step needs (due events, forced island boundaries).
+    pub(crate) fn secure_boundaries(&mut self) {
+        if self.frozen.count == 0 {
             return;
         }
+        let next = self.steps + 1;
+        while let Some(&Reverse((due, k, kind, g0, g1))) = self.frozen.events.peek() {
+            if due > next + LEAD {
+                break;
+            }
+            self.frozen.events.pop();
+            let fr = &self.frozen;
+            if kind == 0 {
+                if fr.is[k] && fr.is[k + 1] && fr.generation[k] == g0 && fr.generation[k + 1] == g1
+                {
+                    self.thaw_island(k, k + 2);
+                }
+            } else if fr.is[k] && fr.generation[k] == g0 {
+                self.thaw_island(k, k + 1);
+            }
+        }
         let dt = self.dt;
-        let keep = margin(self.integ.method) + 2;
-        while self.lo + FREEZE_LAG < self.tracker.pulse && self.lo + keep < self.hi {
-            let k = self.lo;
-            let Some(rate) = self.core.free_rate(k) else {
-                return;
-            };
-            let x = self.core.position(k);
-            if (x - self.core.position(k + 1)).partial_cmp(&0.0) != Some(std::cmp::Ordering::Less) {
-                return;
+        let mut i = 0;
+        while i < self.islands.len() {
+            let last = i + 1 == self.islands.len();
+            // left end
+            loop {
+                let a = self.islands[i].0;
+                if a == 0 || !self.frozen.frozen(a - 1) {
+                    break;
+                }
+                let pl = self.frozen.seg[a - 1].at(next);
+                let pr = self
+                    .core
+                    .predicted_position(a, dt)
+                    .expect("frozen grains need a predictor");
+                if self.core.contact(a - 1, pl, pr) == 0.0 {
+                    break;
+                }
+                let before = self.islands.len();
+                self.thaw_island(a - 1, a);
+                if self.islands.len() < before {
+                    i -= 1; // merged into the previous island
+                }
             }
-            let open_behind =
-                (self.tail.boundary - x).partial_cmp(&0.0) == Some(std::cmp::Ordering::Less);
-            if k > 0 && !(open_behind && self.tail.rate[k - 1] <= rate) {
-                return;
+            // right end (the front island borders grains at rest)
+            if !last {
+                loop {
+                    let b = self.islands[i].1;
+                    if b >= self.n || !self.frozen.frozen(b) {
+                        break;
+                    }
+                    let pl = self
+                        .core
+                        .predicted_position(b - 1, dt)
+                        .expect("frozen grains need a predictor");
+                    let pr = self.frozen.seg[b].at(next);
+                    if self.core.contact(b, pl, pr) == 0.0 {
+                        break;
+                    }
+                    self.thaw_island(b, b + 1);
+                }
             }
-            let v = self.core.velocity(k, dt);
-            self.tail.since.push(self.steps);
-            self.tail.x.push(x);
-            self.tail.rate.push(rate);
-            self.tail.kinetic += 0.5 * v * v;
-            self.tail.boundary = x;
-            self.lo += 1;
+            i += 1;
         }
     }
 
-    /// Before a step: thaw frozen grains while the contact with the region would carry force.
-    pub(crate) fn secure_tail_boundary(&mut self) {
-        let dt = self.dt;
-        while self.lo > 0 {
-            let k = self.lo;
-            let pl = self
-                .core
-                .free_advance(self.tail.boundary, self.tail.rate[k - 1], dt);
-            let pr = self
-                .core
-                .predicted_position(k, dt)
-                .expect("tail freezing needs a predictor");
-            if self.core.contact(k - 1, pl, pr) == 0.0 {
-                return;
+    /// After a step: peel free grains off the islands' ends into frozen flight.
+    pub(crate) fn freeze(&mut self) {
+        if !self.freezing_possible() || !matches!(self.integ.method, Method::Gear6 | Method::Verlet)
+        {
+            return;
+        }
+        let keep = margin(self.integ.method) + 2;
+        let mut i = 0;
+        while i < self.islands.len() {
+            let front = i + 1 == self.islands.len();
+            loop {
+                let (a, b) = self.islands[i];
+                let ok = if front {
+                    a + FREEZE_LAG < self.tracker.pulse && a + keep < b
+                } else {
+                    a < b
+                };
+                if !ok || !self.try_freeze(a) {
+                    break;
+                }
+                self.islands[i].0 = a + 1;
             }
-            let j = k - 1;
-            self.core.set_position(j, self.tail.boundary);
-            self.lo = j;
-            self.tail.since.pop();
-            self.tail.x.pop();
-            self.tail.rate.pop();
-            self.tail.boundary = if j > 0 { self.position(j - 1) } else { 0.0 };
-            let s = self.velocity_scale();
-            self.tail.kinetic = (0..j)
-                .map(|i| {
-                    let v = self.core.velocity(i, s);
-                    0.5 * v * v
-                })
-                .sum();
+            if !front {
+                loop {
+                    let (a, b) = self.islands[i];
+                    if a >= b || !self.try_freeze(b - 1) {
+                        break;
+                    }
+                    self.islands[i].1 = b - 1;
+                }
+                if self.islands[i].0 >= self.islands[i].1 {
+                    self.islands.remove(i);
+                    continue;
+                }
+            }
+            i += 1;
         }
     }
 }

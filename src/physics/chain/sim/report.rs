@@ -33,7 +33,7 @@ impl std::error::Error for Instability {}
 #[derive(Clone, Debug, PartialEq, Serialize)]
 pub struct ActiveStats {
     pub enabled: bool,
-    /// Current region [lo, hi).
+    /// First integrated grain and end of the front island.
     pub lo: usize,
     pub hi: usize,
     pub max_width: usize,
@@ -41,8 +41,10 @@ pub struct ActiveStats {
     pub grain_steps: u64,
     /// grain_steps / (grains × steps): the fraction of the full-chain work done.
     pub work_fraction: f64,
-    /// Grains in exact free flight behind the region right now.
+    /// Grains in exact free flight behind the front right now.
     pub frozen: usize,
+    /// Integrated islands right now (the front one included).
+    pub islands: usize,
 }
 
 #[derive(Clone, Debug, PartialEq, Serialize)]
@@ -114,7 +116,7 @@ impl ChainSim {
             max_velocity: self.tracker.vmax,
             active: ActiveStats {
                 enabled: self.integ.active_region,
-                lo: self.lo,
+                lo: self.islands.first().map_or(self.hi, |i| i.0),
                 hi: self.hi,
                 max_width: self.max_width,
                 grain_steps: self.grain_steps,
@@ -123,7 +125,8 @@ impl ChainSim {
                 } else {
                     self.grain_steps as f64 / (n as f64 * self.steps as f64)
                 },
-                frozen: self.lo,
+                frozen: self.frozen.count,
+                islands: self.islands.len(),
             },
         }
     }

@@ -1,6 +1,7 @@
 //! Everything needed to continue a run bit-exactly, and the state digest.
 
-use super::{ChainSim, Tail};
+use super::ChainSim;
+use super::active::Segment;
 use crate::physics::chain::bits::{self, Digest};
 use crate::physics::chain::observe::Tracker;
 use crate::physics::chain::params::{ChainObserve, ChainParams, IntegratorParams, Method};
@@ -22,17 +23,18 @@ pub struct ChainState {
     /// The method's arrays (Gear: r0..r5; Verlet: x, v, a; RK4: x, v; DOP853: x, v, a).
     #[serde(with = "bits::vecvec")]
     pub arrays: Vec<Vec<f64>>,
-    pub lo: usize,
+    /// Integrated islands [a, b); the last one ends where the grains at rest begin.
+    pub islands: Vec<(usize, usize)>,
     pub hi: usize,
-    pub tail_since: Vec<u64>,
+    /// Frozen grains: (grain, segment start step, segment end step).
+    pub frozen: Vec<(usize, u64, u64)>,
+    /// Their segments' x0 and q.
     #[serde(with = "bits::vec")]
-    pub tail_x: Vec<f64>,
+    pub frozen_x0: Vec<f64>,
     #[serde(with = "bits::vec")]
-    pub tail_rate: Vec<f64>,
+    pub frozen_q: Vec<f64>,
     #[serde(with = "bits::one")]
-    pub tail_boundary: f64,
-    #[serde(with = "bits::one")]
-    pub tail_kinetic: f64,
+    pub frozen_kinetic: f64,
     tracker: Tracker,
     #[serde(with = "bits::one")]
     pub e0: f64,
@@ -55,13 +57,12 @@ impl ChainSim {
             dt_last: self.dt_last,
             in_impact: self.in_impact,
             arrays: self.core.arrays().iter().map(|a| a.to_vec()).collect(),
-            lo: self.lo,
+            islands: self.islands.clone(),
             hi: self.hi,
-            tail_since: self.tail.since.clone(),
-            tail_x: self.tail.x.clone(),
-            tail_rate: self.tail.rate.clone(),
-            tail_boundary: self.tail.boundary,
-            tail_kinetic: self.tail.kinetic,
+            frozen: self.frozen_list().map(|(k, s)| (k, s.s0, s.end)).collect(),
+            frozen_x0: self.frozen_list().map(|(_, s)| s.x0).collect(),
+            frozen_q: self.frozen_list().map(|(_, s)| s.q).collect(),
+            frozen_kinetic: self.frozen.kinetic,
             tracker: self.tracker.clone(),
             e0: self.e0,
             e_checked: self.e_checked,
@@ -97,15 +98,17 @@ impl ChainSim {
         sim.dt = state.dt;
         sim.dt_last = state.dt_last;
         sim.in_impact = state.in_impact;
-        sim.lo = state.lo;
+        sim.islands = state.islands.clone();
         sim.hi = state.hi;
-        sim.tail = Tail {
-            since: state.tail_since.clone(),
-            x: state.tail_x.clone(),
-            rate: state.tail_rate.clone(),
-            boundary: state.tail_boundary,
-            kinetic: state.tail_kinetic,
-        };
+        sim.frozen.restore(
+            sim.n,
+            state
+                .frozen
+                .iter()
+                .zip(state.frozen_x0.iter().zip(&state.frozen_q))
+                .map(|(&(k, s0, end), (&x0, &q))| (k, Segment { s0, end, x0, q })),
+            state.frozen_kinetic,
+        );
         sim.tracker = state.tracker.clone();
         sim.e0 = state.e0;
         sim.e_checked = state.e_checked;
@@ -113,6 +116,11 @@ impl ChainSim {
         sim.grain_steps = state.grain_steps;
         sim.max_width = state.max_width;
         sim
+    }
+
+    fn frozen_list(&self) -> impl Iterator<Item = (usize, Segment)> + '_ {
+        let f = &self.frozen;
+        (0..f.is.len()).filter(|&k| f.is[k]).map(|k| (k, f.seg[k]))
     }
 
     /// Hash of the physical state: time, step count, step size and every stored value of
@@ -125,7 +133,7 @@ impl ChainSim {
         h.f64(self.dt);
         for (i, a) in self.core.arrays().iter().enumerate() {
             for (k, &x) in a.iter().enumerate() {
-                h.f64(if i == 0 && k < self.lo {
+                h.f64(if i == 0 && self.frozen.frozen(k) {
                     self.position(k)
                 } else {
                     x
