@@ -51,3 +51,10 @@ if [ -z "${SKIP_CROSS:-}" ]; then
   echo "N=1e6 crossing (grainline, gear6, active region on), partial run to t=${CROSS_T:-20000}:"
   "$BIN" gear6 1000000 --tend "${CROSS_T:-20000}" --dt 1e-2 --active 1 --impact-until 2 --impact-dt 1e-3
 fi
+
+# Time to a pulse speed accurate to 1e-6 relative (sonic vacuum B=1e-5, N=200 by default):
+# cheapest grainline setting vs the cheapest scipy DOP853 rtol of ../shared/peers/chain_scipy.py.
+if [ -z "${SKIP_ACCURACY:-}" ]; then
+  python3 scripts/chain_time_to_accuracy.py "$BIN" --grains "${ACC_GRAINS:-200}" \
+    --reps "${ACC_REPS:-3}" --peers "$PEERS"
+fi

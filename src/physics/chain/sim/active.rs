@@ -55,6 +55,9 @@ pub(crate) fn margin(m: Method) -> usize {
 
 /// Frozen grains stay at least this far behind the pulse.
 const FREEZE_LAG: usize = 6;
+/// Every this many steps the islands are scanned whole (not only peeled at their ends), so a
+/// long-lived contact inside the tail cannot keep the free grains behind it integrated.
+const SCAN_EVERY: u64 = 32;
 /// Shortest segment worth freezing a grain for (steps).
 const MIN_SEGMENT: u64 = 64;
 /// Events are processed this many steps before they are due; a freeze is refused if an
@@ -414,6 +417,32 @@ impl ChainSim {
         }
     }
 
+    /// Freezes every freezable grain inside the islands, splitting them.
+    fn split_scan(&mut self, keep: usize) {
+        let old = std::mem::take(&mut self.islands);
+        let last = old.len() - 1;
+        for (i, &(a, b)) in old.iter().enumerate() {
+            let stop = if i == last {
+                b.saturating_sub(keep)
+                    .min(self.tracker.pulse.saturating_sub(FREEZE_LAG))
+            } else {
+                b
+            };
+            let mut start = a;
+            for k in a..stop.max(a) {
+                if self.try_freeze(k) {
+                    if start < k {
+                        self.islands.push((start, k));
+                    }
+                    start = k + 1;
+                }
+            }
+            if start < b {
+                self.islands.push((start, b));
+            }
+        }
+    }
+
     /// After a step: peel free grains off the islands' ends into frozen flight.
     pub(crate) fn freeze(&mut self) {
         if !self.freezing_possible() || !matches!(self.integ.method, Method::Gear6 | Method::Verlet)
@@ -421,6 +450,9 @@ impl ChainSim {
             return;
         }
         let keep = margin(self.integ.method) + 2;
+        if self.steps.is_multiple_of(SCAN_EVERY) {
+            self.split_scan(keep);
+        }
         let mut i = 0;
         while i < self.islands.len() {
             let front = i + 1 == self.islands.len();
