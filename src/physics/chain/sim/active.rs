@@ -81,6 +81,9 @@ impl Segment {
     }
 }
 
+/// (due step, grain, kind 0 = pair (grain, grain+1) / 1 = segment end, generations).
+type Event = (u64, usize, u8, u32, u32);
+
 /// Per-grain frozen state (allocated when the first grain freezes).
 #[derive(Clone, Debug, Default)]
 pub(crate) struct Frozen {
@@ -91,7 +94,7 @@ pub(crate) struct Frozen {
     /// Σ ½v² of the frozen grains.
     pub kinetic: f64,
     /// (due step, grain, kind 0 = pair (grain, grain+1) / 1 = segment end, gens).
-    pub events: BinaryHeap<Reverse<(u64, usize, u8, u32, u32)>>,
+    pub events: BinaryHeap<Reverse<Event>>,
 }
 
 impl Frozen {
@@ -245,7 +248,7 @@ impl ChainSim {
         } else {
             1e18
         };
-        if !(avail >= MIN_SEGMENT as f64) {
+        if avail.is_nan() || avail < MIN_SEGMENT as f64 {
             return None;
         }
         let end = if avail >= 1e18 {
