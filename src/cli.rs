@@ -4,6 +4,7 @@
 pub mod accuracy;
 pub mod bca;
 pub mod progress;
+pub mod reproduce;
 pub mod run;
 pub mod scenes;
 pub mod sweep;
@@ -40,6 +41,8 @@ pub enum Command {
     Accuracy(accuracy::AccuracyArgs),
     /// Parameter sweeps and seed ensembles on all cores (resumable; SLURM job arrays).
     Sweep(sweep::SweepArgs),
+    /// Every figure of the thesis' results chapter (SVG + CSV) and REPORT.md with verdicts.
+    Reproduce(reproduce::ReproduceArgs),
 }
 
 /// The failure classes the process exits with.

@@ -11,6 +11,7 @@ fn main() {
         Some(Command::Bca(a)) => cli::bca::main(a),
         Some(Command::Accuracy(a)) => cli::accuracy::main(a),
         Some(Command::Sweep(a)) => cli::sweep::main(a),
+        Some(Command::Reproduce(a)) => cli::reproduce::main(a),
         None => Err(cli::Failure::Input(anyhow::anyhow!(
             "the TUI is not available in this build yet; try `grainline scenes`"
         ))),

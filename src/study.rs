@@ -8,3 +8,4 @@ pub mod slurm;
 pub mod svg;
 pub mod sweep;
 pub mod table;
+pub mod thesis;

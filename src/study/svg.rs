@@ -67,13 +67,32 @@ fn esc(s: &str) -> String {
 
 impl Plot {
     pub fn to_svg(&self) -> String {
+        self.to_svg_with_errors(&[])
+    }
+
+    /// As `to_svg`, with vertical error bars: `errors[i][j]` is the half-height of the bar on
+    /// point j of series i (a missing or empty entry draws none).
+    pub fn to_svg_with_errors(&self, errors: &[Vec<f64>]) -> String {
+        let err = |i: usize, j: usize| {
+            errors
+                .get(i)
+                .and_then(|e| e.get(j))
+                .copied()
+                .filter(|e| e.is_finite() && *e > 0.0)
+        };
         let (w, h, ml, mr, mt, mb) = (760.0, 480.0, 80.0, 200.0, 40.0, 60.0);
         let tx = |v: f64| if self.log_x { v.log10() } else { v };
         let ty = |v: f64| if self.log_y { v.log10() } else { v };
         let pts: Vec<(f64, f64)> = self
             .series
             .iter()
-            .flat_map(|s| s.points.iter().copied())
+            .enumerate()
+            .flat_map(|(i, s)| {
+                s.points.iter().enumerate().flat_map(move |(j, &(x, y))| {
+                    let e = err(i, j).unwrap_or(0.0);
+                    [(x, y - e), (x, y), (x, y + e)]
+                })
+            })
             .filter(|(x, y)| {
                 x.is_finite()
                     && y.is_finite()
@@ -184,6 +203,21 @@ impl Plot {
                     s,
                     "<polyline points=\"{}\" fill=\"none\" stroke=\"{c}\" stroke-width=\"1.5\"/>",
                     d.join(" ")
+                );
+            }
+            for (j, &(x, y)) in ser.points.iter().enumerate() {
+                let Some(e) = err(i, j) else { continue };
+                let (lo, hi) = (y - e, y + e);
+                if !(x.is_finite() && y.is_finite())
+                    || (self.log_x && x <= 0.0)
+                    || (self.log_y && lo <= 0.0)
+                {
+                    continue;
+                }
+                let (bx, b0, b1) = (px(tx(x)), py(ty(lo)), py(ty(hi)));
+                let _ = writeln!(
+                    s,
+                    "<line x1=\"{bx:.1}\" y1=\"{b0:.1}\" x2=\"{bx:.1}\" y2=\"{b1:.1}\" stroke=\"{c}\"/>"
                 );
             }
             for (x, y) in &p {
