@@ -3,11 +3,14 @@
 
 pub mod accuracy;
 pub mod bca;
+pub mod inspect;
 pub mod progress;
+pub mod replay;
 pub mod reproduce;
 pub mod run;
 pub mod scenes;
 pub mod sweep;
+pub mod verify;
 
 use clap::{Parser, Subcommand};
 
@@ -41,6 +44,12 @@ pub enum Command {
     Accuracy(accuracy::AccuracyArgs),
     /// Parameter sweeps and seed ensembles on all cores (resumable; SLURM job arrays).
     Sweep(sweep::SweepArgs),
+    /// What a recording holds: scene, seed, channels, counts, keyframes, finished or not.
+    Inspect(inspect::InspectArgs),
+    /// Re-simulate a recording and compare every frame bit for bit (exit 1 on a mismatch).
+    Verify(verify::VerifyArgs),
+    /// Play a recording back (TUI), or `--headless --at STEP` to print the state at a step.
+    Replay(replay::ReplayArgs),
     /// Every figure of the thesis' results chapter (SVG + CSV) and REPORT.md with verdicts.
     Reproduce(reproduce::ReproduceArgs),
 }

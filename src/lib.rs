@@ -3,6 +3,8 @@
 
 pub mod cli;
 pub mod physics;
+pub mod record;
+pub mod replay;
 pub mod run;
 pub mod scene;
 pub mod study;
