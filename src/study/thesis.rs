@@ -2,6 +2,7 @@
 //! plus its CSV data, and REPORT.md setting each figure against the thesis' statement with a
 //! verdict computed from the numbers. `--quick` scales everything down (and says how).
 
+pub mod chain_limit;
 pub mod chain_pulse;
 pub mod chain_run;
 pub mod chain_speed;

@@ -7,34 +7,56 @@ use super::common::{Csv, Status, Verdict, f, linfit, par_map, write_figure};
 use crate::study::svg::{Plot, Series};
 use std::path::Path;
 
+/// Grains next to the struck end left out of the tail measures (the struck grains rebound).
+const TAIL_SKIP: usize = 15;
+
 /// Shape of one momentum snapshot.
 #[derive(Clone, Copy, Debug)]
 struct Shape {
     peak_grain: usize,
     peak: f64,
-    /// Grains with momentum above half the peak.
-    fwhm: usize,
-    /// Largest |p| more than 10 grains behind the peak, over the peak.
+    /// RMS width in grains of p² over the grains within 10 of the peak that move forward.
+    width: f64,
+    /// Momentum carried by the pulse: Σ p over the grains within 5 of the peak.
+    momentum: f64,
+    /// Largest |p| from grain TAIL_SKIP to 3 grains behind the peak, over the peak (NaN when
+    /// that range is empty).
     tail: f64,
+    /// The same more than 30 grains behind the peak.
+    far_tail: f64,
+}
+
+fn max_abs(p: &[f64], lo: usize, hi: usize, peak: f64) -> f64 {
+    if hi <= lo {
+        return f64::NAN;
+    }
+    p[lo..hi].iter().map(|v| v.abs()).fold(0.0f64, f64::max) / peak
 }
 
 fn shape(p: &[f64]) -> Shape {
     let (k, peak) =
         p.iter().enumerate().fold(
             (0, f64::NEG_INFINITY),
-            |a, (i, &v)| if v > a.1 { (i, v) } else { a },
+            |a, (i, &v)| {
+                if v > a.1 { (i, v) } else { a }
+            },
         );
-    let fwhm = p.iter().filter(|v| **v > 0.5 * peak).count();
-    let tail = p[..k.saturating_sub(10)]
-        .iter()
-        .map(|v| v.abs())
-        .fold(0.0f64, f64::max)
-        / peak;
+    let near = |r: usize| k.saturating_sub(r)..(k + r + 1).min(p.len());
+    let (mut w, mut m1, mut m2) = (0.0, 0.0, 0.0);
+    for i in near(10).filter(|&i| p[i] > 0.0) {
+        let q = p[i] * p[i];
+        w += q;
+        m1 += q * i as f64;
+        m2 += q * (i * i) as f64;
+    }
+    let mean = m1 / w;
     Shape {
         peak_grain: k,
         peak,
-        fwhm,
-        tail,
+        width: (m2 / w - mean * mean).max(0.0).sqrt(),
+        momentum: near(5).map(|i| p[i]).sum(),
+        tail: max_abs(p, TAIL_SKIP, k.saturating_sub(3), peak),
+        far_tail: max_abs(p, TAIL_SKIP, k.saturating_sub(30), peak),
     }
 }
 
@@ -45,7 +67,7 @@ fn spec(scale: &Scale, config: Config) -> ChainSpec {
     };
     let mut s = ChainSpec::new(n, 1e-5, config, scale.chain_dt);
     let cross = s.bca_crossing_time();
-    s.snapshots = [0.2, 0.4, 0.6, 0.8].iter().map(|x| x * cross).collect();
+    s.snapshots = [0.35, 0.55, 0.75, 0.95].iter().map(|x| x * cross).collect();
     s
 }
 
@@ -90,11 +112,14 @@ fn describe(shapes: &[Shape]) -> String {
         .iter()
         .map(|s| {
             format!(
-                "peak {:.3} at grain {}, FWHM {} grains, tail {:.1e}",
-                s.peak,
+                "grain {}: peak {:.3}, width {:.3} grains, pulse momentum {:.4}, tail {:.1e}, \
+                 far tail {:.1e}",
                 s.peak_grain + 1,
-                s.fwhm,
-                s.tail
+                s.peak,
+                s.width,
+                s.momentum,
+                s.tail,
+                s.far_tail
             )
         })
         .collect::<Vec<_>>()
@@ -119,7 +144,8 @@ pub fn run(scale: &Scale, dir: &Path, chain: &Result<(), String>) -> Result<Vec<
         ),
         (
             "Fig 3.17",
-            "gravity: a primary pulse with a small tail (smaller than with uniform precompression)",
+            "gravity: a primary pulse with a small tail; behind it the grains return to \
+             equilibrium (unlike uniform precompression, whose oscillating tail persists)",
         ),
     ];
     if let Err(why) = chain {
@@ -152,19 +178,20 @@ pub fn run(scale: &Scale, dir: &Path, chain: &Result<(), String>) -> Result<Vec<
         &format!("sonic vacuum, B̃ = 1e-5, N = {}", specs[0].grains),
         &runs[0],
     )?;
-    let narrow = sonic.iter().all(|s| s.fwhm <= 5);
-    let rest = sonic.iter().all(|s| s.tail < 0.05);
+    let narrow = sonic.iter().all(|s| s.width < 2.5);
+    let rest = sonic.iter().all(|s| s.tail.is_nan() || s.tail < 0.01);
     let same = {
-        let (a, b) = (sonic[0].peak, sonic[sonic.len() - 1].peak);
-        ((a - b) / a).abs() < 0.02
+        let (a, b) = (sonic[0].momentum, sonic[sonic.len() - 1].momentum);
+        ((a - b) / a).abs() < 0.01
     };
     verdicts.push(
         Verdict::new(
             claims[0].0,
             claims[0].1,
             format!(
-                "{}; FWHM ≤ 5 grains: {narrow}; tail < 5% of the peak: {rest}; peak changes < 2% \
-                 between first and last snapshot: {same}",
+                "{}; RMS width < 2.5 grains: {narrow}; grains from {TAIL_SKIP} to 3 behind the \
+                 peak below 1% of it: {rest}; pulse momentum changes < 1% from first to last \
+                 snapshot: {same}",
                 describe(&sonic)
             ),
             Status::from_parts(&[narrow, rest, same]),
@@ -230,16 +257,17 @@ pub fn run(scale: &Scale, dir: &Path, chain: &Result<(), String>) -> Result<Vec<
         &format!("precompression δ = 0.05, B̃ = 1e-5, N = {}", specs[1].grains),
         &runs[1],
     )?;
-    let wider = pre.iter().zip(&sonic).all(|(p, s)| p.fwhm > s.fwhm);
-    let tail = pre.iter().all(|p| p.tail > 0.01);
-    let fading = pre.len() > 2 && pre[pre.len() - 1].tail < pre[1].tail;
+    let wider = pre.iter().zip(&sonic).all(|(p, s)| p.width > s.width);
+    let tail = pre.iter().all(|p| p.tail.is_nan() || p.tail > 0.01);
+    let tails: Vec<f64> = pre.iter().map(|p| p.tail).filter(|t| !t.is_nan()).collect();
+    let fading = tails.len() >= 2 && tails[tails.len() - 1] < tails[0];
     verdicts.push(
         Verdict::new(
             claims[2].0,
             claims[2].1,
             format!(
                 "{}; wider than the sonic pulse at every snapshot: {wider}; tail > 1% of the \
-                 peak: {tail}; tail amplitude falls from the 2nd to the last snapshot: {fading}",
+                 peak: {tail}; tail amplitude falls from the first to the last snapshot: {fading}",
                 describe(&pre)
             ),
             Status::from_parts(&[wider, tail, fading]),
@@ -256,16 +284,30 @@ pub fn run(scale: &Scale, dir: &Path, chain: &Result<(), String>) -> Result<Vec<
         ),
         &runs[2],
     )?;
-    let smaller = grav.iter().zip(&pre).all(|(g, p)| g.tail < p.tail);
+    let small = grav.iter().all(|g| g.tail.is_nan() || g.tail < 0.05);
+    let pairs: Vec<(f64, f64)> = grav
+        .iter()
+        .zip(&pre)
+        .map(|(g, p)| (g.far_tail, p.far_tail))
+        .filter(|(g, p)| !g.is_nan() && !p.is_nan())
+        .collect();
+    let rests = !pairs.is_empty() && pairs.iter().all(|(g, p)| g < p);
     verdicts.push(
         Verdict::new(
             claims[3].0,
             claims[3].1,
             format!(
-                "{}; tail smaller than with δ = 0.05 at every snapshot: {smaller}",
-                describe(&grav)
+                "{}; tail < 5% of the peak: {small}; more than 30 grains behind the pulse the \
+                 grains are closer to rest than with δ = 0.05 at every snapshot where both are \
+                 defined ({}): {rests}",
+                describe(&grav),
+                pairs
+                    .iter()
+                    .map(|(g, p)| format!("{g:.1e} vs {p:.1e}"))
+                    .collect::<Vec<_>>()
+                    .join(", ")
             ),
-            Status::from_bool(smaller),
+            Status::from_parts(&[small, rests]),
         )
         .with_files(&f17),
     );

@@ -195,15 +195,19 @@ pub fn fig_3_16(scale: &Scale, dir: &Path, chain: &Result<(), String>) -> Result
         log_y: true,
         series,
     };
-    let files = write_figure(dir, "fig3_16_speed_vs_delta", &plot, &[], &csv)?;
+    let mut files = write_figure(dir, "fig3_16_speed_vs_delta", &plot, &[], &csv)?;
+    let (more, limit) = super::chain_limit::write(dir, &bs)?;
+    files.extend(more);
     let claim = "constant precompression: BCA error < 8% for δ up to ≈ 0.13 (B̃ = 1e-5, 4, 20)";
     let strongest = rows
         .iter()
         .rfind(|r| r.0 == 20.0)
         .map_or(f64::NAN, |r| r.2 / r.3);
     let bca_txt = format!(
-        "c_b / sound speed at the largest δ, B̃ = 20: {strongest:.4} (linear limit 2√2/π = {:.4})",
-        2.0 * std::f64::consts::SQRT_2 / std::f64::consts::PI
+        "c_b / sound speed at δ = {}, B̃ = 20: {strongest:.4}; BCA alone far beyond: {limit} \
+         (linear limit 2√2/π = {:.4})",
+        scale.deltas.last().unwrap(),
+        super::chain_limit::linear_ratio()
     );
     if let Err(why) = &sims {
         return Ok(not_run("Fig 3.16", claim, why, bca_txt).with_files(&files));
@@ -217,12 +221,24 @@ pub fn fig_3_16(scale: &Scale, dir: &Path, chain: &Result<(), String>) -> Result
         .map(|r| format!("B̃ {} δ {}: {:.1}%", r.0, r.1, 100.0 * r.4))
         .collect();
     let max_all = rows.iter().map(|r| r.4).fold(0.0f64, f64::max);
+    let trend: Vec<String> = bs
+        .iter()
+        .map(|&b| {
+            let e: Vec<f64> = rows.iter().filter(|r| r.0 == b).map(|r| r.4).collect();
+            format!(
+                "B̃ {b}: ε {:.2}% → {:.2}%",
+                100.0 * e[0],
+                100.0 * e[e.len() - 1]
+            )
+        })
+        .collect();
     Ok(Verdict::new(
         "Fig 3.16",
         claim,
         format!(
             "max ε for δ ≤ 0.13: {:.2}% (need < 8%); max ε over all δ ≤ {}: {:.2}%; points with \
-             ε ≥ 8% (where the claim stops holding): {}; {bca_txt}",
+             ε ≥ 8% (where the claim stops holding): {}; from the smallest to the largest δ: {}; \
+             {bca_txt}",
             100.0 * max_in,
             scale.deltas.last().unwrap(),
             100.0 * max_all,
@@ -230,7 +246,8 @@ pub fn fig_3_16(scale: &Scale, dir: &Path, chain: &Result<(), String>) -> Result
                 "none".into()
             } else {
                 beyond.join(", ")
-            }
+            },
+            trend.join(", ")
         ),
         Status::from_bool(max_in < 0.08),
     )
