@@ -15,7 +15,9 @@ pub fn linear_ratio() -> f64 {
 
 /// Write the curves; returns (files, one line per B̃: ratio at the largest δ).
 pub fn write(dir: &Path, bs: &[f64]) -> Result<(Vec<String>, String), String> {
-    let deltas: Vec<f64> = (0..=30).map(|i| 10f64.powf(-3.0 + 6.0 * i as f64 / 30.0)).collect();
+    let deltas: Vec<f64> = (0..=30)
+        .map(|i| 10f64.powf(-3.0 + 6.0 * i as f64 / 30.0))
+        .collect();
     let mut csv = Csv::new(&["b", "delta", "bca_speed", "sound_speed", "bca_over_sound"]);
     let mut series = Vec::new();
     let mut words = Vec::new();
@@ -34,7 +36,7 @@ pub fn write(dir: &Path, bs: &[f64]) -> Result<(Vec<String>, String), String> {
             "B̃ {b}: c_b/c0 = {:.4} at δ = {:.0e} (implied ε if the pulse moves at c0: {:.1}%)",
             last.1,
             last.0,
-            100.0 * (1.0 / last.1 - 1.0).abs() * last.1
+            100.0 * (1.0 - 1.0 / last.1).abs()
         ));
         series.push(Series {
             label: format!("B̃ = {b}"),
