@@ -7,6 +7,7 @@ pub mod inspect;
 pub mod mcap_source;
 pub mod progress;
 pub mod replay;
+pub mod reproduce;
 pub mod run;
 pub mod scenes;
 pub mod sweep;
@@ -52,6 +53,8 @@ pub enum Command {
     Verify(verify::VerifyArgs),
     /// Play a recording back (TUI), or `--headless --at STEP` to print the state at a step.
     Replay(replay::ReplayArgs),
+    /// Every figure of the thesis' results chapter (SVG + CSV) and REPORT.md with verdicts.
+    Reproduce(reproduce::ReproduceArgs),
 }
 
 /// The failure classes the process exits with.

@@ -14,6 +14,7 @@ fn main() {
         Some(Command::Inspect(a)) => cli::inspect::main(a),
         Some(Command::Verify(a)) => cli::verify::main(a),
         Some(Command::Replay(a)) => cli::replay::main(a),
+        Some(Command::Reproduce(a)) => cli::reproduce::main(a),
         None => cli::tui_default::main(),
     };
     if let Err(f) = result {
