@@ -171,7 +171,7 @@ impl Simulation for ChainRun {
         Snapshot {
             index: self.sim.steps(),
             t: self.sim.time(),
-            positions: self.sim.display_positions(),
+            positions: self.sim.positions(),
             velocities: self.sim.velocities(),
             profile: Vec::new(),
             extent: self.setup.chain.grains as f64,

@@ -2,7 +2,6 @@
 //! step at a time. Stepping cannot fail; `guard` reports instabilities.
 
 mod active;
-mod display;
 mod report;
 mod restore;
 
