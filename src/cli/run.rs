@@ -98,15 +98,7 @@ pub fn recording_factory(first: Option<std::path::PathBuf>, off: bool) -> crate:
 
 /// What every recording of this scene carries.
 pub fn meta_for(scene: &Scene) -> RunMeta {
-    RunMeta {
-        scene_toml: scene::emit::to_toml(scene),
-        scene_name: scene.name.clone(),
-        kind: scene.kind().to_string(),
-        seed: scene.run.seed,
-        version: env!("CARGO_PKG_VERSION").to_string(),
-        every: scene.record.every,
-        keyframe_every: scene.record.keyframe_every,
-    }
+    RunMeta::for_scene(scene)
 }
 
 /// Ctrl-C and SIGTERM set the stop flag (the run then finishes its files); a second one

@@ -54,14 +54,7 @@ impl Bca {
     }
 }
 
-/// A word-at-a-time multiply–xorshift hash (it runs on every step).
-fn mix(mut h: u64, words: &[u64]) -> u64 {
-    for &w in words {
-        h = (h ^ w).wrapping_mul(0x9e37_79b9_7f4a_7c15);
-        h ^= h >> 29;
-    }
-    h
-}
+use super::frame::chain_digest as mix;
 
 #[derive(serde::Serialize, serde::Deserialize)]
 struct Keyframe {

@@ -88,3 +88,13 @@ pub struct Snapshot {
 
 /// Live numbers a view shows next to its plots, by name (ordered).
 pub type Live = Vec<(&'static str, f64)>;
+
+/// Chains a frame digest: a word-at-a-time multiply–xorshift hash of the previous digest and
+/// this frame's words (a few cycles a word: it runs on every step or event).
+pub fn chain_digest(mut h: u64, words: &[u64]) -> u64 {
+    for &w in words {
+        h = (h ^ w).wrapping_mul(0x9e37_79b9_7f4a_7c15);
+        h ^= h >> 29;
+    }
+    h
+}

@@ -15,14 +15,7 @@ pub struct GasRun {
     idle: bool,
 }
 
-/// A word-at-a-time multiply–xorshift hash (a few cycles a word: it runs on every event).
-fn mix(mut h: u64, words: &[u64]) -> u64 {
-    for &w in words {
-        h = (h ^ w).wrapping_mul(0x9e37_79b9_7f4a_7c15);
-        h ^= h >> 29;
-    }
-    h
-}
+use super::frame::chain_digest as mix;
 
 /// What a keyframe holds: the engine state and the running frame digest.
 #[derive(serde::Serialize, serde::Deserialize)]

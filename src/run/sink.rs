@@ -17,6 +17,21 @@ pub struct RunMeta {
     pub keyframe_every: u64,
 }
 
+impl RunMeta {
+    /// The facts every recording of this scene carries.
+    pub fn for_scene(scene: &crate::scene::Scene) -> RunMeta {
+        RunMeta {
+            scene_toml: crate::scene::emit::to_toml(scene),
+            scene_name: scene.name.clone(),
+            kind: scene.kind().to_string(),
+            seed: scene.run.seed,
+            version: env!("CARGO_PKG_VERSION").to_string(),
+            every: scene.record.every,
+            keyframe_every: scene.record.keyframe_every,
+        }
+    }
+}
+
 /// Why a run ended.
 #[derive(Clone, Debug, PartialEq, serde::Serialize, serde::Deserialize)]
 #[serde(rename_all = "kebab-case")]

@@ -20,15 +20,7 @@ pub type SinkFactory =
 
 /// The facts every recording carries, from the resolved scene.
 pub fn meta_for(scene: &Scene) -> RunMeta {
-    RunMeta {
-        scene_toml: crate::scene::emit::to_toml(scene),
-        scene_name: scene.name.clone(),
-        kind: scene.kind().to_string(),
-        seed: scene.run.seed,
-        version: env!("CARGO_PKG_VERSION").to_string(),
-        every: scene.record.every,
-        keyframe_every: scene.record.keyframe_every,
-    }
+    RunMeta::for_scene(scene)
 }
 
 /// Speeds offered by `+`/`-`, in steps (or events) per second; `None` = as fast as possible.
