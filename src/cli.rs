@@ -5,12 +5,16 @@ pub mod accuracy;
 pub mod bca;
 pub mod export;
 pub mod inspect;
+pub mod mcap_source;
 pub mod progress;
 pub mod replay;
+pub mod reproduce;
 pub mod rerun_args;
 pub mod run;
 pub mod scenes;
 pub mod sweep;
+pub mod tui;
+pub mod tui_default;
 pub mod verify;
 
 use clap::{Parser, Subcommand};
@@ -53,6 +57,8 @@ pub enum Command {
     Verify(verify::VerifyArgs),
     /// Play a recording back (TUI), or `--headless --at STEP` to print the state at a step.
     Replay(replay::ReplayArgs),
+    /// Every figure of the thesis' results chapter (SVG + CSV) and REPORT.md with verdicts.
+    Reproduce(reproduce::ReproduceArgs),
 }
 
 /// The failure classes the process exits with.

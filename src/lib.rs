@@ -9,3 +9,4 @@ pub mod rerun_sink;
 pub mod run;
 pub mod scene;
 pub mod study;
+pub mod tui;

@@ -15,9 +15,8 @@ fn main() {
         Some(Command::Inspect(a)) => cli::inspect::main(a),
         Some(Command::Verify(a)) => cli::verify::main(a),
         Some(Command::Replay(a)) => cli::replay::main(a),
-        None => Err(cli::Failure::Input(anyhow::anyhow!(
-            "the TUI is not available in this build yet; try `grainline scenes`"
-        ))),
+        Some(Command::Reproduce(a)) => cli::reproduce::main(a),
+        None => cli::tui_default::main(),
     };
     if let Err(f) = result {
         let (cli::Failure::Input(e) | cli::Failure::Check(e)) = &f;

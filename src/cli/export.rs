@@ -95,14 +95,24 @@ pub fn main(args: &ExportArgs) -> CliResult {
 #[cfg(feature = "rerun")]
 mod source {
     use super::Failure;
-    use crate::record::{RecordedEnd, Recording};
+    use crate::record::{KeyframeEntry, RecordError, RecordedEnd, Recording, SteerEntry};
     use crate::rerun_sink::export::Item;
-    use crate::run::{EndReason, RunEnd, engines};
+    use crate::run::{EndReason, Frame, RunEnd, engines};
+    use crate::scene::Scene;
     use std::cell::RefCell;
+    use std::collections::VecDeque;
     use std::path::Path;
 
     pub fn open(path: &Path) -> Result<Recording, Failure> {
-        Recording::open(path).map_err(|e| Failure::Input(e.into()))
+        Recording::open(path).map_err(|e| {
+            let name = path.display().to_string();
+            let msg = e.to_string();
+            Failure::Input(if msg.contains(&name) {
+                anyhow::anyhow!(msg)
+            } else {
+                anyhow::anyhow!("{name}: {msg}")
+            })
+        })
     }
 
     pub fn end_of(rec: &Recording) -> Option<RunEnd> {
@@ -133,47 +143,79 @@ mod source {
     pub fn items<'a>(
         rec: &'a Recording,
         error: &'a RefCell<Option<Failure>>,
-    ) -> Result<impl Iterator<Item = Item> + 'a, Failure> {
+    ) -> Result<Items<'a>, Failure> {
         let scene = rec.scene().map_err(|e| Failure::Input(e.into()))?;
         let mut keys: Vec<_> = rec.keyframes.iter().collect();
         keys.sort_by_key(|k| (k.index, k.order));
         let mut steers: Vec<_> = rec.steers.iter().collect();
         steers.sort_by_key(|s| (s.index, s.order));
-        let (mut k, mut s) = (0usize, 0usize);
-        let picture = move |state: &[u8]| -> Option<Item> {
-            let sim = engines::restore(&scene, state).ok()?;
-            Some(Item::Snapshot(Box::new(sim.snapshot()), sim.live()))
+        let mut items = Items {
+            scene,
+            keys,
+            steers,
+            next_key: 0,
+            next_steer: 0,
+            frames: Box::new(rec.frames()),
+            pending: VecDeque::new(),
+            error,
         };
-        let mut frames = rec.frames();
-        let mut pending: std::collections::VecDeque<Item> = Default::default();
-        let mut upto = |index: u64, pending: &mut std::collections::VecDeque<Item>| {
-            while let Some(kf) = keys.get(k).filter(|kf| kf.index <= index) {
-                pending.extend(picture(&kf.state));
-                k += 1;
-            }
-            while let Some(st) = steers.get(s).filter(|st| st.index <= index) {
-                pending.push_back(Item::Steer(st.index, st.t, st.change.clone()));
-                s += 1;
-            }
-        };
-        upto(0, &mut pending);
-        Ok(std::iter::from_fn(move || {
-            loop {
-                if let Some(item) = pending.pop_front() {
-                    return Some(item);
+        items.upto(0);
+        Ok(items)
+    }
+
+    type FrameIter<'a> = Box<dyn Iterator<Item = Result<Frame, RecordError>> + 'a>;
+
+    pub struct Items<'a> {
+        scene: Scene,
+        keys: Vec<&'a KeyframeEntry>,
+        steers: Vec<&'a SteerEntry>,
+        next_key: usize,
+        next_steer: usize,
+        frames: FrameIter<'a>,
+        pending: VecDeque<Item>,
+        error: &'a RefCell<Option<Failure>>,
+    }
+
+    impl Items<'_> {
+        /// Queue the keyframes (as pictures) and steers recorded at or before frame `index`.
+        fn upto(&mut self, index: u64) {
+            while let Some(kf) = self.keys.get(self.next_key).filter(|kf| kf.index <= index) {
+                // A keyframe that does not restore (a damaged file) only loses its picture.
+                if let Ok(sim) = engines::restore(&self.scene, &kf.state) {
+                    self.pending
+                        .push_back(Item::Snapshot(Box::new(sim.snapshot()), sim.live()));
                 }
-                match frames.next()? {
-                    Ok(f) => {
-                        upto(f.index(), &mut pending);
-                        pending.push_front(Item::Frame(f));
-                    }
-                    Err(e) => {
-                        *error.borrow_mut() = Some(Failure::Input(e.into()));
-                        return None;
-                    }
+                self.next_key += 1;
+            }
+            while let Some(st) = self
+                .steers
+                .get(self.next_steer)
+                .filter(|st| st.index <= index)
+            {
+                self.pending
+                    .push_back(Item::Steer(st.index, st.t, st.change.clone()));
+                self.next_steer += 1;
+            }
+        }
+    }
+
+    impl Iterator for Items<'_> {
+        type Item = Item;
+        fn next(&mut self) -> Option<Item> {
+            if let Some(item) = self.pending.pop_front() {
+                return Some(item);
+            }
+            match self.frames.next()? {
+                Ok(f) => {
+                    self.upto(f.index());
+                    Some(Item::Frame(f))
+                }
+                Err(e) => {
+                    *self.error.borrow_mut() = Some(Failure::Input(e.into()));
+                    None
                 }
             }
-        }))
+        }
     }
 }
 

@@ -23,12 +23,12 @@ pub struct ReplayArgs {
 }
 
 pub fn main(args: &ReplayArgs) -> CliResult {
-    let rec = Recording::open(&args.file).map_err(|e| Failure::Input(e.into()))?;
     if !args.headless {
-        return Err(Failure::Input(anyhow::anyhow!(
-            "the replay view is not in this build yet; use --headless"
-        )));
+        let source = super::mcap_source::McapSource::open(&args.file)
+            .map_err(|e| Failure::Input(anyhow::anyhow!("{}: {e}", args.file.display())))?;
+        return super::tui::replay(Box::new(source), &super::tui::TuiOptions::default());
     }
+    let rec = Recording::open(&args.file).map_err(|e| Failure::Input(e.into()))?;
     let input = |e: ReplayError| Failure::Input(e.into());
     let step = args.at.unwrap_or_else(|| replay::seek::last_step(&rec));
     // Reach step - 1, then take one step, so the re-simulated frame can be compared.

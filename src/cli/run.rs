@@ -5,6 +5,7 @@ use super::progress::Progress;
 use super::{CliResult, Failure};
 use crate::run::{self, Controller, EndReason, RunEnd, RunMeta, Status};
 use crate::scene::{self, Scene};
+use std::io::IsTerminal;
 use std::sync::atomic::AtomicBool;
 use std::sync::{Arc, Mutex};
 use std::time::Duration;
@@ -45,6 +46,21 @@ pub fn main(args: &RunArgs) -> CliResult {
         print_resolved(&loaded.scene, args.json);
         return Ok(());
     }
+    let interactive = !args.headless
+        && !args.json
+        && std::io::stdout().is_terminal()
+        && std::io::stdin().is_terminal();
+    if interactive {
+        let ends = super::tui::live(
+            loaded,
+            recording_factory(args.record.clone(), args.no_record),
+            &super::tui::TuiOptions::default(),
+        )?;
+        return match ends.last() {
+            Some(end) => report(end, false, None),
+            None => Ok(()),
+        };
+    }
     let sim = run::engines::build(&loaded.scene).map_err(|e| Failure::Input(e.into()))?;
     let meta = meta_for(&loaded.scene);
     let mut ctl = Controller::new(sim, meta.clone());
@@ -67,17 +83,29 @@ pub fn main(args: &RunArgs) -> CliResult {
     report(&end, args.json, path.as_deref())
 }
 
+/// Recording sinks for runs started from the TUI: one MCAP file per run (the first run may
+/// use the `--record FILE` path; restarts get default paths).
+pub fn recording_factory(first: Option<std::path::PathBuf>, off: bool) -> crate::tui::SinkFactory {
+    let mut first = first;
+    Box::new(move |loaded: &scene::Loaded| {
+        if off {
+            return Ok(Vec::new());
+        }
+        let meta = meta_for(&loaded.scene);
+        match crate::record::sink_for(first.take().as_deref(), false, &meta) {
+            Ok(Some((sink, _))) => Ok(vec![(
+                Box::new(sink) as Box<dyn run::Sink>,
+                run::SinkRole::Recording,
+            )]),
+            Ok(None) => Ok(Vec::new()),
+            Err(e) => Err(e.to_string()),
+        }
+    })
+}
+
 /// What every recording of this scene carries.
 pub fn meta_for(scene: &Scene) -> RunMeta {
-    RunMeta {
-        scene_toml: scene::emit::to_toml(scene),
-        scene_name: scene.name.clone(),
-        kind: scene.kind().to_string(),
-        seed: scene.run.seed,
-        version: env!("CARGO_PKG_VERSION").to_string(),
-        every: scene.record.every,
-        keyframe_every: scene.record.keyframe_every,
-    }
+    RunMeta::for_scene(scene)
 }
 
 /// Ctrl-C and SIGTERM set the stop flag (the run then finishes its files); a second one
