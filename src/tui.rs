@@ -17,7 +17,7 @@ pub mod term;
 pub mod theme;
 pub mod view;
 
-pub use app::{App, Hooks, Mode, OpenRecording};
+pub use app::{App, Hooks, Mode, Notices, OpenRecording};
 pub use live::{LiveRun, LiveState, SimFactory, SinkFactory, meta_for};
 pub use replay::{FrameSource, MemorySource, Replay};
 pub use theme::Theme;

@@ -38,17 +38,84 @@ fn spawn_without_a_viewer_is_recoverable_and_says_what_to_do() {
     }
 }
 
-#[test]
-fn sink_for_goes_on_without_a_stream() {
-    let args = RerunArgs {
+fn nothing_on_the_default_port() -> bool {
+    std::net::TcpStream::connect_timeout(
+        &"127.0.0.1:9876".parse().unwrap(),
+        std::time::Duration::from_millis(300),
+    )
+    .is_err()
+}
+
+fn spawn_args() -> RerunArgs {
+    RerunArgs {
         rerun: Some("spawn".into()),
         rerun_rate: 30.0,
         rerun_viewer: Some("/nonexistent/bin/rerun".into()),
+    }
+}
+
+#[test]
+fn sink_for_warns_and_goes_on_without_a_stream() {
+    let mut warnings = Vec::new();
+    let sink = sink_for(&spawn_args(), &rerun_support::meta("gas"), 0, &mut |w| {
+        warnings.push(w)
+    })
+    .expect("not fatal");
+    if nothing_on_the_default_port() {
+        assert!(sink.is_none());
+        assert_eq!(warnings.len(), 1, "{warnings:?}");
+        assert!(
+            warnings[0].contains("--rerun save=FILE.rrd"),
+            "{warnings:?}"
+        );
+    } else {
+        // A real viewer listens on 9876 (a developer machine): spawn streams to it instead.
+        assert!(sink.is_some() && warnings.is_empty());
+    }
+}
+
+/// From the TUI the warning cannot go to stderr (hidden behind the screen): it shows in the
+/// footer, and the run starts with its recording sink.
+#[test]
+fn tui_run_shows_the_warning_and_keeps_recording() {
+    if !nothing_on_the_default_port() {
+        return;
+    }
+    use grainline::run::{MemorySink, SinkRole};
+    use grainline::tui::{App, Hooks, Notices, Theme};
+    use std::sync::{Arc, Mutex};
+    let memory = Arc::new(Mutex::new(MemorySink::default()));
+    let m = memory.clone();
+    let recording: grainline::tui::SinkFactory = Box::new(move |_| {
+        Ok(vec![(
+            Box::new(m.clone()) as Box<dyn grainline::run::Sink>,
+            SinkRole::Recording,
+        )])
+    });
+    let notices = Notices::default();
+    let sinks = grainline::cli::rerun_args::with_stream(recording, spawn_args(), notices.clone());
+    let loaded = grainline::scene::load("chain", &["run.t_end=0.5".into()]).unwrap();
+    let hooks = Hooks {
+        sinks,
+        notices,
+        ..Hooks::default()
     };
-    // Port 9876 may be taken by a real viewer on a developer machine: then spawn streams to
-    // it, which is also "the run goes on". Either way there is no error.
-    let sink = sink_for(&args, &rerun_support::meta("gas")).expect("not fatal");
-    drop(sink);
+    let mut app = App::live(loaded, hooks, Theme::plain()).expect("the run starts");
+    let (msg, is_warning) = app.message.clone().expect("a footer message");
+    assert!(
+        is_warning && msg.contains("cannot spawn the Rerun viewer"),
+        "{msg}"
+    );
+    assert!(msg.contains("--rerun save=FILE.rrd"), "{msg}");
+    let t0 = std::time::Instant::now();
+    while memory.lock().unwrap().frames.len() < 10 && t0.elapsed().as_secs() < 60 {
+        app.tick(0.05);
+        std::thread::sleep(std::time::Duration::from_millis(20));
+    }
+    app.shutdown();
+    let mem = memory.lock().unwrap();
+    assert!(mem.end.is_some(), "the recording was finished");
+    assert!(!mem.frames.is_empty(), "and it got the frames");
 }
 
 #[test]

@@ -50,12 +50,16 @@ pub fn main(args: &RunArgs) -> CliResult {
         && !args.json
         && std::io::stdout().is_terminal()
         && std::io::stdin().is_terminal();
+    // Bad --rerun flags are input errors before anything starts, TUI or not.
+    args.rerun.target().map_err(|e| Failure::Input(e.into()))?;
     if interactive {
-        let ends = super::tui::live(
-            loaded,
+        let notices = crate::tui::Notices::default();
+        let sinks = super::rerun_args::with_stream(
             recording_factory(args.record.clone(), args.no_record),
-            &super::tui::TuiOptions::default(),
-        )?;
+            args.rerun.clone(),
+            notices.clone(),
+        );
+        let ends = super::tui::live(loaded, sinks, notices, &super::tui::TuiOptions::default())?;
         return match ends.last() {
             Some(end) => report(end, false, None),
             None => Ok(()),
@@ -70,8 +74,9 @@ pub fn main(args: &RunArgs) -> CliResult {
         ctl.add_sink(Box::new(sink), run::SinkRole::Recording);
         path
     });
-    if let Some(sink) =
-        super::rerun_args::sink_for(&args.rerun, &meta).map_err(|e| Failure::Input(e.into()))?
+    let warn = &mut |w: String| eprintln!("warning: {w}");
+    if let Some(sink) = super::rerun_args::sink_for(&args.rerun, &meta, 0, warn)
+        .map_err(|e| Failure::Input(e.into()))?
     {
         ctl.add_sink(sink, run::SinkRole::Stream);
     }

@@ -4,7 +4,7 @@
 use super::{CliResult, Failure};
 use crate::run::RunEnd;
 use crate::scene::Loaded;
-use crate::tui::{self, App, FrameSource, Hooks, SinkFactory, Theme};
+use crate::tui::{self, App, FrameSource, Hooks, Notices, SinkFactory, Theme};
 use std::io::IsTerminal;
 
 /// How the TUI draws: frame-rate cap and colours.
@@ -52,10 +52,17 @@ pub fn picker(opts: &TuiOptions, hooks: Hooks) -> CliResult {
 
 /// `grainline run SCENE` in the TUI: starts at once; `sinks` is called for the first run and
 /// for every restart (one recording each). Returns how each run ended, last one last.
-pub fn live(loaded: Loaded, sinks: SinkFactory, opts: &TuiOptions) -> Result<Vec<RunEnd>, Failure> {
+/// `notices` carries the factory's warnings (no viewer, …) to the footer.
+pub fn live(
+    loaded: Loaded,
+    sinks: SinkFactory,
+    notices: Notices,
+    opts: &TuiOptions,
+) -> Result<Vec<RunEnd>, Failure> {
     need_terminal()?;
     let hooks = Hooks {
         sinks,
+        notices,
         ..Hooks::default()
     };
     let app =

@@ -18,7 +18,13 @@ pub struct Hooks {
     pub build: SimFactory,
     pub sinks: SinkFactory,
     pub open_recording: Option<OpenRecording>,
+    /// Warnings the sink factory leaves for the screen (e.g. no Rerun viewer here: the run
+    /// goes on without the stream); shown in the footer once a run has started.
+    pub notices: Notices,
 }
+
+/// Shared between the App and whoever builds its sinks.
+pub type Notices = std::sync::Arc<std::sync::Mutex<Vec<String>>>;
 
 impl Default for Hooks {
     fn default() -> Self {
@@ -26,6 +32,7 @@ impl Default for Hooks {
             build: super::live::default_build(),
             sinks: Box::new(|_| Ok(Vec::new())),
             open_recording: None,
+            notices: Notices::default(),
         }
     }
 }
@@ -126,6 +133,16 @@ impl App {
         let run = LiveRun::start(loaded, &self.hooks.build, &mut self.hooks.sinks)?;
         self.live = Some(run);
         self.mode = Mode::Live;
+        let notes: Vec<String> = self
+            .hooks
+            .notices
+            .lock()
+            .unwrap_or_else(|e| e.into_inner())
+            .drain(..)
+            .collect();
+        if !notes.is_empty() {
+            self.say(notes.join("; "), true);
+        }
         Ok(())
     }
 
