@@ -1,6 +1,7 @@
 //! The exporter: frames and snapshots → `.rrd` with the live layout; `--every K` keeps exactly
 //! every K-th frame plus the last, `--full` keeps all. And the live sink's memory and row
-//! count stay bounded by wall time, not by steps, over 10^7 frames.
+//! count stay bounded by wall time, not by steps, over 10^7 frames (the process's
+//! memory on such a run is measured by scripts/bench-rerun.sh).
 #![cfg(feature = "rerun")]
 
 mod rerun_support;
@@ -111,6 +112,5 @@ fn ten_million_frames_stay_bounded() {
         s.entities[layout::CHAIN_ENERGY].steps,
         Some((1, 10_000_000))
     );
-    // The sink's own cost per frame: the decimator reads the clock rarely.
-    assert!(wall < 5.0, "10^7 frames took {wall:.2} s");
+    // What the sink costs per frame is measured in scripts/bench-rerun.sh, not here.
 }
