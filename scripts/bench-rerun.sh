@@ -1,65 +1,102 @@
 #!/usr/bin/env bash
-# What streaming to Rerun costs: the same scene run headless without a stream, with
-# `--rerun save=FILE.rrd`, and with `--rerun connect=` to a local `rerun --serve-grpc`, all
-# recording MCAP, alternating, REPS times each; prints the median throughput of each and the
-# relative cost (the target is ≤ 10% at the default rate).
-#   usage: scripts/bench-rerun.sh [chain|gas] [extra --set args...]
+# What streaming to Rerun costs. The same scene is run headless, recording MCAP, without a
+# stream, with `--rerun save=FILE.rrd` and with `--rerun connect=` to a local
+# `rerun --serve-grpc`, alternating, REPS times each; prints the median throughput and peak
+# RSS of each mode and the throughput ratio to the no-stream run (target: cost ≤ 10% at the
+# default rate of 30 updates/s).
+#   usage: scripts/bench-rerun.sh chain|gas|long [extra --set args...]
+#   `long`: a 10^7-step chain run (and a 10^6-step one) with and without `save=`, no MCAP:
+#   peak RSS must not grow with the number of steps.
+# GRAINLINE_BIN=path uses that binary (built with --features rerun) instead of building.
 set -euo pipefail
 cd "$(dirname "$0")/.."
 KIND=${1:-chain}; shift || true
-REPS=${REPS:-3}
+REPS=${REPS:-5}
 RATE=${RATE:-30}
 VENV=${RERUN_VENV:-target/rerun-venv}
-BIN=target/release/grainline
-[[ -x $BIN ]] || nice -n 19 cargo build --release --features rerun
+BIN=${GRAINLINE_BIN:-target/release/grainline}
+if [[ -z ${GRAINLINE_BIN:-} ]]; then nice -n 15 cargo build --release --features rerun; fi
+echo "machine: $(nproc) cores, load $(cut -d' ' -f1-3 /proc/loadavg)" >&2
+TMP=$(mktemp -d)
+SERVER=
+cleanup() { if [[ -n $SERVER ]]; then kill "$SERVER" 2>/dev/null || true; fi; rm -rf "$TMP"; }
+trap cleanup EXIT
+
+# One run: prints "<throughput> <peak RSS in KB> <rrd bytes>".
+run_one() {
+    local key=$1 mode=$2; shift 2
+    local extra=()
+    case $mode in
+        save) extra=(--rerun "save=$TMP/run.rrd" --rerun-rate "$RATE") ;;
+        connect) extra=(--rerun connect=127.0.0.1:9877 --rerun-rate "$RATE") ;;
+    esac
+    /usr/bin/time -f '%M' -o "$TMP/rss" "$BIN" run "$@" "${extra[@]}" --headless --json \
+        >"$TMP/out.json" 2>"$TMP/err" || { cat "$TMP/err" >&2; exit 1; }
+    local bytes=0
+    [[ -f $TMP/run.rrd ]] && bytes=$(stat -c %s "$TMP/run.rrd")
+    python3 -c "import json,sys; print(json.load(open(sys.argv[1]))[sys.argv[2]])" \
+        "$TMP/out.json" "$key" | tr '\n' ' '
+    echo "$(tail -1 "$TMP/rss") $bytes"
+    rm -f "$TMP/run.rrd" "$TMP/run.mcap"
+}
+
+summarise() {  # key: reads "mode value rss bytes" lines from $TMP/results
+    python3 - "$1" "$TMP/results" <<'PY'
+import statistics, sys
+key, path = sys.argv[1], sys.argv[2]
+res = {}
+for line in open(path):
+    mode, v, rss, b = line.split()
+    res.setdefault(mode, []).append((float(v), int(rss), int(b)))
+bases = {m: statistics.median(v for v, _, _ in rows) for m, rows in res.items()}
+print("%-12s %20s %7s %7s %10s %10s   (medians of %d runs each)"
+      % ("mode", key, "ratio", "cost", "peak RSS", ".rrd", len(next(iter(res.values())))))
+for m, rows in res.items():
+    base = bases[m.rsplit("-", 1)[0] + "-none" if "-" in m else "none"]
+    med = bases[m]
+    rss = statistics.median(r for _, r, _ in rows) / 1024
+    size = statistics.median(b for _, _, b in rows) / 1e6
+    print("%-12s %20.4g %7.3f %6.1f%% %8.1fMB %8.2fMB"
+          % (m, med, med / base, 100 * (1 - med / base), rss, size))
+PY
+}
+
+if [[ $KIND == long ]]; then
+    # dt = 1e-3: t_end = 1000 → 10^6 steps, 10000 → 10^7 steps.
+    for steps in 1000000 10000000; do
+        t_end=$((steps / 1000))
+        for mode in none save; do
+            r=$(run_one grain_steps_per_s "$mode" chain --set chain.grains=100 \
+                --set run.t_end="$t_end" --no-record "$@")
+            echo "$steps-$mode $r" >>"$TMP/results"
+            echo "steps $steps $mode: $r" >&2
+        done
+    done
+    summarise grain_steps_per_s
+    exit 0
+fi
+
 if [[ $KIND == chain ]]; then
     SETS=(--set chain.grains=1000 --set run.t_end=200 "$@"); KEY=grain_steps_per_s
 else
     SETS=(--set gas.grains=1000 --set run.collisions=20000000 "$@"); KEY=events_per_s
 fi
-TMP=$(mktemp -d)
-SERVER=
-cleanup() { [[ -n $SERVER ]] && kill "$SERVER" 2>/dev/null; rm -rf "$TMP"; }
-trap cleanup EXIT
-
 MODES=(none save)
 if [[ -x $VENV/bin/rerun ]]; then
-    "$VENV/bin/rerun" analytics disable >/dev/null
+    "$VENV/bin/rerun" analytics disable >/dev/null 2>&1 || true
     "$VENV/bin/rerun" --serve-grpc --bind 127.0.0.1 --port 9877 --server-memory-limit 512MB \
         >"$TMP/server.log" 2>&1 &
     SERVER=$!
-    for _ in $(seq 50); do (echo >/dev/tcp/127.0.0.1/9877) 2>/dev/null && break; sleep 0.1; done
+    for _ in $(seq 100); do (echo >/dev/tcp/127.0.0.1/9877) 2>/dev/null && break; sleep 0.1; done
     MODES+=(connect)
 else
     echo "bench-rerun: no $VENV/bin/rerun (scripts/check-rerun.sh installs it): skipping connect" >&2
 fi
-
-run_one() {
-    local mode=$1 i=$2 extra=()
-    case $mode in
-        save) extra=(--rerun "save=$TMP/run-$i.rrd" --rerun-rate "$RATE") ;;
-        connect) extra=(--rerun connect=127.0.0.1:9877 --rerun-rate "$RATE") ;;
-    esac
-    "$BIN" run "$KIND" --headless --json "${SETS[@]}" --record "$TMP/run-$i.mcap" "${extra[@]}" \
-        2>/dev/null | python3 -c "import json,sys; print(json.load(sys.stdin)['$KEY'])"
-    rm -f "$TMP/run-$i.mcap" "$TMP/run-$i.rrd"
-}
-
-declare -A RESULTS
 for i in $(seq "$REPS"); do
     for mode in "${MODES[@]}"; do
-        v=$(run_one "$mode" "$i")
-        RESULTS[$mode]+="$v "
-        echo "rep $i $mode: $KEY = $v" >&2
+        r=$(run_one "$KEY" "$mode" "$KIND" "${SETS[@]}" --record "$TMP/run.mcap")
+        echo "$mode $r" >>"$TMP/results"
+        echo "rep $i $mode: $r" >&2
     done
 done
-python3 - "$KEY" "$RATE" "${MODES[@]}" <<PY
-import statistics, sys
-key, rate, modes = sys.argv[1], sys.argv[2], sys.argv[3:]
-res = {m: [float(x) for x in r.split()] for m, r in zip(modes, """$(for m in "${MODES[@]}"; do echo "${RESULTS[$m]}"; done)""".strip().split("\n"))}
-base = statistics.median(res["none"])
-print(f"{'mode':<8} {key:>20} {'cost':>8}   (median of {len(res['none'])}, rate {rate}/s)")
-for m in modes:
-    med = statistics.median(res[m])
-    print(f"{m:<8} {med:>20.4g} {100 * (1 - med / base):>7.1f}%")
-PY
+summarise "$KEY"

@@ -2,9 +2,10 @@
 # An independent read of grainline's Rerun output with the Python rerun-sdk's own `rerun` CLI
 # (same version as the SDK built in): a saved .rrd (verify, print: entities and row counts
 # against the run), a grainline MCAP recording (mcap check, mcap convert → decoded fields, not
-# raw bytes), and `grainline export`'s .rrd. Runs on a fresh checkout; needs python3 and network
+# raw bytes), and `grainline export`'s .rrd (values
+# compared with Rerun's own decoding of the MCAP). Runs on a fresh checkout; needs python3 and network
 # access to PyPI once (the virtualenv is cached under target/).
-#   usage: scripts/check-rerun.sh [--no-build]
+#   usage: scripts/check-rerun.sh            (GRAINLINE_BIN=path: use that binary, no build)
 set -euo pipefail
 cd "$(dirname "$0")/.."
 VENV=${RERUN_VENV:-target/rerun-venv}
@@ -12,20 +13,25 @@ RATE=${RATE:-30}
 fail() { echo "check-rerun: FAIL: $*" >&2; exit 1; }
 step() { echo "== $*" >&2; }
 
-if [[ ! -x "$VENV/bin/rerun" ]]; then
-    step "installing rerun-sdk==0.36.3 into $VENV"
+# The version of the Rust `rerun` crate this build links (Cargo.lock), for the Python tool.
+VERSION=$(awk '/^name = "rerun"$/ { getline; gsub(/version = |"/, ""); print; exit }' Cargo.lock)
+[[ -n $VERSION ]] || fail "no rerun crate in Cargo.lock"
+have() { [[ -x "$VENV/bin/rerun" ]] && [[ $("$VENV/bin/rerun" --version 2>/dev/null) == "rerun-cli $VERSION "* ]]; }
+if ! have; then
+    step "installing rerun-sdk==$VERSION into $VENV"
     python3 -m venv "$VENV"
-    "$VENV/bin/pip" install -q rerun-sdk==0.36.3
+    "$VENV/bin/pip" install -q "rerun-sdk==$VERSION"
 fi
 RERUN="$VENV/bin/rerun"
 "$RERUN" analytics disable >/dev/null
-"$RERUN" --version | grep -q '^rerun-cli 0.36.3' || fail "expected rerun-cli 0.36.3"
+have || fail "expected rerun-cli $VERSION in $VENV"
+step "rerun-cli $VERSION (the Rust crate's version)"
 
-if [[ "${1:-}" != "--no-build" ]]; then
+BIN=${GRAINLINE_BIN:-target/release/grainline}
+if [[ -z ${GRAINLINE_BIN:-} ]]; then
     step "building grainline --features rerun"
-    nice -n 19 cargo build --release --features rerun
+    nice -n 15 cargo build --release --features rerun
 fi
-BIN=target/release/grainline
 TMP=$(mktemp -d)
 trap 'rm -rf "$TMP"' EXIT
 
@@ -34,6 +40,7 @@ trap 'rm -rf "$TMP"' EXIT
 rows_of() {
     "$RERUN" rrd print "$1" 2>/dev/null | python3 scripts/rrd_rows.py
 }
+print_vvv() { COLUMNS=1000 "$RERUN" rrd print -vvv "$1" 2>/dev/null; }
 need_entities() {
     local table=$1; shift
     for e in "$@"; do
@@ -43,8 +50,10 @@ need_entities() {
 
 for KIND in chain gas; do
     step "$KIND: run --record + --rerun save="
-    if [[ $KIND == chain ]]; then SETS=(--set chain.grains=200 --set run.t_end=40); else
-        SETS=(--set gas.grains=200 --set run.collisions=2000000); fi
+    # Runs of a few seconds, so the stream is decimated (~RATE samples a second).
+    if [[ $KIND == chain ]]; then SETS=(--set chain.grains=2000 --set run.t_end=100); else
+        SETS=(--set gas.grains=200 --set run.t_end=1e9 --set run.collisions=2000000 \
+            --set record.every=20); fi
     "$BIN" run "$KIND" --headless --json "${SETS[@]}" --record "$TMP/$KIND.mcap" \
         --rerun "save=$TMP/$KIND.rrd" --rerun-rate "$RATE" >"$TMP/$KIND.json"
     STEPS=$(python3 -c 'import json,sys; d=json.load(open(sys.argv[1])); print(d.get("steps") or d.get("collisions"))' "$TMP/$KIND.json")
@@ -69,30 +78,67 @@ import sys
 rows = dict((l.split()[0], int(l.split()[1])) for l in open(sys.argv[1]))
 steps, wall, rate = int(float(sys.argv[2])), float(sys.argv[3]), float(sys.argv[4])
 counts = {e: rows[e] for e in sys.argv[5:]}
-bound = int(wall * rate) + 3
+# At most one sample per period of wall time plus the first and last frame; at least half
+# the rate (the decimator runs on the simulation's clock, whatever the load).
+hi = min(int(wall * rate) + 3, steps)
+lo = max(2, int(0.5 * wall * rate) - 2)
 for e, n in counts.items():
-    assert 2 <= n <= min(bound, steps), f"{e}: {n} rows (steps {steps}, bound {bound})"
+    assert lo <= n <= hi, f"{e}: {n} rows, expected {lo}..{hi} (steps {steps}, wall {wall} s)"
 assert len(set(counts.values())) == 1, f"series disagree: {counts}"
 print(f"rows ok: {counts} for {steps} steps in {wall:.2f} s at {rate}/s", file=sys.stderr)
 PY
 
     step "$KIND: rerun mcap check / convert"
     "$RERUN" mcap check "$TMP/$KIND.mcap" || fail "mcap check rejected $KIND.mcap"
-    "$RERUN" mcap convert "$TMP/$KIND.mcap" -o "$TMP/$KIND-mcap.rrd"
+    "$RERUN" mcap convert "$TMP/$KIND.mcap" -o "$TMP/$KIND-mcap.rrd" 2>/dev/null
     "$RERUN" rrd verify "$TMP/$KIND-mcap.rrd" || fail "converted $KIND-mcap.rrd does not verify"
-    "$RERUN" rrd print -vv "$TMP/$KIND-mcap.rrd" >"$TMP/$KIND-mcap.txt" 2>&1
-    if [[ $KIND == chain ]]; then FIELDS=(pulse_grain energy); else FIELDS=(e_inj_left e_dis); fi
-    for f in "${FIELDS[@]}"; do
-        grep -q "$f" "$TMP/$KIND-mcap.txt" || fail "converted MCAP lacks decoded field $f (raw bytes only?)"
-    done
+    if [[ $KIND == chain ]]; then TOPIC=chain/step; else TOPIC=gas/event; fi
+    print_vvv "$TMP/$KIND-mcap.rrd" | python3 scripts/rrd_values.py struct "$TOPIC" \
+        >"$TMP/$KIND-mcap.json" || fail "converted MCAP: $TOPIC is not decoded into fields"
 
-    step "$KIND: grainline export → rrd verify / print"
-    "$BIN" export "$TMP/$KIND.mcap" --rrd "$TMP/$KIND-export.rrd" --json >"$TMP/$KIND-export.json"
+    step "$KIND: grainline export --every 10 → rrd verify / print, values against Rerun's MCAP import"
+    "$BIN" export "$TMP/$KIND.mcap" --rrd "$TMP/$KIND-export.rrd" --every 10 --json \
+        >"$TMP/$KIND-export.json"
     "$RERUN" rrd verify "$TMP/$KIND-export.rrd" || fail "export of $KIND does not verify"
     rows_of "$TMP/$KIND-export.rrd" >"$TMP/$KIND-export.rows"
     need_entities "$TMP/$KIND-export.rows" "${SERIES[@]}" run/scene
     SAMPLES=$(python3 -c 'import json,sys; print(json.load(open(sys.argv[1]))["samples"])' "$TMP/$KIND-export.json")
     GOT=$(awk -v e="${SERIES[0]}" '$1 == e { print $2 }' "$TMP/$KIND-export.rows")
     [[ "$GOT" == "$SAMPLES" ]] || fail "export wrote $SAMPLES samples, rrd print counts $GOT"
+    FRAMES=$("$BIN" inspect "$TMP/$KIND.mcap" --json | python3 -c 'import json,sys; print(json.load(sys.stdin)["frames"]["count"])')
+    if [[ $KIND == chain ]]; then
+        PAIRS=("chain/energy 0 energy" "chain/pulse/grain 0 pulse_grain")
+    else
+        PAIRS=("gas/walls 0 e_inj_left")
+    fi
+    for pair in "${PAIRS[@]}"; do
+        read -r entity col field <<<"$pair"
+        print_vvv "$TMP/$KIND-export.rrd" | python3 scripts/rrd_values.py scalars "$entity" \
+            >"$TMP/$KIND-$col-$field.json"
+        python3 - "$TMP/$KIND-mcap.json" "$TMP/$KIND-$col-$field.json" "$col" "$field" "$FRAMES" <<'PY' || fail "$KIND: $field differs"
+import json, sys
+mcap, ours = json.load(open(sys.argv[1])), json.load(open(sys.argv[2]))
+col, field, frames = int(sys.argv[3]), sys.argv[4], int(sys.argv[5])
+assert len(mcap) == frames, f"Rerun's MCAP import decoded {len(mcap)} of {frames} frames"
+assert ours, "no exported samples"
+whole = cut = short = 0
+for step, values in ours.items():
+    theirs, v = mcap[step][field], values[col]
+    if theirs.endswith("…"):  # the printer cut the cell: its digits must begin ours
+        digits = theirs[:-1]
+        assert repr(v).startswith(digits), f"step {step}: {field} {v} (export) vs {theirs} (MCAP import)"
+        cut += 1
+        short += len(digits) < 6
+    else:
+        assert v == float(theirs), f"step {step}: {field} {v} (export) vs {theirs} (MCAP import)"
+        whole += 1
+assert short <= len(ours) // 2, f"{field}: {short} of {len(ours)} printed with < 6 characters"
+step = next(iter(ours))
+print(f"{field}: {len(ours)} exported samples agree with Rerun's decoding of the MCAP "
+      f"({whole} equal, {cut} to the digits printed, {short} of those < 6 characters; "
+      f"{len(mcap)} frames decoded; step {step}: {ours[step][col]} vs {mcap[step][field]})",
+      file=sys.stderr)
+PY
+    done
 done
 echo "check-rerun: OK" >&2
