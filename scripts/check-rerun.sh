@@ -2,8 +2,8 @@
 # An independent read of grainline's Rerun output with the Python rerun-sdk's own `rerun` CLI
 # (same version as the SDK built in): a saved .rrd (verify, print: entities and row counts
 # against the run), a grainline MCAP recording (mcap check, mcap convert → decoded fields, not
-# raw bytes), and `grainline export`'s .rrd (values
-# compared with Rerun's own decoding of the MCAP). Runs on a fresh checkout; needs python3 and network
+# raw bytes), and `grainline export`'s .rrd, whose values must equal Rerun's own decoding
+# of the MCAP (read with the Python SDK's RrdReader: scripts/rrd_values.py). Runs on a fresh checkout; needs python3 and network
 # access to PyPI once (the virtualenv is cached under target/).
 #   usage: scripts/check-rerun.sh            (GRAINLINE_BIN=path: use that binary, no build)
 set -euo pipefail
@@ -40,7 +40,6 @@ trap 'rm -rf "$TMP"' EXIT
 rows_of() {
     "$RERUN" rrd print "$1" 2>/dev/null | python3 scripts/rrd_rows.py
 }
-print_vvv() { COLUMNS=1000 "$RERUN" rrd print -vvv "$1" 2>/dev/null; }
 need_entities() {
     local table=$1; shift
     for e in "$@"; do
@@ -93,7 +92,7 @@ PY
     "$RERUN" mcap convert "$TMP/$KIND.mcap" -o "$TMP/$KIND-mcap.rrd" 2>/dev/null
     "$RERUN" rrd verify "$TMP/$KIND-mcap.rrd" || fail "converted $KIND-mcap.rrd does not verify"
     if [[ $KIND == chain ]]; then TOPIC=chain/step; else TOPIC=gas/event; fi
-    print_vvv "$TMP/$KIND-mcap.rrd" | python3 scripts/rrd_values.py struct "$TOPIC" \
+    "$VENV/bin/python" scripts/rrd_values.py struct "$TOPIC" "$TMP/$KIND-mcap.rrd" \
         >"$TMP/$KIND-mcap.json" || fail "converted MCAP: $TOPIC is not decoded into fields"
 
     step "$KIND: grainline export --every 10 → rrd verify / print, values against Rerun's MCAP import"
@@ -109,11 +108,11 @@ PY
     if [[ $KIND == chain ]]; then
         PAIRS=("chain/energy 0 energy" "chain/pulse/grain 0 pulse_grain")
     else
-        PAIRS=("gas/walls 0 e_inj_left")
+        PAIRS=("gas/walls 0 e_inj_left" "gas/walls 3 e_abs_right" "gas/e_dis 0 e_dis")
     fi
     for pair in "${PAIRS[@]}"; do
         read -r entity col field <<<"$pair"
-        print_vvv "$TMP/$KIND-export.rrd" | python3 scripts/rrd_values.py scalars "$entity" \
+        "$VENV/bin/python" scripts/rrd_values.py scalars "$entity" "$TMP/$KIND-export.rrd" \
             >"$TMP/$KIND-$col-$field.json"
         python3 - "$TMP/$KIND-mcap.json" "$TMP/$KIND-$col-$field.json" "$col" "$field" "$FRAMES" <<'PY' || fail "$KIND: $field differs"
 import json, sys
@@ -121,23 +120,12 @@ mcap, ours = json.load(open(sys.argv[1])), json.load(open(sys.argv[2]))
 col, field, frames = int(sys.argv[3]), sys.argv[4], int(sys.argv[5])
 assert len(mcap) == frames, f"Rerun's MCAP import decoded {len(mcap)} of {frames} frames"
 assert ours, "no exported samples"
-whole = cut = short = 0
 for step, values in ours.items():
-    theirs, v = mcap[step][field], values[col]
-    if theirs.endswith("…"):  # the printer cut the cell: its digits must begin ours
-        digits = theirs[:-1]
-        assert repr(v).startswith(digits), f"step {step}: {field} {v} (export) vs {theirs} (MCAP import)"
-        cut += 1
-        short += len(digits) < 6
-    else:
-        assert v == float(theirs), f"step {step}: {field} {v} (export) vs {theirs} (MCAP import)"
-        whole += 1
-assert short <= len(ours) // 2, f"{field}: {short} of {len(ours)} printed with < 6 characters"
-step = next(iter(ours))
-print(f"{field}: {len(ours)} exported samples agree with Rerun's decoding of the MCAP "
-      f"({whole} equal, {cut} to the digits printed, {short} of those < 6 characters; "
-      f"{len(mcap)} frames decoded; step {step}: {ours[step][col]} vs {mcap[step][field]})",
-      file=sys.stderr)
+    theirs = float(mcap[step][field])
+    assert values[col] == theirs, f"step {step}: {field} {values[col]} (export) vs {theirs} (MCAP import)"
+step = list(ours)[len(ours) // 2]
+print(f"{field}: all {len(ours)} exported samples equal Rerun's decoding of the MCAP "
+      f"({len(mcap)} frames decoded; e.g. step {step}: {ours[step][col]})", file=sys.stderr)
 PY
     done
 done

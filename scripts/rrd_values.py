@@ -1,54 +1,36 @@
-"""Values of one entity from `rerun rrd print -vvv` (stdin), keyed by step.
+"""Values of one entity of an .rrd file, keyed by step, read with the Python rerun-sdk's own
+decoder (rerun.experimental.RrdReader); run it with the virtualenv's python.
 
-  rrd_values.py struct ENTITY   rows whose cell is a decoded struct, e.g. Rerun's import of a
-                                grainline MCAP: `[{step: 1, t: 0.001, energy: 0.5, …`; prints
-                                one JSON object {step: {field: value}} of the fields shown
-  rrd_values.py scalars ENTITY  a grainline Scalars series: {step: [values]}
-
-A cell the printer cut short ("…") keeps the fields shown; the last of them ends in "…"
-(its digits are a prefix of the value).
+  rrd_values.py struct ENTITY FILE   a decoded struct column, e.g. Rerun's import of a
+                                     grainline MCAP (`grainline.ChainStep:message`):
+                                     {step: {field: value}}; fails on raw message bytes
+  rrd_values.py scalars ENTITY FILE  a grainline Scalars series: {step: [values]}
 """
 import json
-import re
 import sys
 
-mode, entity = sys.argv[1], "/" + sys.argv[2].lstrip("/")
-HEADER = re.compile(r"^Chunk\(\S+\) with \d+ rows .* - (/\S*) -")
-PAIR = re.compile(r"(\w+): (-?[0-9][0-9.eE+-]*|\w+)")
+from rerun.experimental import RrdReader
+
+mode, entity, path = sys.argv[1], "/" + sys.argv[2].lstrip("/"), sys.argv[3]
 out = {}
-current = None
-columns = None
-for raw in sys.stdin:
-    line = raw.strip()
-    m = HEADER.match(line)
-    if m:
-        current, columns = m.group(1), None
+for chunk in RrdReader(path).stream():
+    if chunk.entity_path != entity or chunk.is_static:
         continue
-    if current != entity or not line.startswith("│ │"):
-        continue
-    cells = [c.strip(" │") for c in line.strip("│ ").split("┆")]
-    if cells[0] == "RowId":
-        columns = cells
-        continue
-    if not cells[0].startswith("row_") or columns is None:
-        continue
-    row = dict(zip(columns, cells))
+    batch = chunk.to_record_batch()
+    names = batch.schema.names
     if mode == "struct":
-        col = next((c for c in columns if c.endswith(":message")), None)
-        if col is None:  # not the message chunk (e.g. the channel's properties)
+        col = next((n for n in names if n.endswith(":message")), None)
+        if col is None:
             continue
-        data = row[col]
-        if not data.startswith("[{"):
-            sys.exit(f"{entity}: cell is not a decoded struct: {data[:60]}")
-        pairs = PAIR.findall(data.split("…")[0])
-        if "…" in data and pairs:  # the last field shown may be cut short: mark it
-            pairs[-1] = (pairs[-1][0], pairs[-1][1] + "…")
-        fields = dict(pairs)
-        key = fields.get("step") or fields.get("event")
-        out[key] = fields
+        for cell in batch.column(col).to_pylist():
+            if not isinstance(cell, list) or not cell or not isinstance(cell[0], dict):
+                sys.exit(f"{entity}: {col} is not decoded into fields: {str(cell)[:80]}")
+            fields = cell[0]
+            out[str(fields.get("step", fields.get("event")))] = fields
     else:
-        if "step" not in row or "Scalars:scalars" not in row:  # the static style chunk
+        if "step" not in names or "Scalars:scalars" not in names:
             continue
-        values = row["Scalars:scalars"].strip("[]")
-        out[row["step"]] = [float(v) for v in values.split(",") if v.strip()]
+        for step, values in zip(batch.column("step").to_pylist(),
+                                batch.column("Scalars:scalars").to_pylist()):
+            out[str(step)] = values
 json.dump(out, sys.stdout)
