@@ -19,7 +19,11 @@ if [[ -z ${GRAINLINE_BIN:-} ]]; then nice -n 15 cargo build --release --features
 echo "machine: $(nproc) cores, load $(cut -d' ' -f1-3 /proc/loadavg)" >&2
 TMP=$(mktemp -d)
 SERVER=
-cleanup() { if [[ -n $SERVER ]]; then kill "$SERVER" 2>/dev/null || true; fi; rm -rf "$TMP"; }
+# The venv's `rerun` is a Python wrapper that starts the real server as its child: stop both.
+cleanup() {
+    if [[ -n $SERVER ]]; then kill $(pgrep -P "$SERVER") "$SERVER" 2>/dev/null || true; fi
+    rm -rf "$TMP"
+}
 trap cleanup EXIT
 
 # One run: prints "<throughput> <peak RSS in KB> <rrd bytes>".
