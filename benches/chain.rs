@@ -52,6 +52,7 @@ fn main() {
     let steps = get("--steps").map(|s| s.parse::<u64>().unwrap());
     let tend = get("--tend").map(|s| s.parse::<f64>().unwrap());
     let t0 = Instant::now();
+    let c0 = cpu_s();
     let mut guard_ok = true;
     if cross {
         while sim.pulse_grain() + 1 < n {
@@ -64,21 +65,16 @@ fn main() {
             }
         }
     } else if let Some(s) = steps {
-        for i in 0..s {
-            sim.step();
-            if i % 1000 == 999 && sim.guard().is_err() {
-                guard_ok = false;
-                break;
-            }
-        }
+        guard_ok = sim.run_steps(s, 1000).is_ok();
     } else {
         guard_ok = sim.run_until(tend.unwrap_or(50.0), 1000).is_ok();
     }
     let wall = t0.elapsed().as_secs_f64();
+    let cpu = cpu_s() - c0;
     let s = sim.summary();
     let full = n as f64 * sim.steps() as f64;
     println!(
-        "{{\"code\":\"grainline\",\"method\":\"{}\",\"grains\":{n},\"steps\":{},\"dt\":{dt},\"t_end\":{},\"active\":{},\"wall_s\":{wall:.6},\"grain_steps_per_s\":{:.6e},\"ns_per_grain_step\":{:.4},\"integrated_grain_steps\":{},\"final_energy\":{:.17},\"energy_rel_drift\":{:.3e},\"pulse_grain\":{},\"pulse_speed\":{},\"guard_ok\":{guard_ok},\"max_width\":{}}}",
+        "{{\"code\":\"grainline\",\"method\":\"{}\",\"grains\":{n},\"steps\":{},\"dt\":{dt},\"t_end\":{},\"active\":{},\"wall_s\":{wall:.6},\"cpu_s\":{cpu:.6},\"grain_steps_per_s\":{:.6e},\"ns_per_grain_step\":{:.4},\"integrated_grain_steps\":{},\"final_energy\":{:.17},\"energy_rel_drift\":{:.3e},\"pulse_grain\":{},\"pulse_speed\":{},\"guard_ok\":{guard_ok},\"max_width\":{},\"fused_pairs\":{}}}",
         method.name(),
         sim.steps(),
         sim.time(),
@@ -91,5 +87,18 @@ fn main() {
         sim.pulse_grain(),
         s.pulse_speed.map_or("null".into(), |v| format!("{v:.9}")),
         s.active.max_width,
+        sim.fused_pairs(),
     );
+}
+
+/// CPU time of this process (s): on a shared machine it counts only the time this run was
+/// on a core, like the C peer's `cpu_s`.
+fn cpu_s() -> f64 {
+    let mut ts = libc::timespec {
+        tv_sec: 0,
+        tv_nsec: 0,
+    };
+    // SAFETY: clock_gettime writes one timespec into the valid pointer given.
+    unsafe { libc::clock_gettime(libc::CLOCK_PROCESS_CPUTIME_ID, &mut ts) };
+    ts.tv_sec as f64 + 1e-9 * ts.tv_nsec as f64
 }

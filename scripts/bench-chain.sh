@@ -25,31 +25,35 @@ CASES=(
   "gear6 N=1000 dt=1e-3 (active off)|1000 $(steps 500000) --dt 1e-3 --c0 20|gear6 1000 --steps $(steps 500000) --dt 1e-3 --active 0"
   "gear6 N=1e5 dt=1e-3 (active off)|100000 $(steps 5000) --dt 1e-3 --c0 20|gear6 100000 --steps $(steps 5000) --dt 1e-3 --active 0"
   "verlet N=1000 dt=2e-4 (active off)|1000 $(steps 500000) --dt 2e-4 --verlet|verlet 1000 --steps $(steps 500000) --dt 2e-4 --active 0"
+  "verlet N=1e5 dt=2e-4 (active off)|100000 $(steps 5000) --dt 2e-4 --verlet|verlet 100000 --steps $(steps 5000) --dt 2e-4 --active 0"
   "problem N=1000 B=1e-5 dt=1e-3 t_end=1000: C full vs grainline active|1000 0 --tend 1000 --dt 1e-3 --c0 20|gear6 1000 --tend 1000 --dt 1e-3 --active 1"
 )
 
 median() { python3 -c 'import sys,statistics; print(statistics.median(float(x) for x in sys.argv[1:]))' "$@"; }
 field() { python3 -c 'import sys,json; print(json.loads(sys.argv[1])[sys.argv[2]])' "$1" "$2"; }
 
-printf '%-72s %12s %12s %8s\n' case "C wall s" "rust wall s" ratio
+printf '%-72s %9s %9s %7s %9s %9s %7s\n' case "C wall" "rs wall" ratio "C cpu" "rs cpu" ratio
 for c in "${CASES[@]}"; do
   IFS='|' read -r name cargs rargs <<<"$c"
-  cw=(); rw=()
+  cw=(); rw=(); cc=(); rc=()
   for _ in $(seq "$REPS"); do
     # shellcheck disable=SC2086
-    cj=$("$C" $cargs); echo "$cj" >>"$OUT/c.jsonl"; cw+=("$(field "$cj" wall_s)")
+    cj=$("$C" $cargs); echo "$cj" >>"$OUT/c.jsonl"; cw+=("$(field "$cj" wall_s)"); cc+=("$(field "$cj" cpu_s)")
     # shellcheck disable=SC2086
-    rj=$("$BIN" $rargs); echo "$rj" >>"$OUT/rust.jsonl"; rw+=("$(field "$rj" wall_s)")
+    rj=$("$BIN" $rargs); echo "$rj" >>"$OUT/rust.jsonl"; rw+=("$(field "$rj" wall_s)"); rc+=("$(field "$rj" cpu_s)")
   done
-  cm=$(median "${cw[@]}"); rm_=$(median "${rw[@]}")
-  printf '%-72s %12.4f %12.4f %8.3f\n' "$name" "$cm" "$rm_" "$(python3 -c "print($cm/$rm_)")"
+  cm=$(median "${cw[@]}"); rm_=$(median "${rw[@]}"); ccm=$(median "${cc[@]}"); rcm=$(median "${rc[@]}")
+  printf '%-72s %9.4f %9.4f %7.3f %9.4f %9.4f %7.3f\n' "$name" "$cm" "$rm_" \
+    "$(python3 -c "print($cm/$rm_)")" "$ccm" "$rcm" "$(python3 -c "print($ccm/$rcm)")"
 done
+echo "(ratio = C time / grainline time: > 1 means grainline is faster; cpu = process CPU time,"
+echo " which a loaded machine inflates less than wall time; load: $(cut -d' ' -f1-3 /proc/loadavg))"
 
-# Crossing time of N = 1e6 (sonic vacuum, small steps through the impact, then dt = 1e-2).
-# Capped by MAX_CROSS_S (default 120 s) with a partial run: it reports the pulse position.
+# A sonic-vacuum pulse across N = 1e6 grains, end to end (Gear6, active region on, small
+# steps through the impact, then dt = 1e-2): wall time, steps, pulse speed.
 if [ -z "${SKIP_CROSS:-}" ]; then
-  echo "N=1e6 crossing (grainline, gear6, active region on), partial run to t=${CROSS_T:-20000}:"
-  "$BIN" gear6 1000000 --tend "${CROSS_T:-20000}" --dt 1e-2 --active 1 --impact-until 2 --impact-dt 1e-3
+  echo "N=${CROSS_N:-1000000} crossing (grainline gear6, active region on, dt 1e-2 after 2 time units at 1e-3):"
+  "$BIN" gear6 "${CROSS_N:-1000000}" --cross --dt 1e-2 --active 1 --impact-until 2 --impact-dt 1e-3
 fi
 
 # Time to a pulse speed accurate to 1e-6 relative (sonic vacuum B=1e-5, N=200 by default):

@@ -247,3 +247,43 @@ fn frozen_tail_and_islands_are_bit_identical_over_a_crossing() {
         }
     }
 }
+
+/// Two steps fused into one pass over memory (long dense chains) give the bits of two
+/// single steps: state, arrival times, snapshots, energy checks.
+#[test]
+fn fused_step_pairs_are_bit_identical_to_single_steps() {
+    use grainline::physics::chain::params::Alpha0;
+    for (name, chain) in cases(5000) {
+        for alpha0 in [Alpha0::ThreeTwentieths, Alpha0::ThreeSixteenths] {
+            for active in [false, true] {
+                let integ = IntegratorParams {
+                    active_region: active,
+                    alpha0,
+                    ..IntegratorParams::new(Method::Gear6, 2e-3)
+                };
+                let obs = ChainObserve {
+                    snapshots: vec![5.0, 20.0],
+                    ..ChainObserve::for_grains(chain.grains)
+                };
+                let mut fused = ChainSim::new(&chain, &integ, &obs);
+                fused.run_until(30.0, 100).unwrap();
+                let mut single = ChainSim::new(&chain, &integ, &obs);
+                while single.time() < 30.0 {
+                    single.step();
+                }
+                let what = format!("{name} {alpha0:?} active {active}");
+                // Fused only where the whole chain is integrated (active region off here;
+                // on, the front island has not reached the end by t = 30).
+                assert_eq!(fused.fused_pairs() > 0, !active, "{what}");
+                assert_eq!(fused.steps(), single.steps(), "{what}");
+                assert_eq!(fused.digest(), single.digest(), "{what}");
+                assert_eq!(fused.positions(), single.positions(), "{what}");
+                assert_eq!(fused.velocities(), single.velocities(), "{what}");
+                let (a, b) = (fused.summary(), single.summary());
+                assert_eq!(a.arrival_times, b.arrival_times, "{what}");
+                assert_eq!(a.snapshots, b.snapshots, "{what}");
+                assert_eq!(a.pulse_speed, b.pulse_speed, "{what}");
+            }
+        }
+    }
+}

@@ -57,7 +57,7 @@ impl Span {
 }
 
 /// Cache block of the fused sweeps (grains): the block's six Gear arrays stay in L1.
-pub const BLOCK: usize = 128;
+pub const BLOCK: usize = 256;
 
 /// Accelerations `a[k]` for `k` in the span from displacements `u`, with `g` as scratch
 /// (length ≥ span width). Same arithmetic as the fused sweeps: a = left − right.

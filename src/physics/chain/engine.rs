@@ -47,6 +47,9 @@ pub(crate) trait Core: Send {
     /// One step of `span` with step `dt` (dop853: an accepted step starting from size `dt`;
     /// returns (step taken, suggested next step)).
     fn step(&mut self, span: Span, dt: f64) -> (f64, f64);
+    /// Two steps of `span` with step `dt` in one pass (Gear only; false: not supported,
+    /// nothing done). `v1` receives the span's scaled velocities r1 = v·dt after the first.
+    fn step2(&mut self, span: Span, dt: f64, v1: &mut [f64]) -> bool;
     fn velocity(&self, k: usize, dt: f64) -> f64;
     fn position(&self, k: usize) -> f64;
     fn set_position(&mut self, k: usize, x: f64);
@@ -76,15 +79,16 @@ pub(crate) trait Core: Send {
 
 fn method_state(n: usize, integ: &IntegratorParams) -> MethodState {
     let za = || AVec::zeros(n);
+    let zs = |slot| AVec::zeros_staggered(n, slot);
     match integ.method {
         Method::Gear6 => MethodState::Gear {
-            r: [za(), za(), za(), za(), za(), za()],
+            r: [zs(0), zs(1), zs(2), zs(3), zs(4), zs(5)],
             alpha: gear6::alphas(integ.alpha0.value()),
         },
         Method::Verlet => MethodState::Verlet {
-            x: za(),
-            v: za(),
-            a: za(),
+            x: zs(0),
+            v: zs(1),
+            a: zs(2),
         },
         Method::Rk4 => MethodState::Rk4 {
             x: za(),
@@ -176,6 +180,13 @@ impl<C: Contacts> Core for Engine<C> {
             }
         }
     }
+    fn step2(&mut self, span: Span, dt: f64, v1: &mut [f64]) -> bool {
+        let MethodState::Gear { r, alpha } = &mut self.m else {
+            return false;
+        };
+        gear6::step2(&self.c, r, span, 0.5 * dt * dt, alpha, v1);
+        true
+    }
     fn velocity(&self, k: usize, dt: f64) -> f64 {
         match &self.m {
             MethodState::Gear { r, .. } => r[1][k] / dt,
@@ -201,7 +212,12 @@ impl<C: Contacts> Core for Engine<C> {
         }
     }
     fn is_zero(&self, k: usize) -> bool {
-        self.arrays().iter().all(|a| a[k] == 0.0)
+        match &self.m {
+            MethodState::Gear { r, .. } => r.iter().all(|a| a[k] == 0.0),
+            MethodState::Verlet { x, v, a } => x[k] == 0.0 && v[k] == 0.0 && a[k] == 0.0,
+            MethodState::Rk4 { x, v, .. } => x[k] == 0.0 && v[k] == 0.0,
+            MethodState::Dop { x, v, w, .. } => x[k] == 0.0 && v[k] == 0.0 && w.ka[0][k] == 0.0,
+        }
     }
     fn energy(&self, span: Span, dt: f64) -> (f64, f64) {
         let (lo, hi) = (span.lo, span.hi);

@@ -7,7 +7,10 @@
 //! Where the static balance (F(δ_k) − F(δ_{k−1}) = external force) holds only to rounding,
 //! the dynamics simulated is the one with that rounding residual (~1e-16 relative) removed.
 
-use super::law::{Law, static_overlap};
+use super::law::{D_MIN, Law, static_overlap};
+
+/// Contacts per skip test in [`Vacuum`]`::block` (one AVX-512 vector).
+const LANE: usize = 8;
 use crate::physics::integrate::Contacts;
 
 /// Grains just touching: G_j = F(u_j − u_{j+1}); an optional wall right of the last grain.
@@ -79,9 +82,28 @@ impl<L: Law> Profile<L> {
 impl<L: Law> Contacts for Vacuum<L> {
     #[inline(always)]
     fn block(&self, g: &mut [f64], u: &[f64], _j0: usize) {
+        // Lanes of 8 contacts with none compressed get exact zeros without the square root
+        // (the same bits: F(d) = +0 for d ≤ D_MIN).
         let n = g.len();
         let (ul, ur) = (&u[..n], &u[1..n + 1]);
-        for i in 0..n {
+        let mut i = 0;
+        while i + LANE <= n {
+            let (a, b) = (&ul[i..i + LANE], &ur[i..i + LANE]);
+            let gi = &mut g[i..i + LANE];
+            let mut any = false;
+            for l in 0..LANE {
+                any |= a[l] - b[l] > D_MIN;
+            }
+            if any {
+                for l in 0..LANE {
+                    gi[l] = self.law.force(a[l] - b[l]);
+                }
+            } else {
+                gi.fill(0.0);
+            }
+            i += LANE;
+        }
+        for i in i..n {
             g[i] = self.law.force(ul[i] - ur[i]);
         }
     }

@@ -13,6 +13,10 @@ use super::observe::{Snapshot, Tracker};
 use super::params::{ChainObserve, ChainParams, IntegratorParams, Method};
 use crate::physics::integrate::gear6;
 
+/// Fewest grains for which two steps are fused into one pass over memory: below this the
+/// Gear arrays (6 × 8 bytes a grain) stay in the core's caches and fusing gains nothing.
+const FUSE_MIN: usize = 4096;
+
 /// Relative energy deviation from E0 beyond which `guard` reports an instability.
 pub const GUARD_TOLERANCE: f64 = 0.05;
 
@@ -40,6 +44,10 @@ pub struct ChainSim {
     pub(crate) max_drift: f64,
     pub(crate) grain_steps: u64,
     pub(crate) max_width: usize,
+    /// Scratch: velocities after the first step of a fused pair.
+    pub(crate) v1: Vec<f64>,
+    /// Step pairs taken fused (diagnostic; not part of the state).
+    pub(crate) fused_pairs: u64,
 }
 
 impl ChainSim {
@@ -97,6 +105,8 @@ impl ChainSim {
             max_drift: 0.0,
             grain_steps: 0,
             max_width: hi,
+            v1: Vec::new(),
+            fused_pairs: 0,
         };
         sim.e0 = sim.energy();
         sim.e_checked = sim.e0;
@@ -130,6 +140,11 @@ impl ChainSim {
         self.steps += 1;
         self.dt_last = taken;
         self.dt = next;
+        self.after_step();
+    }
+
+    /// Per-step work after the integrator: flush, active region, pulse tracking, snapshots.
+    fn after_step(&mut self) {
         if self.steps.is_multiple_of(gear6::FLUSH_EVERY) {
             for &(a, b) in &self.islands {
                 self.core.flush(a, b);
@@ -147,21 +162,102 @@ impl ChainSim {
     }
 
     /// Steps until t ≥ t_end, checking the guard every `guard_every` steps (0: only at the
-    /// end) and whenever a step fails to advance time.
+    /// end) and whenever a step fails to advance time. Where it pays, two steps are taken in
+    /// one pass over memory (see [`ChainSim::can_fuse`]): the same bits as single steps.
     pub fn run_until(&mut self, t_end: f64, guard_every: u64) -> Result<(), Instability> {
         while self.t < t_end {
-            let t_before = self.t;
-            self.step();
-            if self.t.partial_cmp(&t_before) != Some(std::cmp::Ordering::Greater) {
-                return Err(self.instability(
-                    "the step did not advance time (step size underflow or NaN)".into(),
-                ));
-            }
-            if guard_every > 0 && self.steps.is_multiple_of(guard_every) {
-                self.check()?;
-            }
+            let room = self.t + self.dt < t_end;
+            self.advance(room, guard_every)?;
         }
         self.check()
+    }
+
+    /// Takes `steps` steps (guard as in [`ChainSim::run_until`]).
+    pub fn run_steps(&mut self, steps: u64, guard_every: u64) -> Result<(), Instability> {
+        let end = self.steps + steps;
+        while self.steps < end {
+            let room = self.steps + 2 <= end;
+            self.advance(room, guard_every)?;
+        }
+        self.check()
+    }
+
+    /// One step, or two fused ones if `room` allows and it pays; then the guard if due.
+    fn advance(&mut self, room: bool, guard_every: u64) -> Result<(), Instability> {
+        let t_before = self.t;
+        let fused = room && self.can_fuse(guard_every) && self.step_pair();
+        if !fused {
+            self.step();
+        }
+        if self.t.partial_cmp(&t_before) != Some(std::cmp::Ordering::Greater) {
+            return Err(self
+                .instability("the step did not advance time (step size underflow or NaN)".into()));
+        }
+        if guard_every > 0 && self.steps.is_multiple_of(guard_every) {
+            self.check()?;
+        }
+        Ok(())
+    }
+
+    /// Two steps can be fused when nothing between them needs the state: Gear past the
+    /// impact steps, one island spanning the whole chain (no front to extend, nothing frozen
+    /// or to freeze), wide enough to outgrow the caches, the first step not a flush, guard
+    /// or snapshot step.
+    fn can_fuse(&self, guard_every: u64) -> bool {
+        let t1 = self.t + self.dt;
+        self.integ.method == Method::Gear6
+            && !self.in_impact
+            && self.islands.len() == 1
+            && self.islands[0] == (0, self.n)
+            && self.n >= FUSE_MIN
+            && self.frozen.count == 0
+            && (!self.integ.active_region || !self.freezing_possible())
+            && !(self.steps + 1).is_multiple_of(gear6::FLUSH_EVERY)
+            && (guard_every == 0 || !(self.steps + 1).is_multiple_of(guard_every))
+            && self
+                .observe
+                .snapshots
+                .get(self.tracker.next_snapshot)
+                .is_none_or(|&ts| t1 < ts)
+    }
+
+    /// Two steps in one pass (see `gear6::step2`), with every per-step observation made as
+    /// [`ChainSim::step`] makes it. False (nothing done) if the engine cannot fuse.
+    fn step_pair(&mut self) -> bool {
+        let (a, b) = self.islands[0];
+        let mut v1 = std::mem::take(&mut self.v1);
+        v1.resize(b - a, 0.0);
+        if !self.core.step2(self.span(a, b), self.dt, &mut v1) {
+            self.v1 = v1;
+            return false;
+        }
+        let dt = self.dt;
+        self.grain_steps += 2 * (b - a) as u64;
+        self.t += dt;
+        self.steps += 1;
+        {
+            let core = &self.core;
+            let v = |k: usize| {
+                if (a..b).contains(&k) {
+                    v1[k - a] / dt // as `Core::velocity` computes it
+                } else {
+                    core.velocity(k, dt)
+                }
+            };
+            self.tracker.update(self.t, self.hi, &v);
+        }
+        self.v1 = v1;
+        self.t += dt;
+        self.steps += 1;
+        self.dt_last = dt;
+        self.fused_pairs += 1;
+        self.after_step();
+        true
+    }
+
+    /// How many step pairs [`ChainSim::run_until`] / [`ChainSim::run_steps`] fused.
+    pub fn fused_pairs(&self) -> u64 {
+        self.fused_pairs
     }
 
     pub fn time(&self) -> f64 {

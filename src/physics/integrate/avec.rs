@@ -12,13 +12,25 @@ struct Line([f64; 8]);
 #[derive(Clone, Debug, Default)]
 pub struct AVec {
     lines: Vec<Line>,
+    /// Lines skipped at the start (see [`AVec::zeros_staggered`]).
+    skip: usize,
     len: usize,
 }
 
 impl AVec {
     pub fn zeros(len: usize) -> AVec {
+        Self::zeros_staggered(len, 0)
+    }
+
+    /// Like `zeros`, but starting `slot` × 9 cache lines (576 bytes) into its allocation.
+    /// Large allocations come page-aligned from the system, so arrays swept together would
+    /// otherwise all start at the same offset modulo 4 KiB, and their loads and stores alias
+    /// in the L1 (4K aliasing: loads wait on unrelated stores). Staggered starts avoid it.
+    pub fn zeros_staggered(len: usize, slot: usize) -> AVec {
+        let skip = (slot * 9) % 64;
         AVec {
-            lines: vec![Line::default(); len.div_ceil(8)],
+            lines: vec![Line::default(); len.div_ceil(8) + skip],
+            skip,
             len,
         }
     }
@@ -27,16 +39,23 @@ impl AVec {
 impl Deref for AVec {
     type Target = [f64];
     fn deref(&self) -> &[f64] {
-        // SAFETY: `Line` is `repr(C)` of 8 f64 with no padding, so `lines` is a contiguous,
-        // initialised run of 8·lines.len() ≥ len f64.
-        unsafe { std::slice::from_raw_parts(self.lines.as_ptr().cast::<f64>(), self.len) }
+        // SAFETY: `Line` is `repr(C)` of 8 f64 with no padding, so `lines[skip..]` is a
+        // contiguous, initialised run of 8·(lines.len() − skip) ≥ len f64.
+        unsafe {
+            std::slice::from_raw_parts(self.lines[self.skip..].as_ptr().cast::<f64>(), self.len)
+        }
     }
 }
 
 impl DerefMut for AVec {
     fn deref_mut(&mut self) -> &mut [f64] {
         // SAFETY: as in `deref`, and we hold the only (mutable) borrow of `lines`.
-        unsafe { std::slice::from_raw_parts_mut(self.lines.as_mut_ptr().cast::<f64>(), self.len) }
+        unsafe {
+            std::slice::from_raw_parts_mut(
+                self.lines[self.skip..].as_mut_ptr().cast::<f64>(),
+                self.len,
+            )
+        }
     }
 }
 

@@ -65,68 +65,139 @@ pub fn rescale(r: &mut [AVec; 6], lo: usize, hi: usize, q: f64) {
     }
 }
 
+/// One chunk of a fused sweep at one time level: predict grains `from..to`, compute the
+/// forces of contacts `c0..to-1` from predicted positions (`c0 = from − 1`, or `lo` for the
+/// first chunk), correct grains `c0..to-1`. `carry` is the force of grain c0's left contact
+/// on entry and of grain to−1's left contact on exit. Every grain gets the same arithmetic
+/// whatever the chunking, so any sequence of chunks covering the span gives the same bits.
+#[inline(always)]
+#[allow(clippy::too_many_arguments)]
+fn chunk<C: super::Contacts>(
+    c: &C,
+    r: &mut [AVec; 6],
+    lo: usize,
+    from: usize,
+    to: usize,
+    carry: &mut f64,
+    fb: &mut [f64; BLOCK + 2],
+    h2: f64,
+    al: &[f64; 6],
+) {
+    let [r0, r1, r2, r3, r4, r5] = r;
+    let (a0, a1, a3, a4, a5) = (al[0], al[1], al[3], al[4], al[5]);
+    {
+        let n = to - from;
+        let (p0, p1, p2) = (&mut r0[from..to], &mut r1[from..to], &mut r2[from..to]);
+        let (p3, p4, p5) = (&mut r3[from..to], &mut r4[from..to], &r5[from..to]);
+        for k in 0..n {
+            let (x0, x1, x2, x3, x4, x5) = (p0[k], p1[k], p2[k], p3[k], p4[k], p5[k]);
+            p0[k] = x0 + x1 + x2 + x3 + x4 + x5;
+            p1[k] = 5.0f64.mul_add(
+                x5,
+                4.0f64.mul_add(x4, 3.0f64.mul_add(x3, 2.0f64.mul_add(x2, x1))),
+            );
+            p2[k] = 10.0f64.mul_add(x5, 6.0f64.mul_add(x4, 3.0f64.mul_add(x3, x2)));
+            p3[k] = 10.0f64.mul_add(x5, 4.0f64.mul_add(x4, x3));
+            p4[k] = 5.0f64.mul_add(x5, x4);
+        }
+    }
+    let c0 = if from > lo { from - 1 } else { lo };
+    let nc = to - 1 - c0;
+    fb[0] = *carry;
+    c.block(&mut fb[1..1 + nc], &r0[c0..to], c0);
+    let f = &fb[..nc + 1];
+    let e = c0 + nc;
+    let (q0, q1, q2) = (&mut r0[c0..e], &mut r1[c0..e], &mut r2[c0..e]);
+    let (q3, q4, q5) = (&mut r3[c0..e], &mut r4[c0..e], &mut r5[c0..e]);
+    for j in 0..nc {
+        let a = f[j] - f[j + 1];
+        let ah = a * h2;
+        let d = ah - q2[j];
+        q0[j] = a0.mul_add(d, q0[j]);
+        q1[j] = a1.mul_add(d, q1[j]);
+        q2[j] = ah;
+        q3[j] = a3.mul_add(d, q3[j]);
+        q4[j] = a4.mul_add(d, q4[j]);
+        q5[j] = a5.mul_add(d, q5[j]);
+    }
+    if nc > 0 {
+        *carry = fb[nc];
+    }
+}
+
+/// Corrects the span's last grain (its right contact: the chain's end or a grain at rest).
+#[inline(always)]
+fn last<C: super::Contacts>(
+    c: &C,
+    r: &mut [AVec; 6],
+    span: Span,
+    carry: f64,
+    h2: f64,
+    al: &[f64; 6],
+) {
+    let k = span.hi - 1;
+    let a = carry - span.right_force(c, r[0][k]);
+    let ah = a * h2;
+    let d = ah - r[2][k];
+    r[0][k] = al[0].mul_add(d, r[0][k]);
+    r[1][k] = al[1].mul_add(d, r[1][k]);
+    r[2][k] = ah;
+    r[3][k] = al[3].mul_add(d, r[3][k]);
+    r[4][k] = al[4].mul_add(d, r[4][k]);
+    r[5][k] = al[5].mul_add(d, r[5][k]);
+}
+
 dispatch_simd! {
     /// One Gear step of the grains in `span`; `h2 = dt²/2`.
     pub fn step<C>(c: &C, r: &mut [AVec; 6], span: Span, h2: f64, al: &[f64; 6]) {
-        let [r0, r1, r2, r3, r4, r5] = r;
         let (lo, hi) = (span.lo, span.hi);
         if hi <= lo {
             return;
         }
-        let (a0, a1, a3, a4, a5) = (al[0], al[1], al[3], al[4], al[5]);
         let mut fb = [0.0f64; BLOCK + 2];
         let mut carry = 0.0;
         let mut st = lo;
         while st < hi {
             let en = (st + BLOCK).min(hi);
-            {
-                let n = en - st;
-                let (p0, p1, p2) = (&mut r0[st..en], &mut r1[st..en], &mut r2[st..en]);
-                let (p3, p4, p5) = (&mut r3[st..en], &mut r4[st..en], &r5[st..en]);
-                for k in 0..n {
-                    let (x0, x1, x2, x3, x4, x5) = (p0[k], p1[k], p2[k], p3[k], p4[k], p5[k]);
-                    p0[k] = x0 + x1 + x2 + x3 + x4 + x5;
-                    p1[k] = 5.0f64.mul_add(x5, 4.0f64.mul_add(x4, 3.0f64.mul_add(x3, 2.0f64.mul_add(x2, x1))));
-                    p2[k] = 10.0f64.mul_add(x5, 6.0f64.mul_add(x4, 3.0f64.mul_add(x3, x2)));
-                    p3[k] = 10.0f64.mul_add(x5, 4.0f64.mul_add(x4, x3));
-                    p4[k] = 5.0f64.mul_add(x5, x4);
-                }
-            }
-            let c0 = if st > lo { st - 1 } else { lo };
-            let nc = en - 1 - c0;
-            fb[0] = carry;
-            c.block(&mut fb[1..1 + nc], &r0[c0..en], c0);
-            {
-                let f = &fb[..nc + 1];
-                let e = c0 + nc;
-                let (q0, q1, q2) = (&mut r0[c0..e], &mut r1[c0..e], &mut r2[c0..e]);
-                let (q3, q4, q5) = (&mut r3[c0..e], &mut r4[c0..e], &mut r5[c0..e]);
-                for j in 0..nc {
-                    let a = f[j] - f[j + 1];
-                    let ah = a * h2;
-                    let d = ah - q2[j];
-                    q0[j] = a0.mul_add(d, q0[j]);
-                    q1[j] = a1.mul_add(d, q1[j]);
-                    q2[j] = ah;
-                    q3[j] = a3.mul_add(d, q3[j]);
-                    q4[j] = a4.mul_add(d, q4[j]);
-                    q5[j] = a5.mul_add(d, q5[j]);
-                }
-            }
-            if nc > 0 {
-                carry = fb[nc];
-            }
+            chunk(c, r, lo, st, en, &mut carry, &mut fb, h2, al);
             st = en;
         }
-        let k = hi - 1;
-        let a = carry - span.right_force(c, r0[k]);
-        let ah = a * h2;
-        let d = ah - r2[k];
-        r0[k] = a0.mul_add(d, r0[k]);
-        r1[k] = a1.mul_add(d, r1[k]);
-        r2[k] = ah;
-        r3[k] = a3.mul_add(d, r3[k]);
-        r4[k] = a4.mul_add(d, r4[k]);
-        r5[k] = a5.mul_add(d, r5[k]);
+        last(c, r, span, carry, h2, al);
+    }
+}
+
+dispatch_simd! {
+    /// Two Gear steps of the grains in `span` in one pass over memory (temporal blocking):
+    /// the second step's sweep follows the first one a grain behind, on grains whose first
+    /// step is complete, so each grain's arrays are loaded and stored once for both steps
+    /// while they are in cache. Bit for bit the same as two calls of [`step`]. `v1` receives
+    /// the scaled velocities r1 of the span's grains after the first step (for observers of
+    /// every step); `v1.len() ≥ span width`.
+    pub fn step2<C>(c: &C, r: &mut [AVec; 6], span: Span, h2: f64, al: &[f64; 6], v1: &mut [f64]) {
+        let (lo, hi) = (span.lo, span.hi);
+        if hi <= lo {
+            return;
+        }
+        let mut fb = [0.0f64; BLOCK + 2];
+        let (mut carry1, mut carry2) = (0.0, 0.0);
+        let (mut s1, mut s2) = (lo, lo);
+        while s1 < hi {
+            let e1 = (s1 + BLOCK).min(hi);
+            chunk(c, r, lo, s1, e1, &mut carry1, &mut fb, h2, al);
+            // First-step values are final for grains lo..e1-1 (all of them at the end).
+            let e2 = if e1 == hi {
+                last(c, r, span, carry1, h2, al);
+                hi
+            } else {
+                e1 - 1
+            };
+            if e2 > s2 {
+                v1[s2 - lo..e2 - lo].copy_from_slice(&r[1][s2..e2]);
+                chunk(c, r, lo, s2, e2, &mut carry2, &mut fb, h2, al);
+                s2 = e2;
+            }
+            s1 = e1;
+        }
+        last(c, r, span, carry2, h2, al);
     }
 }

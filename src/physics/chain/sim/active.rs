@@ -264,7 +264,7 @@ impl ChainSim {
         })
     }
 
-    fn freezing_possible(&self) -> bool {
+    pub(crate) fn freezing_possible(&self) -> bool {
         !self.in_impact && self.core.free_when_open()
     }
 
