@@ -175,3 +175,58 @@ fn bad_axes_are_refused() {
         );
     }
 }
+
+/// A sweep task runs the engine's own frameless loop; `grainline run` (a view is attached, so
+/// every event makes a frame) must reach the same state: every summary number agrees bit for
+/// bit. The sweep also prints the ensemble temperature profile with standard errors.
+#[test]
+fn sweep_tasks_match_framed_runs_and_print_the_profile() {
+    let d = tempfile::tempdir().unwrap();
+    let out = d.path().join("s").display().to_string();
+    let mut args = vec![
+        "sweep",
+        "gas-profile",
+        "--seeds",
+        "2",
+        "--base-seed",
+        "7",
+        "--out",
+        &out,
+    ];
+    args.extend_from_slice(SMALL);
+    let o = grainline(&args);
+    assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
+    let text = String::from_utf8_lossy(&o.stdout);
+    assert!(
+        text.contains("temperature profile") && text.contains("over 2 seeds"),
+        "{text}"
+    );
+    let profile_lines = text
+        .lines()
+        .skip_while(|l| !l.contains("temperature profile"))
+        .skip(2)
+        .take_while(|l| !l.starts_with("largest"))
+        .count();
+    assert_eq!(profile_lines, 20, "{text}");
+    assert!(
+        text.contains("largest |balance_error| of the 2 runs"),
+        "{text}"
+    );
+    let task: serde_json::Value = serde_json::from_str(
+        &std::fs::read_to_string(format!("{out}/tasks/p00000-s8.json")).unwrap(),
+    )
+    .unwrap();
+    let mut run_args = vec!["run", "gas-profile", "--headless", "--json", "--no-record"];
+    run_args.extend_from_slice(SMALL);
+    run_args.extend_from_slice(&["--set", "run.seed=8"]);
+    let r = grainline(&run_args);
+    assert!(r.status.success(), "{}", String::from_utf8_lossy(&r.stderr));
+    let run: serde_json::Value = serde_json::from_slice(&r.stdout).unwrap();
+    let sweep = task["summary"].as_object().unwrap();
+    assert!(sweep["collisions"].as_u64().unwrap() > 1000);
+    for (k, v) in sweep {
+        if !k.contains("per_s") {
+            assert_eq!(Some(v), run.get(k), "{k}");
+        }
+    }
+}

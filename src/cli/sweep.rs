@@ -11,7 +11,7 @@ use std::sync::atomic::AtomicBool;
 
 #[derive(Debug, clap::Args)]
 #[command(
-    after_help = "Examples:\n  grainline sweep chain-sonic-b1e-5 --vary chain.b=1e-5,1,4,20\n  grainline sweep gas-m-3-6 --vary effects.walls.t_right=6:21:6 --seeds 10\n  grainline sweep gas-m-length-100 --vary gas.grains+gas.length=100,200,500 --emit-slurm sweep.sbatch\n  grainline sweep --merge sessions/runs/sweep-gas-m-3-6"
+    after_help = "Examples:\n  grainline sweep gas-profile --seeds 1000 --jobs 2   (the thesis profile ensemble)\n  grainline sweep chain-sonic-b1e-5 --vary chain.b=1e-5,1,4,20\n  grainline sweep gas-m-3-6 --vary effects.walls.t_right=6:21:6 --seeds 10\n  grainline sweep gas-m-length-100 --vary gas.grains+gas.length=100,200,500 --emit-slurm sweep.sbatch\n  grainline sweep --merge sessions/runs/sweep-gas-m-3-6"
 )]
 pub struct SweepArgs {
     /// Scene file or preset name (not needed with --merge).
@@ -162,6 +162,7 @@ fn print(table: &crate::study::table::Table, json: bool, dir: &std::path::Path) 
                 r.stderr
             );
         }
+        print_profiles(table);
         eprintln!("full table (profiles too): {}/results.csv", dir.display());
     }
     if table.missing_tasks > 0 {
@@ -171,4 +172,52 @@ fn print(table: &crate::study::table::Table, json: bool, dir: &std::path::Path) 
         );
     }
     Ok(())
+}
+
+/// Gas points: the time-averaged ensemble temperature (and density) profile per bin with its
+/// standard error over the seeds, and the worst balance error of any run.
+fn print_profiles(table: &crate::study::table::Table) {
+    let points: std::collections::BTreeSet<usize> = table.rows.iter().map(|r| r.point).collect();
+    for p in points {
+        let bin = |field: &str, b: usize| table.get(p, &format!("{field}[{b}]"));
+        let bins = (0..)
+            .take_while(|&b| bin("temperature_profile", b).is_some())
+            .count();
+        if bins == 0 {
+            continue;
+        }
+        let sets = table
+            .rows
+            .iter()
+            .find(|r| r.point == p)
+            .map_or(String::new(), |r| r.sets.join(" "));
+        let n = bin("temperature_profile", 0).map_or(0, |r| r.n);
+        let window = |f: &str| table.get(p, f).map_or(f64::NAN, |r| r.mean);
+        println!(
+            "\npoint {p} {sets}: temperature profile T = <v²>, time average over [{:.0}, {:.0}], mean ± s.e. over {n} seeds",
+            window("warmup"),
+            window("warmup") + window("window"),
+        );
+        println!(
+            "{:>4} {:>7} {:>10} {:>9} {:>10} {:>9}",
+            "bin", "x/L", "T", "s.e.", "density", "s.e."
+        );
+        for b in 0..bins {
+            let (t, d) = (bin("temperature_profile", b), bin("density_profile", b));
+            println!(
+                "{b:>4} {:>7.4} {:>10.5} {:>9.5} {:>10.5} {:>9.5}",
+                (b as f64 + 0.5) / bins as f64,
+                t.map_or(f64::NAN, |r| r.mean),
+                t.map_or(f64::NAN, |r| r.stderr),
+                d.map_or(f64::NAN, |r| r.mean),
+                d.map_or(f64::NAN, |r| r.stderr),
+            );
+        }
+        if let Some(r) = table.get(p, "balance_error") {
+            println!(
+                "largest |balance_error| of the {} runs: {:.2e}",
+                r.n, r.max_abs
+            );
+        }
+    }
 }

@@ -161,6 +161,25 @@ impl GasSim {
         each!(mut self, e => e.step())
     }
 
+    /// Up to `max` steps, exactly as that many `step` calls would go, stopping before a step
+    /// once the clock has reached `t_end` or the count `collisions` (`f64::INFINITY` and
+    /// `u64::MAX` switch a bound off): (steps taken, idle = nothing can happen any more).
+    pub fn advance(&mut self, max: u64, t_end: f64, collisions: u64) -> (u64, bool) {
+        match &mut self.engine {
+            Engine::Elastic(e) => e.advance(max, t_end, collisions),
+            Engine::M(e) => e.advance(max, t_end, collisions),
+            Engine::D(e) => e.advance(max, t_end, collisions),
+            Engine::Soft(e) => {
+                let mut k = 0;
+                while k < max && e.c.time < t_end && e.c.collisions < collisions {
+                    e.step();
+                    k += 1;
+                }
+                (k, false)
+            }
+        }
+    }
+
     /// Run until simulated time `t_end` and/or until `collisions` collisions in total, whichever
     /// comes first (both `None`: returns at once). With a `t_end`, the clock ends exactly there
     /// unless the collision count stopped it first.

@@ -121,6 +121,8 @@ impl Controller {
             .min();
         let mut last_snap = Instant::now() - snap_every.unwrap_or_default();
         let mut speed = (0.0, Instant::now(), self.sim.index());
+        // Nobody takes frames (no sink, no view): let the engine run its own loop.
+        let frameless = self.slots.is_empty() && status.is_none() && commands.is_none();
         let mut reason = None;
         while reason.is_none() {
             if self.stop.load(Ordering::Relaxed) {
@@ -241,25 +243,29 @@ impl Controller {
                 n = n.min(allowed - idx);
             }
             let t0 = Instant::now();
-            for _ in 0..n {
-                let frame = self.sim.step();
-                let i = frame.index();
-                if i.is_multiple_of(every) {
-                    each_frame(&mut self.slots, &mut errors, recording, &frame);
-                }
-                if i.is_multiple_of(kf_every) {
-                    let kf = self.sim.keyframe();
-                    let t = self.sim.time();
-                    each_sink_rec(&mut self.slots, &mut errors, recording, |s| {
-                        s.keyframe(i, t, &kf)
-                    });
-                }
-                if self.sim.finished() {
-                    break;
-                }
-                // Steps can grow dearer as a run goes on: never hold commands for long.
-                if (i & 63) == 0 && t0.elapsed() > Duration::from_millis(20) {
-                    break;
+            if frameless {
+                self.sim.advance(n);
+            } else {
+                for _ in 0..n {
+                    let frame = self.sim.step();
+                    let i = frame.index();
+                    if i.is_multiple_of(every) {
+                        each_frame(&mut self.slots, &mut errors, recording, &frame);
+                    }
+                    if i.is_multiple_of(kf_every) {
+                        let kf = self.sim.keyframe();
+                        let t = self.sim.time();
+                        each_sink_rec(&mut self.slots, &mut errors, recording, |s| {
+                            s.keyframe(i, t, &kf)
+                        });
+                    }
+                    if self.sim.finished() {
+                        break;
+                    }
+                    // Steps can grow dearer as a run goes on: never hold commands for long.
+                    if (i & 63) == 0 && t0.elapsed() > Duration::from_millis(20) {
+                        break;
+                    }
                 }
             }
             pending_steps = pending_steps.saturating_sub(n);

@@ -98,6 +98,17 @@ impl Simulation for GasRun {
             digest: self.digest,
         })
     }
+    /// The engine's own loop, no frames: the frame digest chain is not extended (nothing
+    /// records or shows frames on this path), the state is the one `step` would reach.
+    fn advance(&mut self, max: u64) -> u64 {
+        let (k, idle) = self.sim.advance(
+            max,
+            self.t_end.unwrap_or(f64::INFINITY),
+            self.collisions.unwrap_or(u64::MAX),
+        );
+        self.idle |= idle;
+        k
+    }
     fn index(&self) -> u64 {
         self.sim.events()
     }

@@ -33,6 +33,17 @@ pub trait Simulation: Send {
     fn step(&mut self) -> Frame;
     fn index(&self) -> u64;
     fn time(&self) -> f64;
+    /// Up to `max` steps when nobody looks at frames (no sink, no view): the same trajectory
+    /// as `max` calls of `step`, stopping once `finished`. Returns the steps taken. Engines
+    /// with a cheaper frameless loop override it.
+    fn advance(&mut self, max: u64) -> u64 {
+        let mut k = 0;
+        while k < max && !self.finished() {
+            self.step();
+            k += 1;
+        }
+        k
+    }
     /// Has the scene's stop condition (t_end, collisions) been reached?
     fn finished(&self) -> bool;
     /// Cheap stability check (finiteness, energy jump), called at a cadence.

@@ -16,6 +16,10 @@ pub struct Row {
     pub mean: f64,
     /// Standard error of the mean (0 with one seed).
     pub stderr: f64,
+    /// Largest |value| of any seed (printed for checks such as the balance error; not in
+    /// the CSV or JSON).
+    #[serde(skip)]
+    pub max_abs: f64,
 }
 
 #[derive(Clone, Debug, PartialEq, Serialize)]
@@ -90,6 +94,7 @@ pub fn aggregate(plan: &Plan, results: &[TaskResult], missing: usize) -> Table {
                 n,
                 mean,
                 stderr: (var / n as f64).sqrt(),
+                max_abs: xs.iter().fold(0.0, |m: f64, x| m.max(x.abs())),
             });
         }
     }

@@ -174,6 +174,24 @@ impl<M: CollisionMap> EventEngine<M> {
         self.process(top.id as usize, top.key)
     }
 
+    /// Exactly what up to `max` calls of `step` do, stopping before an event once the clock
+    /// has reached `t_end` or the count `collisions`: (events processed, idle). The loop of a
+    /// run that needs no per-event frames (sweeps, ensembles).
+    pub fn advance(&mut self, max: u64, t_end: f64, collisions: u64) -> (u64, bool) {
+        let mut k = 0;
+        while k < max && self.c.time < t_end && self.c.collisions < collisions {
+            let Some(top) = self.heap.peek() else {
+                return (k, true);
+            };
+            if top.key >= self.c.obs.next_sample {
+                self.sample_until(top.key);
+            }
+            self.process(top.id as usize, top.key);
+            k += 1;
+        }
+        (k, false)
+    }
+
     pub fn run_until(&mut self, t_end: Option<f64>, collisions: Option<u64>) {
         if t_end.is_none() && collisions.is_none() {
             return;

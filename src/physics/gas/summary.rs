@@ -29,6 +29,18 @@ pub struct Histogram {
     pub counts: Vec<u64>,
 }
 
+/// Cumulative energies at one instant (hot/cold as in the summary).
+#[derive(Clone, Copy, Debug, Default, PartialEq, Serialize, Deserialize)]
+pub struct EnergyPoint {
+    pub t: f64,
+    pub e_inj_hot: f64,
+    pub e_abs_hot: f64,
+    pub e_inj_cold: f64,
+    pub e_abs_cold: f64,
+    pub e_dis: f64,
+    pub e_kin: f64,
+}
+
 #[derive(Clone, Debug, Default, PartialEq, Serialize, Deserialize)]
 pub struct CollapseReport {
     /// Collapses detected (see `collapse.rs`).
@@ -73,6 +85,10 @@ pub struct GasSummary {
     pub density_profile: Vec<f64>,
     /// ⟨ρ²⟩ = (1/B) Σ_b (n_b/Δx)² per time block: (mean sample time, block mean), whole run.
     pub rho2: Vec<(f64, f64)>,
+    /// Cumulative energies at the first sample of every time block, whole run: energies vs
+    /// time (thesis Figs 3.1-3.2) and the relaxation of the fluxes and E_kin from the start.
+    #[serde(default)]
+    pub energy_series: Vec<EnergyPoint>,
     /// ⟨ρ²⟩ averaged over the window.
     pub rho2_mean: f64,
     pub velocity_histogram: Histogram,
@@ -119,6 +135,23 @@ pub fn summarize(engine: &str, c: &Common, now: Ledger, collapse: Option<&Collap
         wall_hits: c.wall_hits,
         samples: c.obs.samples,
         rho2: c.obs.rho2_series(),
+        energy_series: c
+            .obs
+            .blocks
+            .iter()
+            .map(|b| {
+                let (ih, ah, ic, ac) = hot(&b.ledger);
+                EnergyPoint {
+                    t: b.t_first,
+                    e_inj_hot: ih,
+                    e_abs_hot: ah,
+                    e_inj_cold: ic,
+                    e_abs_cold: ac,
+                    e_dis: b.ledger.e_dis,
+                    e_kin: b.ledger.e_kin,
+                }
+            })
+            .collect(),
         velocity_histogram: Histogram {
             v_min: -c.obs.v_max,
             v_max: c.obs.v_max,
