@@ -182,3 +182,46 @@ fn ensemble_is_identical_with_one_or_two_threads() {
     assert_eq!(one.digests[3], s.digest());
     assert!(one.q_cold.stderr > 0.0 && one.temperature_profile.len() == 20);
 }
+
+/// Inside running engines, event by event: a collision changes only its two grains, model M
+/// keeps their momentum sum (to rounding), model D multiplies it by e^{−γ t0}; 20 000 events
+/// per model between thermal walls (γ = 0.01: far from collapse, so no TC-rule collision).
+#[test]
+fn engine_collisions_keep_or_decay_the_pair_momentum() {
+    use grainline::physics::gas::EventKind;
+    for model in [M, D] {
+        let gamma = 0.01;
+        let g = gas(20, 20.0, Some((model, gamma)), Some((3.0, 6.0)));
+        let mut s = GasSim::new(&g, &observe(), 5, None);
+        let factor = if model == M {
+            1.0
+        } else {
+            (-gamma * model.contact_time(gamma)).exp()
+        };
+        let mut before = s.velocities();
+        let mut collisions = 0;
+        for _ in 0..20_000 {
+            let ev = s.step();
+            let after = s.velocities();
+            if let EventKind::Collision { left } = ev.kind {
+                collisions += 1;
+                let (p0, p1) = (
+                    before[left] + before[left + 1],
+                    after[left] + after[left + 1],
+                );
+                let scale = before[left].abs().max(before[left + 1].abs());
+                assert!(
+                    (p1 - factor * p0).abs() <= 8.0 * f64::EPSILON * scale,
+                    "{model:?} event {}: pair momentum {p0} -> {p1}, want ×{factor}",
+                    s.events()
+                );
+                for k in (0..20).filter(|&k| k != left && k != left + 1) {
+                    assert_eq!(before[k].to_bits(), after[k].to_bits());
+                }
+            }
+            before = after;
+        }
+        assert!(collisions > 10_000, "{model:?}: {collisions} collisions");
+        assert_eq!(s.summary().collapse.tc_collisions, 0);
+    }
+}
