@@ -2,7 +2,7 @@
 //! against the C peer. One case per invocation, one JSON line on stdout:
 //!
 //!   chain METHOD N (--steps S | --tend T) [--dt DT] [--b B] [--active 0|1]
-//!         [--impact-until TW --impact-dt DTW] [--cross]
+//!         [--impact-until TW --impact-dt DTW] [--cross] [--guard K]
 //!
 //! `--cross`: sonic vacuum, run until the pulse reaches the last grain (N − 1).
 //! Without arguments (plain `cargo bench`) it runs a quick default case.
@@ -49,6 +49,8 @@ fn main() {
     obs.fit_skip = 20.min(n / 5);
     let mut sim = ChainSim::new(&chain, &integ, &obs);
     let cross = args.iter().any(|a| a == "--cross");
+    // Energy/finiteness guard cadence in steps (0: only at the end).
+    let guard = num("--guard", 1000.0) as u64;
     let steps = get("--steps").map(|s| s.parse::<u64>().unwrap());
     let tend = get("--tend").map(|s| s.parse::<f64>().unwrap());
     let t0 = Instant::now();
@@ -65,9 +67,9 @@ fn main() {
             }
         }
     } else if let Some(s) = steps {
-        guard_ok = sim.run_steps(s, 1000).is_ok();
+        guard_ok = sim.run_steps(s, guard).is_ok();
     } else {
-        guard_ok = sim.run_until(tend.unwrap_or(50.0), 1000).is_ok();
+        guard_ok = sim.run_until(tend.unwrap_or(50.0), guard).is_ok();
     }
     let wall = t0.elapsed().as_secs_f64();
     let cpu = cpu_s() - c0;

@@ -49,6 +49,18 @@ done
 echo "(ratio = C time / grainline time: > 1 means grainline is faster; cpu = process CPU time,"
 echo " which a loaded machine inflates less than wall time; load: $(cut -d' ' -f1-3 /proc/loadavg))"
 
+# Cost of the energy/finiteness guard at its default cadence (every 1000 steps) against no
+# guard until the end: Gear6, N=1000, active region off.
+if [ -z "${SKIP_GUARD:-}" ]; then
+  g0=(); g1=()
+  for _ in $(seq "$REPS"); do
+    g0+=("$(field "$("$BIN" gear6 1000 --steps "$(steps 200000)" --dt 1e-3 --active 0 --guard 0)" cpu_s)")
+    g1+=("$(field "$("$BIN" gear6 1000 --steps "$(steps 200000)" --dt 1e-3 --active 0 --guard 1000)" cpu_s)")
+  done
+  m0=$(median "${g0[@]}"); m1=$(median "${g1[@]}")
+  echo "guard every 1000 steps: cpu $m1 s vs $m0 s without: cost $(python3 -c "print('%+.2f%%' % (100*($m1/$m0-1)))")"
+fi
+
 # A sonic-vacuum pulse across N = 1e6 grains, end to end (Gear6, active region on, small
 # steps through the impact, then dt = 1e-2): wall time, steps, pulse speed.
 if [ -z "${SKIP_CROSS:-}" ]; then
