@@ -47,7 +47,29 @@ fn drive(app: App, opts: &TuiOptions) -> Result<Vec<RunEnd>, Failure> {
 /// Bare `grainline`: the scene picker. `hooks.sinks` makes each run's recording.
 pub fn picker(opts: &TuiOptions, hooks: Hooks) -> CliResult {
     need_terminal()?;
-    drive(App::picker(hooks, opts.theme), opts).map(|_| ())
+    let ends = drive(App::picker(hooks, opts.theme), opts)?;
+    for end in &ends {
+        eprintln!("{}", describe_end(end));
+    }
+    Ok(())
+}
+
+/// One line per finished run, printed after the terminal is restored (scripts read it).
+pub fn describe_end(end: &RunEnd) -> String {
+    let reason = match &end.reason {
+        crate::run::EndReason::Finished => "finished".to_string(),
+        crate::run::EndReason::Interrupted => "stopped".to_string(),
+        crate::run::EndReason::Unstable(why) => format!("unstable: {why}"),
+    };
+    let rate = if end.wall_s > 0.0 {
+        end.index as f64 / end.wall_s
+    } else {
+        0.0
+    };
+    format!(
+        "run {reason} at step {} (t = {}) after {:.3} s wall: {:.4e} steps/s",
+        end.index, end.t, end.wall_s, rate
+    )
 }
 
 /// `grainline run SCENE` in the TUI: starts at once; `sinks` is called for the first run and

@@ -108,9 +108,9 @@ impl LiveState {
             .filter(|v| !v.is_nan())
     }
 
-    /// The pulse grain, 1-based: the engine's number, else the fastest grain of the snapshot.
+    /// The pulse grain, 1-based: the engine's (0-based) `pulse_grain` + 1, else the fastest grain of the snapshot.
     pub fn pulse_grain(&self) -> Option<f64> {
-        self.live("pulse_grain").or_else(|| {
+        self.live("pulse_grain").map(|p| p + 1.0).or_else(|| {
             let v = &self.status.snapshot.velocities;
             let (i, _) = v
                 .iter()

@@ -186,7 +186,7 @@ impl Replay {
         let live: Vec<(&'static str, f64)> = match f {
             Frame::Chain(c) => {
                 let mut v = vec![
-                    ("pulse_grain", c.pulse_grain as f64 + 1.0),
+                    ("pulse_grain", c.pulse_grain as f64),
                     ("energy", c.energy),
                     ("max_velocity", c.max_velocity),
                 ];
