@@ -1,7 +1,8 @@
 #!/usr/bin/env bash
 # Bytes the TUI writes to the terminal per second while a run is live, at the default frame
 # rate, measured under tmux: the binary runs inside `script`, which logs every byte written
-# to the pty. Compared with what a 1 Mbit/s SSH link carries (125 000 bytes/s).
+# to the pty. Compared with what a 1 Mbit/s SSH link carries (125 000 bytes/s). Runs in a
+# scratch directory (its recordings are removed).
 # Usage: scripts/tui-bytes.sh [path/to/grainline] [seconds]   (GRAINLINE_FPS changes the rate)
 set -euo pipefail
 cd "$(dirname "$0")/.."
@@ -9,7 +10,10 @@ BIN=$(realpath "${1:-target/release/grainline}")
 SECS=${2:-10}
 TMP=$(mktemp -d)
 S="grainline-bytes-$$"
-trap 'tmux kill-session -t "$S" 2>/dev/null || true; rm -rf "$TMP"' EXIT
+# Closing the session hangs up the pane: the TUI stops its run, finishes its recording (in
+# the scratch directory) and exits.
+trap 'tmux kill-session -t "$S" 2>/dev/null || true; sleep 0.5; rm -rf "$TMP"' EXIT
+trap 'exit 130' INT TERM HUP
 keys() { tmux send-keys -t "$S" "$@"; }
 typed() { tmux send-keys -t "$S" -l "$1"; }
 wait_for() {
@@ -22,7 +26,7 @@ measure() { # name W H preset sets...
   local name=$1 w=$2 h=$3 preset=$4; shift 4
   tmux kill-session -t "$S" 2>/dev/null || true
   rm -f "$TMP/typescript"
-  tmux new-session -d -s "$S" -x "$w" -y "$h" "script -q -f -c '$BIN' '$TMP/typescript'; sleep 600"
+  tmux new-session -d -s "$S" -c "$TMP" -x "$w" -y "$h" "script -q -f -c '$BIN' '$TMP/typescript'; sleep 600"
   wait_for 'choose a scene'
   keys o; typed "$preset"; keys Enter; keys e
   for s in "$@"; do keys :; typed "$s"; keys Enter; done

@@ -1,16 +1,48 @@
 #!/usr/bin/env bash
 # End-to-end test of the TUI: drives the real binary inside tmux (send-keys / capture-pane).
 # Opens the picker, edits and starts a chain preset, watches the pulse position advance,
-# pauses, single-steps, changes a parameter (speed cap, then B̃ with a restart), quits, and
-# checks the terminal came back (alternate screen off, same stty settings) and that the
-# recording, if this build records, verifies.
+# pauses, single-steps, changes the speed cap and switches recording off and on mid-run,
+# restarts with a new B̃, runs a gas preset and changes its wall temperature and γ (an
+# invalid γ is refused with the CLI's message), quits, and checks that the terminal came back
+# (alternate screen off, same stty settings), that every recording verifies, that the gas
+# recording holds the changes as events, and that the replay view shows the chain
+# recording verified with its recording gap. Then: SIGTERM while running, and the tmux pane
+# closed under a running TUI (it must exit and finish its recording, not spin).
+# Runs in a scratch directory, so recordings land in its sessions/runs and are removed.
 # Usage: scripts/tui-e2e.sh [path/to/grainline]   (default target/release/grainline)
 set -euo pipefail
 cd "$(dirname "$0")/.."
 BIN=$(realpath "${1:-target/release/grainline}")
 TMP=$(mktemp -d)
 S="grainline-e2e-$$"
-trap 'tmux kill-session -t "$S" 2>/dev/null || true; rm -rf "$TMP"' EXIT
+RUNS="$TMP/work/sessions/runs"
+mkdir -p "$TMP/work"
+
+# Every exit path: stop the grainline processes of our panes (they finish their recordings),
+# then the tmux session, then the scratch directory.
+pane_procs() { # grainline processes running in session $1's pane
+  local pane
+  pane=$(tmux display -p -t "$1" '#{pane_pid}' 2>/dev/null) || return 0
+  pgrep -P "$pane" -x grainline 2>/dev/null || true
+}
+stop_session() {
+  local pids p
+  pids=$(pane_procs "$1")
+  for p in $pids; do kill -TERM "$p" 2>/dev/null || true; done
+  for p in $pids; do
+    for _ in $(seq 50); do kill -0 "$p" 2>/dev/null || break; sleep 0.1; done
+    kill -KILL "$p" 2>/dev/null || true
+  done
+  tmux kill-session -t "$1" 2>/dev/null || true
+}
+cleanup() {
+  stop_session "$S"
+  stop_session "$S-hup"
+  rm -rf "$TMP"
+}
+trap cleanup EXIT
+trap 'exit 130' INT TERM HUP
+
 fail() { echo "FAIL: $*"; echo "--- screen:"; tmux capture-pane -p -t "$S" || true; exit 1; }
 screen() { tmux capture-pane -p -t "$S"; }
 # wait_for REGEX [seconds]: until the screen matches.
@@ -21,14 +53,14 @@ wait_for() {
 }
 keys() { tmux send-keys -t "$S" "$@"; }
 typed() { tmux send-keys -t "$S" -l "$1"; }
+prompt() { keys :; typed "$1"; keys Enter; }
 field() { screen | sed -n "s/.*$1 *\([0-9][0-9.e+-]*\).*/\1/p" | head -1; }
 step_no() { screen | sed -n 's/.* step \([0-9]*\) .*/\1/p' | head -1; }
 passed=0
 ok() { echo "ok: $*"; passed=$((passed + 1)); }
 
-touch "$TMP/start"
 tmux new-session -d -s "$S" -x 80 -y 24 \
-  "cd '$PWD'; stty -a > '$TMP/stty.before'; '$BIN'; echo \"EXIT=\$?\"; stty -a > '$TMP/stty.after'; sleep 600"
+  "cd '$TMP/work'; stty -a > '$TMP/stty.before'; '$BIN'; echo \"EXIT=\$?\"; stty -a > '$TMP/stty.after'; sleep 600"
 
 wait_for 'choose a scene'
 [ "$(tmux display -p -t "$S" '#{alternate_on}')" = 1 ] || fail "the TUI is not on the alternate screen"
@@ -38,12 +70,12 @@ ok "picker opens on the alternate screen"
 keys o; typed chain-sonic-b1e-5; keys Enter
 wait_for '▸ chain-sonic-b1e-5'
 keys e; wait_for 'parameters · chain-sonic-b1e-5'
-keys :; typed chain.grains=1; keys Enter
+prompt chain.grains=1
 wait_for 'expected a whole number ≥ 2'
 ok "the form rejects chain.grains=1 with the CLI's message"
-keys :; typed chain.grains=1000; keys Enter
-keys :; typed run.t_end=2000; keys Enter
-keys :; typed integrator.active_region=false; keys Enter
+prompt chain.grains=1000
+prompt run.t_end=2000
+prompt integrator.active_region=false
 wait_for 'scene is valid'
 keys r
 wait_for 'chain-sonic-b1e-5 ▶ running' 20
@@ -60,23 +92,43 @@ sleep 0.5; s1=$(step_no); sleep 0.5; s2=$(step_no)
 [ "$s1" = "$s2" ] || fail "paused run moved ($s1 -> $s2)"
 keys s; sleep 0.5; s3=$(step_no)
 [ "$s3" = $((s2 + 1)) ] || fail "single step went $s2 -> $s3"
-ok "paused, then one step ($s2 -> $s3)"
+keys Right; sleep 0.5; s4=$(step_no)
+[ "$s4" = $((s3 + 1)) ] || fail "→ step went $s3 -> $s4"
+ok "paused, then one step with s and one with → ($s2 -> $s3 -> $s4)"
 
 keys -; wait_for 'speed cap +1e6/s'
 keys Space; wait_for '▶ running'
 ok "speed cap changed while running"
 
+keys R; wait_for '○ rec off'
+sleep 1; keys R; wait_for '● rec'
+ok "recording switched off and on mid-run"
+
 # Change B̃ in the form and restart: a new run (the step count starts again).
 keys e; wait_for 'parameters ·'
-keys :; typed chain.b=4; keys Enter; wait_for 'scene is valid'
+prompt chain.b=4; wait_for 'scene is valid'
 keys r; sleep 0.5
 wait_for '▶ running'
-s4=$(step_no)
+s5=$(step_no)
 screen | grep -q 'BCA speed' || fail "no BCA readout after restart"
-ok "restarted with B̃ = 4 (step $s4)"
+ok "restarted with B̃ = 4 (step $s5)"
 
 keys '?'; wait_for 'one step / 100 steps'; keys Escape
 ok "help overlay"
+
+# Back to the picker, over to the gas group, run the model-M preset for long enough.
+keys Escape; wait_for 'choose a scene'
+keys Tab; wait_for '▸ gas-'
+keys o; typed gas-m-3-6; keys Enter; wait_for '▸ gas-m-3-6'
+keys e; wait_for 'parameters · gas-m-3-6'
+prompt run.t_end=1e7; wait_for 'scene is valid'
+keys r; wait_for 'gas-m-3-6 ▶ running' 20
+keys ']'; wait_for 'changed: walls T_left = 3.3, T_right = 6'
+wait_for 'T_left \| T_right +3.3 \| 6'
+prompt gamma=5; wait_for 'model M'
+screen | grep -q 'γ  *1e-4' || fail "a refused γ changed the readout"
+prompt gamma=2e-4; wait_for 'changed: γ = 0.0002'
+ok "gas: wall temperature and γ changed mid-run; γ = 5 refused with the CLI's message"
 
 keys q
 wait_for '^EXIT=0' 20
@@ -85,22 +137,59 @@ sleep 0.3
 cmp -s "$TMP/stty.before" "$TMP/stty.after" || { diff "$TMP/stty.before" "$TMP/stty.after"; fail "stty settings changed"; }
 ok "quit: exit 0, alternate screen left, tty modes restored"
 
+mapfile -t recs < <(find "$RUNS" -name '*.mcap' 2>/dev/null | sort)
+[ ${#recs[@]} -eq 3 ] || fail "expected 3 recordings (chain, chain restarted, gas) in $RUNS, found ${#recs[@]}"
+for r in "${recs[@]}"; do "$BIN" verify "$r" >/dev/null || fail "recording $r does not verify"; done
+ok "${#recs[@]} recordings verify"
+
+gas=$(printf '%s\n' "${recs[@]}" | grep gas-m-3-6) || fail "no gas recording"
+"$BIN" inspect "$gas" >"$TMP/inspect.txt"
+grep -q 'steer .*walls T_left = 3.3, T_right = 6' "$TMP/inspect.txt" &&
+  grep -q 'steer .*γ = 0.0002' "$TMP/inspect.txt" &&
+  ! grep -q 'γ = 5' "$TMP/inspect.txt" || { cat "$TMP/inspect.txt"; fail "the gas recording lacks the changes"; }
+ok "the gas recording holds both changes as steer events (and not the refused one)"
+
+# Replay the first chain recording: verified, with the stretch where recording was off.
+chain=$(printf '%s\n' "${recs[@]}" | grep chain-sonic | head -1)
+tmux respawn-pane -k -t "$S" "cd '$TMP/work'; '$BIN' replay '$chain'; echo \"EXIT=\$?\"; sleep 600"
+wait_for 'replay chain-sonic-b1e-5' 30
+wait_for 'all [0-9]+ frames verified' 60
+keys End; wait_for 'recording off \(steps'
+keys Home; wait_for 'frame 1/'
+prompt 100; wait_for 'step 100 '
+keys l; wait_for 'step 101 '
+keys h; keys h; wait_for 'step 99 '
+keys q; wait_for '^EXIT=0' 10
+ok "replay: verified, the recording gap shown, jump and ±1 frame work"
+
 # SIGTERM while running: terminal restored, recording finished.
 tmux respawn-pane -k -t "$S" \
-  "cd '$PWD'; '$BIN'; echo \"EXIT=\$?\"; stty -a > '$TMP/stty.after2'; sleep 600"
+  "cd '$TMP/work'; '$BIN'; echo \"EXIT=\$?\"; stty -a > '$TMP/stty.after2'; sleep 600"
 wait_for 'choose a scene'; keys Enter; wait_for '▶ running|■ finished' 20
-pid=$(pgrep -P "$(tmux display -p -t "$S" '#{pane_pid}')" -x grainline) || fail "no grainline process"
+pid=$(pane_procs "$S")
+[ -n "$pid" ] || fail "no grainline process"
 kill -TERM "$pid"
 wait_for '^EXIT=' 20
 [ "$(tmux display -p -t "$S" '#{alternate_on}')" = 0 ] || fail "SIGTERM left the alternate screen on"
 grep -q ' icanon' "$TMP/stty.after2" && grep -q ' echo ' "$TMP/stty.after2" || fail "SIGTERM left the tty raw"
 ok "SIGTERM: terminal restored"
 
-mapfile -t recs < <(find sessions/runs -name '*.mcap' -newer "$TMP/start" 2>/dev/null)
-if [ ${#recs[@]} -eq 0 ]; then
-  echo "skip: this build wrote no recording under sessions/runs (no MCAP sink yet)"
-elif "$BIN" verify --help >/dev/null 2>&1; then
-  for r in "${recs[@]}"; do "$BIN" verify "$r" >/dev/null || fail "recording $r does not verify"; done
-  ok "${#recs[@]} recording(s) verify"
+# The pane closes under a running TUI (an SSH link or tmux pane gone): it exits at once and
+# its recording is finished (crossterm alone would spin on the dead tty forever).
+H="$S-hup"
+tmux new-session -d -s "$H" -x 80 -y 24 \
+  "cd '$TMP/work'; '$BIN' run gas-m-3-6 --set run.t_end=1e7 --record '$TMP/hup.mcap'; sleep 600"
+for _ in $(seq 100); do tmux capture-pane -p -t "$H" | grep -q '▶ running' && break; sleep 0.1; done
+pid=$(pane_procs "$H")
+[ -n "$pid" ] || fail "no grainline process in the second session"
+tmux kill-session -t "$H"
+for _ in $(seq 50); do kill -0 "$pid" 2>/dev/null || break; sleep 0.1; done
+if kill -0 "$pid" 2>/dev/null; then
+  kill -KILL "$pid"
+  fail "grainline still running 5 s after its terminal went away"
 fi
+"$BIN" inspect "$TMP/hup.mcap" | grep -q 'state *finished' || fail "the recording was not finished on hangup"
+"$BIN" verify "$TMP/hup.mcap" >/dev/null || fail "the recording made before the hangup does not verify"
+ok "terminal gone: exits, recording finished and verified"
+
 echo "$passed passed, 0 failed"

@@ -30,6 +30,10 @@ use clap::{Parser, Subcommand};
 pub struct Cli {
     #[command(subcommand)]
     pub command: Option<Command>,
+    /// The TUI draws at most this many frames per second (default 15; 0.5 to 120). Also
+    /// `GRAINLINE_FPS`; the flag wins.
+    #[arg(long, global = true, value_name = "FPS", value_parser = tui::parse_fps)]
+    pub fps: Option<f64>,
 }
 
 pub const EXIT_CODES: &str =

@@ -5,6 +5,7 @@ use grainline::cli::{self, Cli, Command};
 
 fn main() {
     let cli = Cli::parse();
+    cli::tui::set_fps_flag(cli.fps);
     let result = match &cli.command {
         Some(Command::Run(a)) => cli::run::main(a),
         Some(Command::Scenes(a)) => cli::scenes::main(a),

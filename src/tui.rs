@@ -15,6 +15,7 @@ pub mod series;
 pub mod steer;
 pub mod term;
 pub mod theme;
+pub mod tty;
 pub mod view;
 
 pub use app::{App, Hooks, Mode, OpenRecording};

@@ -212,6 +212,20 @@ fn gas_steering_is_recorded_and_restart_makes_a_new_recording() {
             .as_ref()
             .is_some_and(|(m, err)| *err && m.contains("cannot change mid-run"))
     );
+    // Out of range for model M: refused with the message `--set` gives, nothing sent.
+    key(&mut app, KeyCode::Char(':'));
+    typed(&mut app, "gamma=5");
+    let msg = app.message.clone().expect("a message");
+    assert!(msg.1, "an error: {msg:?}");
+    let cli = scene::load("gas-m-3-6", &["effects.dissipation.gamma=5".into()])
+        .err()
+        .expect("the CLI refuses it too")
+        .to_string();
+    assert!(
+        msg.0.contains(cli.rsplit(": ").next().unwrap()),
+        "{} vs {cli}",
+        msg.0
+    );
     let first = sinks.lock().unwrap()[0].clone();
     wait(&mut app, "three steers recorded", |_| {
         first.lock().unwrap().steers.len() == 3
@@ -223,7 +237,8 @@ fn gas_steering_is_recorded_and_restart_makes_a_new_recording() {
         .iter()
         .map(|s| s.2.clone())
         .collect();
-    let t_left = 3.0 * 1.1;
+    // Scaled by 1.1 and kept to 6 significant digits (not 3.3000000000000003).
+    let t_left = 3.3;
     assert_eq!(
         steers,
         vec![
@@ -244,6 +259,21 @@ fn gas_steering_is_recorded_and_restart_makes_a_new_recording() {
     });
     key(&mut app, KeyCode::Char('r'));
     assert_eq!(app.ends.len(), 1, "restart ends the first run");
+    // The restart starts from the parameters as they were changed.
+    let g = app
+        .live
+        .as_ref()
+        .unwrap()
+        .state
+        .loaded
+        .scene
+        .gas()
+        .unwrap()
+        .gas
+        .clone();
+    let w = g.walls.unwrap();
+    assert_eq!((w.t_left, w.t_right), (3.3, 7.0));
+    assert_eq!(g.dissipation.unwrap().gamma, 2e-4);
     assert!(first.lock().unwrap().end.is_some());
     wait(&mut app, "the second run", |a| index(a) > 0);
     assert_eq!(

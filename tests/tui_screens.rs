@@ -3,9 +3,10 @@
 //! tests/snapshots/; `UPDATE_SNAPSHOTS=1 cargo test --test tui_screens` rewrites them.
 
 use crossterm::event::{KeyCode, KeyEvent};
-use grainline::run::{ChainFrame, Frame, GasEventKind, GasFrame, Snapshot, Status};
+use grainline::run::{ChainFrame, Frame, GasEventKind, GasFrame, Snapshot, Status, Steer};
 use grainline::scene;
 use grainline::tui::{App, Hooks, LiveRun, LiveState, MemorySource, Mode, Theme, meta_for};
+use ratatui::style::Color;
 use ratatui::{Terminal, backend::TestBackend};
 
 fn render(app: &App, w: u16, h: u16) -> String {
@@ -310,4 +311,139 @@ fn too_small_terminal_says_so() {
     let app = App::picker(Hooks::default(), Theme::plain());
     let s = render(&app, 30, 8);
     assert!(s.contains("needs at least 40x10"), "{s}");
+}
+
+/// A gas recording with a wall change, a γ change and a stretch recorded with recording off.
+fn gas_source_with_changes() -> MemorySource {
+    let loaded = preset("gas-m-3-6");
+    let frames = (1..=300u64)
+        .filter(|i| !(121..=180).contains(i))
+        .map(|i| {
+            let t = i as f64;
+            Frame::Gas(GasFrame {
+                event: i,
+                t,
+                kind: GasEventKind::Collision,
+                grain: 0,
+                e_inj_left: 3.0 * t,
+                e_abs_left: 2.9 * t,
+                e_inj_right: 6.0 * t,
+                e_abs_right: 6.05 * t + 3.0 * (0.1 * t).sin(),
+                e_dis: 0.05 * t,
+                digest: i,
+            })
+        })
+        .collect();
+    let mut snapshots = std::collections::BTreeMap::new();
+    snapshots.insert(
+        238,
+        Snapshot {
+            profile: (0..20).map(|b| 3.3 + 3.7 * b as f64 / 19.0).collect(),
+            extent: 1000.0,
+            ..Snapshot::default()
+        },
+    );
+    MemorySource {
+        meta: meta_for(&loaded.scene),
+        frames,
+        snapshots,
+        verified: Some(vec![true; 240]),
+        steers: vec![
+            (
+                50,
+                50.0,
+                Steer::WallTemperatures {
+                    t_left: 3.3,
+                    t_right: 6.0,
+                },
+            ),
+            (200, 200.0, Steer::Gamma(2e-4)),
+            (
+                260,
+                260.0,
+                Steer::WallTemperatures {
+                    t_left: 3.3,
+                    t_right: 7.0,
+                },
+            ),
+        ],
+    }
+}
+
+#[test]
+fn gas_replay_shows_changes_and_the_recording_gap() {
+    let mut app = App::replay(
+        Box::new(gas_source_with_changes()),
+        Hooks::default(),
+        Theme::plain(),
+    )
+    .unwrap();
+    key(&mut app, KeyCode::Char(':'));
+    for c in "t=100".chars() {
+        key(&mut app, KeyCode::Char(c));
+    }
+    key(&mut app, KeyCode::Enter);
+    let r = app.replay.as_ref().unwrap();
+    assert_eq!(
+        r.view.walls,
+        Some((3.3, 6.0)),
+        "the change at t = 50 applies"
+    );
+    assert_eq!(r.view.gamma, Some(1e-4), "the γ change at t = 200 not yet");
+    assert_eq!(r.view.changes.len(), 1);
+    // Into the stretch with no frames: the next frame recorded is step 181.
+    key(&mut app, KeyCode::Char(':'));
+    for c in "150".chars() {
+        key(&mut app, KeyCode::Char(c));
+    }
+    key(&mut app, KeyCode::Enter);
+    let r = app.replay.as_ref().unwrap();
+    assert_eq!(r.source.frame(r.pos).index(), 181);
+    assert!(
+        r.view
+            .changes
+            .last()
+            .is_some_and(|c| c.contains("recording off (steps 121…180 missing)")),
+        "{:?}",
+        r.view.changes
+    );
+    // Frame 240 of 240 shown = step 300: all three changes, walls 3.3 | 7, γ 2e-4.
+    key(&mut app, KeyCode::End);
+    let r = app.replay.as_ref().unwrap();
+    assert_eq!(r.view.walls, Some((3.3, 7.0)));
+    assert_eq!(r.view.gamma, Some(2e-4));
+    assert_eq!(r.view.changes.len(), 4);
+    // The snapshot frame: one before the end.
+    key(&mut app, KeyCode::Left);
+    both("replay_gas", &app);
+}
+
+#[test]
+fn no_color_means_no_colour_anywhere() {
+    let colours = |app: &App| {
+        let mut term = Terminal::new(TestBackend::new(80, 24)).unwrap();
+        term.draw(|f| f.render_widget(app, f.area())).unwrap();
+        let buf = term.backend().buffer().clone();
+        buf.content()
+            .iter()
+            .filter(|c| c.fg != Color::Reset || c.bg != Color::Reset)
+            .count()
+    };
+    for theme in [Theme::plain(), Theme { color: true }] {
+        let mut app = live_app(gas_state());
+        app.theme = theme;
+        let n = colours(&app);
+        let mut picker = App::picker(Hooks::default(), theme);
+        key(&mut picker, KeyCode::Char('?'));
+        let m = colours(&picker);
+        if theme.color {
+            assert!(n > 0 && m > 0, "colour theme draws in colour");
+        } else {
+            assert_eq!(
+                (n, m),
+                (0, 0),
+                "NO_COLOR: no foreground or background colour"
+            );
+        }
+    }
 }

@@ -82,6 +82,16 @@ impl FrameSource for McapSource {
         let step = self.frames.get(i)?.index();
         Some(v.mismatch.is_none_or(|m| step < m))
     }
+    fn first_mismatch(&self) -> Option<usize> {
+        let step = self.verdict.lock().expect("verdict lock").mismatch?;
+        Some(self.frames.partition_point(|f| f.index() < step))
+    }
+    fn verifying(&self) -> bool {
+        !self.verdict.lock().expect("verdict lock").done
+    }
+    fn verify_error(&self) -> Option<String> {
+        self.verdict.lock().expect("verdict lock").error.clone()
+    }
     fn steers(&self) -> Vec<(u64, f64, Steer)> {
         self.rec
             .steers

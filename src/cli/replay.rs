@@ -24,6 +24,8 @@ pub struct ReplayArgs {
 
 pub fn main(args: &ReplayArgs) -> CliResult {
     if !args.headless {
+        // Every frame is decoded before the TUI opens: say why a large file takes a moment.
+        eprintln!("reading {}…", args.file.display());
         let source = super::mcap_source::McapSource::open(&args.file)
             .map_err(|e| Failure::Input(anyhow::anyhow!("{}: {e}", args.file.display())))?;
         return super::tui::replay(Box::new(source), &super::tui::TuiOptions::default());

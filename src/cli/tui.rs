@@ -6,29 +6,59 @@ use crate::run::RunEnd;
 use crate::scene::Loaded;
 use crate::tui::{self, App, FrameSource, Hooks, SinkFactory, Theme};
 use std::io::IsTerminal;
+use std::sync::OnceLock;
 
 /// How the TUI draws: frame-rate cap and colours.
-#[derive(Clone, Copy, Debug)]
+#[derive(Clone, Debug)]
 pub struct TuiOptions {
-    /// Frames drawn per second at most (default 15; `GRAINLINE_FPS` overrides the default).
+    /// Frames drawn per second at most: `--fps`, else `GRAINLINE_FPS`, else 15.
     pub fps: f64,
     pub theme: Theme,
+    /// A `GRAINLINE_FPS` that is not a valid rate (reported when the TUI would start).
+    pub fps_error: Option<String>,
+}
+
+static FPS_FLAG: OnceLock<Option<f64>> = OnceLock::new();
+
+/// The global `--fps` flag, set once by `main`.
+pub fn set_fps_flag(fps: Option<f64>) {
+    let _ = FPS_FLAG.set(fps);
+}
+
+/// `--fps` / `GRAINLINE_FPS`: frames per second, 0.5 to 120.
+pub fn parse_fps(text: &str) -> Result<f64, String> {
+    match text.trim().parse::<f64>() {
+        Ok(f) if (0.5..=120.0).contains(&f) => Ok(f),
+        _ => Err(format!(
+            "`{text}`: expected frames per second, a number from 0.5 to 120"
+        )),
+    }
 }
 
 impl Default for TuiOptions {
     fn default() -> Self {
-        let fps = std::env::var("GRAINLINE_FPS")
-            .ok()
-            .and_then(|v| v.parse().ok())
-            .filter(|f: &f64| *f > 0.0);
+        let (mut fps, mut fps_error) = (tui::DEFAULT_FPS, None);
+        if let Some(Some(f)) = FPS_FLAG.get() {
+            fps = *f;
+        } else if let Ok(v) = std::env::var("GRAINLINE_FPS") {
+            match parse_fps(&v) {
+                Ok(f) => fps = f,
+                Err(e) => fps_error = Some(format!("GRAINLINE_FPS={e}")),
+            }
+        }
         TuiOptions {
-            fps: fps.unwrap_or(tui::DEFAULT_FPS),
+            fps,
             theme: Theme::from_env(),
+            fps_error,
         }
     }
 }
 
-fn need_terminal() -> CliResult {
+/// Before anything starts: a terminal to draw on and a valid frame rate.
+fn need_terminal(opts: &TuiOptions) -> CliResult {
+    if let Some(e) = &opts.fps_error {
+        return Err(Failure::Input(anyhow::anyhow!("{e}")));
+    }
     if std::io::stdout().is_terminal() && std::io::stdin().is_terminal() {
         Ok(())
     } else {
@@ -46,8 +76,10 @@ fn drive(app: App, opts: &TuiOptions) -> Result<Vec<RunEnd>, Failure> {
 
 /// Bare `grainline`: the scene picker. `hooks.sinks` makes each run's recording.
 pub fn picker(opts: &TuiOptions, hooks: Hooks) -> CliResult {
-    need_terminal()?;
-    let ends = drive(App::picker(hooks, opts.theme), opts)?;
+    need_terminal(opts)?;
+    let mut app = App::picker(hooks, opts.theme);
+    app.picker.add_dir(std::path::Path::new("sessions"));
+    let ends = drive(app, opts)?;
     for end in &ends {
         eprintln!("{}", describe_end(end));
     }
@@ -75,7 +107,7 @@ pub fn describe_end(end: &RunEnd) -> String {
 /// `grainline run SCENE` in the TUI: starts at once; `sinks` is called for the first run and
 /// for every restart (one recording each). Returns how each run ended, last one last.
 pub fn live(loaded: Loaded, sinks: SinkFactory, opts: &TuiOptions) -> Result<Vec<RunEnd>, Failure> {
-    need_terminal()?;
+    need_terminal(opts)?;
     let hooks = Hooks {
         sinks,
         ..Hooks::default()
@@ -87,7 +119,7 @@ pub fn live(loaded: Loaded, sinks: SinkFactory, opts: &TuiOptions) -> Result<Vec
 
 /// `grainline replay FILE.mcap`: plays a recording opened by the reader.
 pub fn replay(source: Box<dyn FrameSource>, opts: &TuiOptions) -> CliResult {
-    need_terminal()?;
+    need_terminal(opts)?;
     let app = App::replay(source, Hooks::default(), opts.theme)
         .map_err(|e| Failure::Input(anyhow::anyhow!("{e}")))?;
     drive(app, opts).map(|_| ())

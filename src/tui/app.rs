@@ -269,23 +269,36 @@ impl App {
     }
 
     fn live_key(&mut self, key: KeyEvent) {
+        let ended = self.not_steerable();
         let Some(run) = &mut self.live else {
             return self.go_back();
         };
         let paused = run.state.status.paused;
         match key.code {
+            KeyCode::Char(' ')
+            | KeyCode::Char('p')
+            | KeyCode::Char('s')
+            | KeyCode::Char('S')
+            | KeyCode::Right
+            | KeyCode::Char('l')
+                if ended.is_some() =>
+            {
+                self.say(ended.unwrap_or_default(), true)
+            }
             KeyCode::Char(' ') | KeyCode::Char('p') => run.send(if paused {
                 Command::Resume
             } else {
                 Command::Pause
             }),
-            KeyCode::Char('s') => run.send(Command::Step(1)),
+            KeyCode::Char('s') | KeyCode::Right | KeyCode::Char('l') => run.send(Command::Step(1)),
             KeyCode::Char('S') => run.send(Command::Step(100)),
-            KeyCode::Char('+') | KeyCode::Char('=') => self.set_rate(1),
-            KeyCode::Char('-') => self.set_rate(-1),
-            KeyCode::Char('[') => self.scale_wall(0, 0.9),
+            KeyCode::Char('+') | KeyCode::Char('=') | KeyCode::Up | KeyCode::Char('k') => {
+                self.set_rate(1)
+            }
+            KeyCode::Char('-') | KeyCode::Down | KeyCode::Char('j') => self.set_rate(-1),
+            KeyCode::Char('[') => self.scale_wall(0, 1.0 / 1.1),
             KeyCode::Char(']') => self.scale_wall(0, 1.1),
-            KeyCode::Char('{') => self.scale_wall(1, 0.9),
+            KeyCode::Char('{') => self.scale_wall(1, 1.0 / 1.1),
             KeyCode::Char('}') => self.scale_wall(1, 1.1),
             KeyCode::Char('g') => self.scale_gamma(0.5),
             KeyCode::Char('G') => self.scale_gamma(2.0),
@@ -295,11 +308,7 @@ impl App {
                     text: String::new(),
                 })
             }
-            KeyCode::Char('R') => {
-                let on = !run.state.status.recording;
-                run.send(Command::Record(on));
-                self.say(if on { "recording on" } else { "recording off" }, false);
-            }
+            KeyCode::Char('R') => self.toggle_recording(),
             KeyCode::Char('r') => {
                 let loaded = run.state.loaded.clone();
                 if let Err(e) = self.start(loaded) {

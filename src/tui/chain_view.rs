@@ -91,18 +91,25 @@ pub fn strip_view(buf: &mut Buffer, area: Rect, velocities: &[f64], pulse: Optio
     };
     columns::draw(buf, bars, &cols, vmax, t.bars(), hl.map(|h| (h, t.pulse())));
     let axis_y = inner.y + inner.height - 1;
+    // The pulse's label wins over the end labels it would overlap.
+    let label = hl.map(|h| {
+        let text = format!("▲{}", num(pulse.unwrap_or(0.0)));
+        let w = text.chars().count() as u16;
+        let x = (inner.x + (h * cell_w) as u16).min(inner.x + inner.width.saturating_sub(w));
+        (x, w, text)
+    });
+    let (lo, hi) = label
+        .as_ref()
+        .map_or((u16::MAX, 0), |(x, w, _)| (*x, *x + *w));
     let right = format!("{n}");
-    buf.set_string(inner.x, axis_y, "1", t.dim());
-    buf.set_string(
-        inner.x + inner.width.saturating_sub(right.len() as u16),
-        axis_y,
-        &right,
-        t.dim(),
-    );
-    if let Some(h) = hl {
-        let x = inner.x + (h * cell_w) as u16;
-        let label = format!("▲{}", num(pulse.unwrap_or(0.0)));
-        let x = x.min(inner.x + inner.width.saturating_sub(label.chars().count() as u16));
-        buf.set_string(x, axis_y, &label, t.pulse());
+    let rx = inner.x + inner.width.saturating_sub(right.len() as u16);
+    if lo > inner.x + 1 {
+        buf.set_string(inner.x, axis_y, "1", t.dim());
+    }
+    if hi < rx {
+        buf.set_string(rx, axis_y, &right, t.dim());
+    }
+    if let Some((x, _, text)) = label {
+        buf.set_string(x, axis_y, &text, t.pulse());
     }
 }

@@ -37,17 +37,17 @@ pub const FORM: Keys = &[
 
 pub const LIVE: Keys = &[
     ("Space / p", "pause / resume"),
-    ("s / S", "one step / 100 steps (pauses)"),
-    ("+ / -", "faster / slower (steps per second cap)"),
-    ("[ ]", "gas: left wall temperature −10% / +10%"),
-    ("{ }", "gas: right wall temperature −10% / +10%"),
+    ("s → l / S", "one step / 100 steps (pauses)"),
+    ("+ ↑ k / - ↓ j", "faster / slower (steps per second cap)"),
+    ("[ ]", "gas: left wall temperature ÷1.1 / ×1.1"),
+    ("{ }", "gas: right wall temperature ÷1.1 / ×1.1"),
     ("g / G", "gas: damping γ ÷2 / ×2"),
     (
         ":",
         "type a change: t_left=4, t_right=6, gamma=1e-3, rate=1000",
     ),
     ("R", "recording on / off"),
-    ("r", "restart with the same parameters"),
+    ("r", "restart (with the changes made so far)"),
     ("e", "edit parameters, then r restarts"),
     ("Esc", "stop and go back to the picker"),
 ];

@@ -280,6 +280,11 @@ impl LiveRun {
                     s.describe()
                 ));
             }
+            Command::Record(on) => self.state.changes.push(format!(
+                "t = {}: recording {}",
+                super::series::num(self.state.status.t),
+                if *on { "on" } else { "off" }
+            )),
             _ => {}
         }
         // A finished run has dropped its receiver; nothing to tell it.

@@ -1,4 +1,5 @@
-//! The scene picker: built-in presets (every `sessions/*.toml`) and opened files, grouped
+//! The scene picker: built-in presets (every `sessions/*.toml` at build time), scene files
+//! in the working directory's `sessions/` that differ from them, and opened files, grouped
 //! chain / gas, with a preview of the selected scene's parameters.
 
 use super::theme::Theme;
@@ -38,6 +39,32 @@ impl Picker {
             .position(|e| e.name == presets::DEFAULT_CHAIN);
         p.selected = default.or(p.order().first().copied()).unwrap_or(0);
         p
+    }
+
+    /// Scene files in `dir` (the working directory's `sessions/`) that are not a built-in
+    /// preset as compiled in: new or edited scenes show beside the presets. Returns how many.
+    pub fn add_dir(&mut self, dir: &std::path::Path) -> usize {
+        let Ok(read) = std::fs::read_dir(dir) else {
+            return 0;
+        };
+        let mut paths: Vec<_> = read
+            .filter_map(|e| e.ok().map(|e| e.path()))
+            .filter(|p| p.extension().is_some_and(|x| x == "toml"))
+            .collect();
+        paths.sort();
+        let mut added = 0;
+        for path in paths {
+            let text = std::fs::read_to_string(&path).unwrap_or_default();
+            let stem = path.file_stem().and_then(|s| s.to_str()).unwrap_or("");
+            if presets::find(stem).is_some_and(|p| p.name == stem && p.text == text) {
+                continue;
+            }
+            let shown = path.display().to_string();
+            let loaded = scene::load(&shown, &[]).map_err(|e| e.to_string());
+            self.push(shown, loaded);
+            added += 1;
+        }
+        added
     }
 
     fn push(&mut self, name: String, loaded: Result<Loaded, String>) -> usize {

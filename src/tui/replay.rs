@@ -25,6 +25,37 @@ pub trait FrameSource {
     fn first_mismatch(&self) -> Option<usize> {
         (0..self.len()).find(|&i| self.verified(i) == Some(false))
     }
+    /// A re-simulation is checking the frames right now.
+    fn verifying(&self) -> bool {
+        false
+    }
+    /// Verification could not be carried out (why).
+    fn verify_error(&self) -> Option<String> {
+        None
+    }
+}
+
+/// A stretch with no frames: recording was switched off (after frame `from`, before `to`).
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct Gap {
+    pub from: (u64, f64),
+    pub to: (u64, f64),
+}
+
+/// Where consecutive frames are further apart than the recording's stride.
+pub fn gaps(source: &dyn FrameSource) -> Vec<Gap> {
+    let every = source.meta().every.max(1);
+    let mut out = Vec::new();
+    for i in 1..source.len() {
+        let (a, b) = (source.frame(i - 1), source.frame(i));
+        if b.index() > a.index() + every {
+            out.push(Gap {
+                from: (a.index(), a.time()),
+                to: (b.index(), b.time()),
+            });
+        }
+    }
+    out
 }
 
 /// Frames held in memory (tests; a finished run's `MemorySink`).
@@ -71,7 +102,8 @@ pub struct Replay {
     pub view: LiveState,
     shown: Option<usize>,
     first_energy: Option<f64>,
-    pub first_mismatch: Option<usize>,
+    /// Stretches where recording was off.
+    pub gaps: Vec<Gap>,
 }
 
 impl Replay {
@@ -86,7 +118,7 @@ impl Replay {
             },
             _ => None,
         };
-        let first_mismatch = source.first_mismatch();
+        let gaps = gaps(&*source);
         let mut r = Replay {
             source,
             pos: 0,
@@ -96,7 +128,7 @@ impl Replay {
             view: LiveState::new(loaded),
             shown: None,
             first_energy,
-            first_mismatch,
+            gaps,
         };
         r.refresh();
         Ok(r)
@@ -161,13 +193,38 @@ impl Replay {
         self.shown = Some(self.pos);
         let mut view = LiveState::new(self.view.loaded.clone());
         view.replay = true;
-        view.changes = self
-            .source
-            .steers()
-            .iter()
-            .filter(|(i, _, _)| *i <= self.source.frame(self.pos).index())
-            .map(|(_, t, s)| format!("t = {}: {}", super::series::num(*t), s.describe()))
-            .collect();
+        // Parameters and recording gaps up to the frame shown, in the order they happened.
+        let now = self.source.frame(self.pos).index();
+        let mut changes: Vec<(u64, String)> = Vec::new();
+        for (i, t, s) in self.source.steers() {
+            if i > now {
+                continue;
+            }
+            match &s {
+                Steer::WallTemperatures { t_left, t_right } => {
+                    view.walls = Some((*t_left, *t_right))
+                }
+                Steer::Gamma(g) => view.gamma = Some(*g),
+            }
+            changes.push((
+                i,
+                format!("t = {}: {}", super::series::num(t), s.describe()),
+            ));
+        }
+        for g in self.gaps.iter().filter(|g| g.from.0 < now) {
+            changes.push((
+                g.from.0,
+                format!(
+                    "t = {} … {}: recording off (steps {}…{} missing)",
+                    super::series::num(g.from.1),
+                    super::series::num(g.to.1),
+                    g.from.0 + 1,
+                    g.to.0 - 1
+                ),
+            ));
+        }
+        changes.sort_by_key(|c| c.0);
+        view.changes = changes.into_iter().map(|c| c.1).collect();
         let k = SAMPLES.min(self.pos + 1);
         for j in 0..k {
             let i = if k == 1 {

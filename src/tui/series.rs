@@ -109,7 +109,14 @@ pub fn bars(values: &[f64]) -> Bars {
         };
     }
     let base = if lo >= 0.0 { 0.0 } else { lo };
+    // Rounding noise on a constant series is no signal: a span below 1e-9 of the values
+    // draws flat instead of stretching the noise over the full height.
     let span = hi - base;
+    let span = if span <= 1e-9 * hi.abs().max(base.abs()) {
+        0.0
+    } else {
+        span
+    };
     let data = values
         .iter()
         .map(|v| {
@@ -182,6 +189,12 @@ mod tests {
         let p = bars(&[0.5, 1.0]);
         assert_eq!(p.data, vec![500, 1000]);
         assert_eq!(range_label(&p), "[0 … 1]");
+    }
+
+    #[test]
+    fn a_constant_signed_series_with_rounding_noise_draws_flat() {
+        let b = bars(&[-0.05, -0.05 + 1e-17, -0.05 - 1e-17, -0.05]);
+        assert!(b.data.iter().all(|d| *d == SCALE / 2), "{:?}", b.data);
     }
 
     #[test]

@@ -1,11 +1,41 @@
-//! Steering a live run from keys and the `:` prompt: speed caps, wall temperatures and γ,
-//! checked against what the scene has before a Command is sent.
+//! Steering a live run from keys and the `:` prompt: speed caps, wall temperatures and γ.
+//! A change is checked the way `--set` would check it (the scene rebuilt with it, so the
+//! messages are the CLI's) before a Command is sent; the run's scene then carries it, so a
+//! restart or the form starts from the parameters as they are now.
 
 use super::app::App;
 use super::live::RATES;
 use crate::run::{Command, Steer};
+use crate::scene;
+
+/// Three scalings by 1.1 should read 3.993, not 3.9930000000000003: keep 6 significant digits.
+pub fn tidy(x: f64) -> f64 {
+    format!("{x:.5e}").parse().unwrap_or(x)
+}
+
+/// The scene keys a change sets, as `--set` assignments.
+fn assignments(s: &Steer) -> Vec<String> {
+    match s {
+        Steer::WallTemperatures { t_left, t_right } => vec![
+            format!("effects.walls.t_left={t_left}"),
+            format!("effects.walls.t_right={t_right}"),
+        ],
+        Steer::Gamma(g) => vec![format!("effects.dissipation.gamma={g}")],
+    }
+}
 
 impl App {
+    /// `None` while a run can be steered; otherwise why not.
+    pub(super) fn not_steerable(&self) -> Option<&'static str> {
+        match &self.live {
+            None => Some("no run to change"),
+            Some(r) if r.state.status.end.is_some() || r.crashed.is_some() => {
+                Some("the run has ended: r restarts it, e edits its parameters")
+            }
+            Some(_) => None,
+        }
+    }
+
     pub(super) fn set_rate(&mut self, dir: isize) {
         let Some(run) = &mut self.live else { return };
         let i = (run.state.rate as isize + dir).clamp(0, RATES.len() as isize - 1) as usize;
@@ -14,13 +44,23 @@ impl App {
     }
 
     pub(super) fn steer(&mut self, change: Result<Steer, String>) {
-        match (change, &mut self.live) {
-            (Ok(s), Some(run)) => {
-                self.message = Some((format!("sent: {}", s.describe()), false));
-                run.send(Command::Steer(s));
+        if let Some(why) = self.not_steerable() {
+            return self.say(why, true);
+        }
+        let (change, run) = match (change, &mut self.live) {
+            (Ok(s), Some(run)) => (s, run),
+            (Err(e), _) => return self.say(e, true),
+            _ => return,
+        };
+        let name = run.state.loaded.scene.name.clone();
+        match scene::rebuild(&run.state.loaded.flat, &name, &assignments(&change)) {
+            Ok(l) => {
+                run.state.loaded = l;
+                let msg = format!("changed: {}", change.describe());
+                run.send(Command::Steer(change));
+                self.say(msg, false);
             }
-            (Err(e), _) => self.say(e, true),
-            _ => {}
+            Err(e) => self.say(e.to_string(), true),
         }
     }
 
@@ -31,20 +71,38 @@ impl App {
             .ok_or_else(|| "this scene has no thermal walls to change".to_string())
     }
 
+    fn gamma_now(&self) -> Result<f64, String> {
+        self.live
+            .as_ref()
+            .and_then(|r| r.state.gamma)
+            .ok_or_else(|| "this scene has no dissipation (γ) to change".to_string())
+    }
+
     pub(super) fn scale_wall(&mut self, which: usize, f: f64) {
         let change = self.walls_now().map(|(l, r)| {
-            let (t_left, t_right) = if which == 0 { (l * f, r) } else { (l, r * f) };
+            let (t_left, t_right) = if which == 0 {
+                (tidy(l * f), r)
+            } else {
+                (l, tidy(r * f))
+            };
             Steer::WallTemperatures { t_left, t_right }
         });
         self.steer(change);
     }
 
     pub(super) fn scale_gamma(&mut self, f: f64) {
-        let g = self.live.as_ref().and_then(|r| r.state.gamma);
-        self.steer(
-            g.map(|g| Steer::Gamma(g * f))
-                .ok_or_else(|| "this scene has no dissipation (γ) to change".into()),
-        );
+        let change = self.gamma_now().map(|g| Steer::Gamma(tidy(g * f)));
+        self.steer(change);
+    }
+
+    pub(super) fn toggle_recording(&mut self) {
+        if let Some(why) = self.not_steerable() {
+            return self.say(why, true);
+        }
+        let Some(run) = &mut self.live else { return };
+        let on = !run.state.status.recording;
+        run.send(Command::Record(on));
+        self.say(if on { "recording on" } else { "recording off" }, false);
     }
 
     /// `t_left=4`, `t_right=6`, `gamma=1e-3`, `rate=1000` (or `rate=max`).
@@ -60,12 +118,16 @@ impl App {
             let r = if v == "max" {
                 Ok(None)
             } else {
-                v.parse::<f64>().map(Some).map_err(|_| ())
+                v.parse::<f64>()
+                    .ok()
+                    .filter(|r| *r > 0.0)
+                    .map(Some)
+                    .ok_or(())
             };
             return match (r, &mut self.live) {
                 (Ok(r), Some(run)) => run.send(Command::Rate(r)),
                 _ => self.say(
-                    format!("`{v}`: expected a number of steps per second, or max"),
+                    format!("`{v}`: expected a number of steps per second > 0, or max"),
                     true,
                 ),
             };
@@ -74,19 +136,37 @@ impl App {
             return self.say(format!("`{v}`: expected a number"), true);
         };
         let change = match k {
-            "t_left" => self.walls_now().map(|(_, r)| Steer::WallTemperatures {
-                t_left: x,
-                t_right: r,
-            }),
-            "t_right" => self.walls_now().map(|(l, _)| Steer::WallTemperatures {
-                t_left: l,
-                t_right: x,
-            }),
-            "gamma" | "γ" => Ok(Steer::Gamma(x)),
+            "t_left" | "effects.walls.t_left" => {
+                self.walls_now().map(|(_, r)| Steer::WallTemperatures {
+                    t_left: x,
+                    t_right: r,
+                })
+            }
+            "t_right" | "effects.walls.t_right" => {
+                self.walls_now().map(|(l, _)| Steer::WallTemperatures {
+                    t_left: l,
+                    t_right: x,
+                })
+            }
+            "gamma" | "γ" | "effects.dissipation.gamma" => {
+                self.gamma_now().map(|_| Steer::Gamma(x))
+            }
             _ => Err(format!(
                 "`{k}` cannot change mid-run (t_left, t_right, gamma, rate can); e edits and restarts"
             )),
         };
         self.steer(change);
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::tidy;
+
+    #[test]
+    fn scaled_values_stay_readable() {
+        assert_eq!(tidy(3.0 * 1.1), 3.3);
+        assert_eq!(tidy(tidy(tidy(3.0 * 1.1) * 1.1) * 1.1), 3.993);
+        assert_eq!(tidy(1e-4 / 2.0), 5e-5);
     }
 }

@@ -1,8 +1,10 @@
 //! The terminal: raw mode + alternate screen in, always restored out — on quit, on a panic
 //! of the UI thread (a panicking simulation thread is shown instead), and on SIGTERM/SIGHUP
-//! /SIGINT. The draw → handle-events loop runs at a capped frame rate.
+//! /SIGINT, and when the terminal itself goes away (a closed tmux pane or SSH link). The
+//! draw → handle-events loop runs at a capped frame rate.
 
 use super::app::App;
+use super::tty::{self, Input};
 use crossterm::event::{self, Event, KeyEventKind};
 use crossterm::{cursor, execute, terminal};
 use ratatui::Terminal;
@@ -80,20 +82,32 @@ fn event_loop(
                 return Ok(());
             }
             let wait = next.saturating_duration_since(Instant::now());
-            if wait.is_zero() || !event::poll(wait)? {
+            if wait.is_zero() {
                 break;
             }
-            match event::read()? {
-                Event::Key(k) if k.kind != KeyEventKind::Release => {
-                    app.handle_key(k);
-                    // Answer keys at once (a keypress costs one extra frame at most).
-                    break;
+            match tty::wait(wait) {
+                // Nobody to draw for: stop (the caller finishes the recordings) and leave.
+                Input::Gone => return Ok(()),
+                Input::Idle => continue,
+                Input::Ready => {}
+            }
+            let mut redraw = false;
+            while event::poll(Duration::ZERO)? {
+                match event::read()? {
+                    Event::Key(k) if k.kind != KeyEventKind::Release => {
+                        app.handle_key(k);
+                        redraw = true;
+                    }
+                    Event::Resize(..) => {
+                        term.autoresize()?;
+                        redraw = true;
+                    }
+                    _ => {}
                 }
-                Event::Resize(..) => {
-                    term.autoresize()?;
-                    break;
-                }
-                _ => {}
+            }
+            // Answer keys at once (a keypress costs one extra frame at most).
+            if redraw {
+                break;
             }
         }
         if app.quit || signalled.load(Ordering::Relaxed) {

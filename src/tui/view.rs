@@ -33,10 +33,26 @@ impl Widget for &App {
                 .render(area, buf);
             return;
         }
+        let short = match self.mode {
+            Mode::Picker => help::PICKER_HINTS,
+            Mode::Form => help::FORM_HINTS,
+            Mode::Live if self.live.as_ref().is_some_and(|r| !r.state.is_chain()) => {
+                help::GAS_HINTS
+            }
+            Mode::Live => help::CHAIN_HINTS,
+            Mode::Replay => help::REPLAY_HINTS,
+        };
+        let footer = self.footer(short);
+        // A long message (a scene error, as the CLI words it) wraps onto up to 3 lines.
+        let foot_h = if self.message.is_some() {
+            (footer.width() as u16).div_ceil(area.width).clamp(1, 3)
+        } else {
+            1
+        };
         let [head, body, foot] = Layout::vertical([
             Constraint::Length(1),
             Constraint::Min(0),
-            Constraint::Length(1),
+            Constraint::Length(foot_h),
         ])
         .areas(area);
         let (title, keys): (Line, help::Keys) = match self.mode {
@@ -80,23 +96,24 @@ impl Widget for &App {
             }
             Mode::Replay => {
                 if let Some(r) = &self.replay {
-                    let [main, verify] =
-                        Layout::vertical([Constraint::Min(0), Constraint::Length(1)]).areas(body);
+                    let lines = replay_summary(r, t);
+                    let [main, verify] = Layout::vertical([
+                        Constraint::Min(0),
+                        Constraint::Length(lines.len() as u16),
+                    ])
+                    .areas(body);
                     state_view(&r.view, main, buf, t);
-                    Paragraph::new(replay_summary(r, t)).render(verify, buf);
+                    Paragraph::new(lines).render(verify, buf);
                 }
             }
         }
-        let short = match self.mode {
-            Mode::Picker => help::PICKER_HINTS,
-            Mode::Form => help::FORM_HINTS,
-            Mode::Live if self.live.as_ref().is_some_and(|r| !r.state.is_chain()) => {
-                help::GAS_HINTS
-            }
-            Mode::Live => help::CHAIN_HINTS,
-            Mode::Replay => help::REPLAY_HINTS,
+        let footer = Paragraph::new(footer);
+        let footer = if foot_h > 1 {
+            footer.wrap(Wrap { trim: false })
+        } else {
+            footer
         };
-        Paragraph::new(self.footer(short)).render(foot, buf);
+        footer.render(foot, buf);
         if self.help {
             let title = match self.mode {
                 Mode::Picker => "scene picker",
@@ -186,6 +203,7 @@ fn replay_header(r: &Replay, t: Theme) -> Line<'static> {
     let (v, vs) = match r.source.verified(r.pos) {
         Some(true) => ("✓ verified", t.good()),
         Some(false) => ("✗ MISMATCH", t.bad()),
+        None if r.source.verifying() => ("… verifying", t.warn()),
         None => ("· not verified", t.dim()),
     };
     Line::from(vec![
@@ -200,8 +218,9 @@ fn replay_header(r: &Replay, t: Theme) -> Line<'static> {
     ])
 }
 
-fn replay_summary(r: &Replay, t: Theme) -> Line<'static> {
-    let verified = match (r.first_mismatch, r.source.verified(r.last())) {
+/// The verification verdict, and (when there is one) the latest change up to this frame.
+fn replay_summary(r: &Replay, t: Theme) -> Vec<Line<'static>> {
+    let verified = match (r.source.first_mismatch(), r.source.verified(r.last())) {
         (Some(i), _) => Span::styled(
             format!(
                 " first mismatch at frame {} (step {})",
@@ -213,16 +232,30 @@ fn replay_summary(r: &Replay, t: Theme) -> Line<'static> {
         (None, Some(true)) => {
             Span::styled(format!(" all {} frames verified", r.source.len()), t.good())
         }
-        _ => Span::styled(
-            " not verified (grainline verify checks it)".to_string(),
-            t.dim(),
+        _ if r.source.verifying() => Span::styled(
+            " verifying against a fresh re-simulation…".to_string(),
+            t.warn(),
         ),
+        _ => match r.source.verify_error() {
+            Some(e) => Span::styled(format!(" cannot verify: {e}"), t.bad()),
+            None => Span::styled(
+                " not verified (grainline verify checks it)".to_string(),
+                t.dim(),
+            ),
+        },
     };
-    let change = r
-        .view
-        .changes
-        .last()
-        .map(|c| format!(" · changed {c}"))
-        .unwrap_or_default();
-    Line::from(vec![verified, Span::raw(change)])
+    let mut lines = vec![Line::from(verified)];
+    if let Some(c) = r.view.changes.last() {
+        let n = r.view.changes.len();
+        let label = if n == 1 {
+            " change: ".to_string()
+        } else {
+            format!(" {n} changes, latest: ")
+        };
+        lines.push(Line::from(vec![
+            Span::styled(label, t.dim()),
+            Span::raw(c.clone()),
+        ]));
+    }
+    lines
 }
