@@ -218,8 +218,8 @@ fn gas_steering_is_recorded_and_restart_makes_a_new_recording() {
     let msg = app.message.clone().expect("a message");
     assert!(msg.1, "an error: {msg:?}");
     let cli = scene::load("gas-m-3-6", &["effects.dissipation.gamma=5".into()])
-        .err()
-        .expect("the CLI refuses it too")
+        .map(|_| ())
+        .expect_err("the CLI refuses it too")
         .to_string();
     assert!(
         msg.0.contains(cli.rsplit(": ").next().unwrap()),
