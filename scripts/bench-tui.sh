@@ -3,7 +3,8 @@
 # both. Each run is a fixed amount of work (chain: fixed t_end, active region off; gas: a fixed
 # number of collisions); steps/s comes from the recording's end message (steps / wall time of
 # the simulation thread), read by `grainline inspect --json`, so both sides use one clock.
-# Runs alternate headless / TUI; the ratio is median(TUI) / median(headless).
+# Runs alternate headless / TUI; the ratio is median(TUI) / median(headless). Also printed:
+# the UI thread's CPU time against the simulation thread's (sampled once a second).
 # Usage: scripts/bench-tui.sh [path/to/grainline] [runs]   (default target/release/grainline, 7)
 set -euo pipefail
 cd "$(dirname "$0")/.."
@@ -29,40 +30,66 @@ rate_of() { # recording -> steps/s of the simulation thread
 }
 median() { sort -g | awk '{a[NR]=$1} END{print (NR%2) ? a[(NR+1)/2] : (a[NR/2]+a[NR/2+1])/2}'; }
 
+# Both sides run in a fresh tmux session of their own (same kind of session and scheduling
+# group, same 1 Hz polling), so the only difference is the TUI: headless writes JSON to a
+# file, the TUI draws.
+in_pane() { # command -> starts it in a fresh session; prints the grainline pid
+  tmux kill-session -t "$S" 2>/dev/null || true
+  tmux new-session -d -s "$S" -x 80 -y 24 "$1; echo EXIT=\$?; sleep 600"
+  local pid=
+  for _ in $(seq 100); do
+    pid=$(pgrep -P "$(tmux display -p -t "$S" '#{pane_pid}')" -x grainline) && break
+    sleep 0.05
+  done
+  echo "$pid"
+}
+
+# CPU seconds of the UI (main) thread and of the simulation thread, while the latter lives.
+sample_threads() { # pid
+  local task out=
+  for task in /proc/"$1"/task/*; do
+    out+="$(cat "$task/comm" 2>/dev/null) $(awk '{print ($14 + $15) / 100}' "$task/stat" 2>/dev/null)"$'\n'
+  done
+  grep -q '^simulation ' <<<"$out" && printf '%s' "$out" >"$TMP/threads"
+  return 0
+}
+
+wait_screen() { # regex seconds
+  for _ in $(seq "$2"); do
+    tmux capture-pane -p -t "$S" | grep -Eq -- "$1" && return 0
+    sleep 1
+  done
+  return 1
+}
+
 headless() { # scene out.mcap sets...
   local scene=$1 out=$2; shift 2
-  local a=()
-  for s in "$@"; do a+=(--set "$s"); done
-  "$BIN" run "$scene" "${a[@]}" --headless --json --record "$out" >/dev/null 2>&1
+  local cmd="'$BIN' run '$scene'"
+  for s in "$@"; do cmd+=" --set '$s'"; done
+  in_pane "$cmd --headless --json --record '$out' >'$TMP/out.json' 2>/dev/null" >/dev/null
+  wait_screen '^EXIT=0' 600 || { echo "FAIL: the headless run did not end well"; tmux capture-pane -p -t "$S"; exit 1; }
+  tmux kill-session -t "$S"
 }
 
 tui() { # scene out.mcap sets...
   local scene=$1 out=$2; shift 2
   local cmd="'$BIN' run '$scene'"
   for s in "$@"; do cmd+=" --set '$s'"; done
-  cmd+=" --record '$out'"
-  tmux kill-session -t "$S" 2>/dev/null || true
-  tmux new-session -d -s "$S" -x 80 -y 24 "$cmd; echo EXIT=\$?; sleep 600"
-  local pid=
-  for _ in $(seq 100); do
-    pid=$(pgrep -P "$(tmux display -p -t "$S" '#{pane_pid}')" -x grainline) && break
-    sleep 0.05
-  done
-  for _ in $(seq 1200); do
+  local pid
+  pid=$(in_pane "$cmd --record '$out'")
+  rm -f "$TMP/threads"
+  for _ in $(seq 600); do
+    [ -n "$pid" ] && sample_threads "$pid"
     tmux capture-pane -p -t "$S" | grep -Eq '■ finished|■ stopped|EXIT=' && break
-    sleep 0.1
+    sleep 1
   done
   tmux capture-pane -p -t "$S" | grep -q '■ finished' || {
     echo "FAIL: the TUI run did not finish"; tmux capture-pane -p -t "$S"; exit 1
   }
-  # CPU seconds of the UI (main) thread and of the simulation thread, at the end of the run.
-  [ -n "$pid" ] && for task in /proc/"$pid"/task/*; do
-    printf '%s %s\n' "$(cat "$task/comm")" "$(awk '{print ($14 + $15) / 100}' "$task/stat")"
-  done >"$TMP/threads" 2>/dev/null || true
   awk '$1 == "grainline" {u = $2} $1 == "simulation" {s = $2} END {if (s > 0) print u / s}' \
-    "$TMP/threads" >>"$TMP/ui_share"
+    "$TMP/threads" >>"$TMP/ui_share" 2>/dev/null || true
   tmux send-keys -t "$S" q
-  for _ in $(seq 200); do tmux capture-pane -p -t "$S" | grep -q '^EXIT=' && break; sleep 0.1; done
+  wait_screen '^EXIT=' 20 || true
   tmux kill-session -t "$S"
 }
 
