@@ -50,37 +50,63 @@ pub fn main(args: &AccuracyArgs) -> CliResult {
         "reference: {} {} → {} = {:.12} (self-error {:.1e}, {:.2} s)",
         r.method, r.setting, r.quantity, r.value, r.self_error, r.wall_s
     );
+    let gas = study.rows.iter().any(|r| r.temperature_error.is_some());
+    let (d1, d2) = if gas {
+        ("balance", "⟨T⟩ error")
+    } else {
+        ("drift", "max drift")
+    };
     println!(
-        "{:<24} {:>10} {:>10} {:>11} {:>11} {:>11} {:>10} {:>9}",
-        "method", "dt", "tolerance", "error", "drift", "max drift", "steps", "wall s"
+        "{:<24} {:>10} {:>10} {:>15} {:>11} {:>11} {:>10} {:>10} {:>11}",
+        "method", "dt", "tolerance", "error", d1, d2, "steps", "wall s", "grain-st/s"
     );
     let o = |x: Option<f64>| x.map_or("-".to_string(), |v| format!("{v:.2e}"));
     for row in &study.rows {
         let err = match row.error_stderr {
-            Some(s) => format!("{:.2e}±{:.0e}", row.error, s),
+            Some(s) => format!("{:.2e}±{:.1e}", row.error, s),
             None => format!("{:.3e}", row.error),
         };
+        let (c1, c2) = if gas {
+            (row.balance_error, row.temperature_error)
+        } else {
+            (row.energy_drift, row.max_energy_drift)
+        };
         println!(
-            "{:<24} {:>10} {:>10} {:>11} {:>11} {:>11} {:>10} {:>9.3}{}",
+            "{:<24} {:>10} {:>10} {:>15} {:>11} {:>11} {:>10} {:>10.3e} {:>11}{}",
             row.method,
             o(row.dt),
             o(row.tolerance),
             err,
-            o(row.energy_drift),
-            o(row.max_energy_drift),
+            o(c1),
+            o(c2),
             row.steps,
             row.wall_s,
+            o(row.grain_steps_per_s),
             row.unstable
                 .as_ref()
                 .map_or(String::new(), |m| format!("  UNSTABLE: {m}"))
         );
     }
     println!("measured convergence orders (slope of log error vs log dt, or vs log tolerance):");
+    let mut notes: Vec<&str> = Vec::new();
     for ord in &study.orders {
+        let tb = ord
+            .textbook
+            .map_or(String::new(), |t| format!(", textbook {t}"));
+        let mark = ord.note.as_deref().map_or(String::new(), |n| {
+            let k = notes.iter().position(|m| *m == n).unwrap_or_else(|| {
+                notes.push(n);
+                notes.len() - 1
+            });
+            format!("  [{}]", k + 1)
+        });
         println!(
-            "  {:<24} {:>6.2}  ({} points)",
+            "  {:<24} {:>6.2}  ({} points{tb}){mark}",
             ord.method, ord.order, ord.points
         );
+    }
+    for (k, n) in notes.iter().enumerate() {
+        println!("  [{}] {n}", k + 1);
     }
     Ok(())
 }

@@ -21,8 +21,13 @@ pub struct Row {
     pub error: f64,
     /// Standard error of `error` where it is a statistical estimate (gas ensembles).
     pub error_stderr: Option<f64>,
+    /// Chain: relative energy drift at the end and its maximum over the run.
     pub energy_drift: Option<f64>,
     pub max_energy_drift: Option<f64>,
+    /// Gas: the worst energy-balance residual over the ensemble (injected − absorbed −
+    /// dissipated − ΔE_kin, relative), and the relative shift of ⟨T⟩ against the reference.
+    pub balance_error: Option<f64>,
+    pub temperature_error: Option<f64>,
     pub steps: u64,
     pub wall_s: f64,
     pub grain_steps_per_s: Option<f64>,
@@ -46,6 +51,36 @@ pub struct Order {
     /// Least-squares slope of log(error) vs log(dt) (or −log(tolerance) for adaptive).
     pub order: f64,
     pub points: usize,
+    /// The order the method has on smooth problems (for dop853: the exponent of the error
+    /// against the tolerance, 1 for a well-calibrated error control).
+    pub textbook: Option<f64>,
+    /// Why the measured order differs from the textbook one (set when they differ by > 0.3).
+    pub note: Option<String>,
+}
+
+/// Textbook order of a ladder method and the reason this study expects it to be missed.
+fn textbook(method: &str) -> Option<(f64, &'static str)> {
+    const CONTACT: &str = "the Hertz force ∝ δ^{3/2} switches on (and off) inside a step at \
+        every contact: a t^{3/2} kink that no polynomial step resolves, a fixed number of \
+        them per run, so the global error of any method above order 2 falls to ≈ dt^{5/2}";
+    let (p, why) = match method {
+        m if m.starts_with("gear6") => (5.0, CONTACT),
+        m if m.starts_with("rk4") => (4.0, CONTACT),
+        m if m.starts_with("verlet") => (2.0, CONTACT),
+        "dop853" => (
+            1.0,
+            "the pulse speed is read from velocity peaks sampled at the accepted steps; \
+             dop853's steps (0.1–0.6) leave that reading, not the integration, as the error \
+             (its energy drift is far smaller than its pulse-speed error)",
+        ),
+        "soft" => (
+            2.0,
+            "the error against the event-driven engine is mostly the soft model's own finite \
+             contact duration, which does not vanish as dt → 0",
+        ),
+        _ => return None,
+    };
+    Some((p, why))
 }
 
 #[derive(Clone, Debug, Serialize)]
@@ -203,8 +238,15 @@ pub fn chain_ladder(dt: f64, quick: bool) -> Vec<ChainConfig> {
     out
 }
 
-/// The chain study: reference by dop853 at the two tightest tolerances (their difference
-/// bounds the reference's own error), then every ladder row, then the BCA as a row.
+/// The reference of the chain study: RK4 at an eighth of the scene's step, four times finer
+/// than the finest ladder row, checked against RK4 at a quarter (their difference bounds the
+/// reference's own error). Fixed steps, not dop853 at a tight tolerance: the pulse speed is
+/// read from velocity peaks sampled at the accepted steps, and dop853's steps (~0.1–0.2) are
+/// too coarse for that reading even when the integration itself is converged.
+pub const REFERENCE_SCALES: [f64; 2] = [0.25, 0.125];
+
+/// The chain study: the reference (see [`REFERENCE_SCALES`]), then every ladder row, then
+/// the BCA as a row.
 pub fn chain(
     base: &str,
     sets: &[String],
@@ -216,25 +258,24 @@ pub fn chain(
         .scene
         .chain()
         .ok_or_else(|| StudyError::Scene(format!("{base} is not a chain scene")))?;
-    let ladder = chain_ladder(c.integrator.dt, quick);
+    let dt = c.integrator.dt;
+    let ladder = chain_ladder(dt, quick);
     let with = |extra: &[String]| -> Vec<String> { sets.iter().chain(extra).cloned().collect() };
     let total = ladder.len() + 2;
-    progress(0, total, "reference (dop853, tolerance 1e-12)");
-    let (loose, ..) = run_variant(
-        base,
-        &with(&[
-            "integrator.method=dop853".into(),
-            "integrator.tolerance=1e-11".into(),
-        ]),
-    )?;
-    progress(1, total, "reference (dop853, tolerance 1e-13)");
-    let (refsum, _, ref_wall, ref_bad) = run_variant(
-        base,
-        &with(&[
-            "integrator.method=dop853".into(),
-            "integrator.tolerance=1e-13".into(),
-        ]),
-    )?;
+    let rk4 = |h: f64| with(&["integrator.method=rk4".into(), format!("integrator.dt={h}")]);
+    let [loose_scale, ref_scale] = REFERENCE_SCALES;
+    progress(
+        0,
+        total,
+        &format!("reference check (rk4, dt = {:.3e})", dt * loose_scale),
+    );
+    let (loose, ..) = run_variant(base, &rk4(dt * loose_scale))?;
+    progress(
+        1,
+        total,
+        &format!("reference (rk4, dt = {:.3e})", dt * ref_scale),
+    );
+    let (refsum, _, ref_wall, ref_bad) = run_variant(base, &rk4(dt * ref_scale))?;
     if let Some(m) = ref_bad {
         return Err(StudyError::Run(format!(
             "the reference run was unstable: {m}"
@@ -244,8 +285,12 @@ pub fn chain(
         .ok_or_else(|| StudyError::Run("no pulse_speed in the reference".into()))?;
     let c_loose = num(&loose, "pulse_speed").unwrap_or(f64::NAN);
     let reference = Reference {
-        method: "dop853".into(),
-        setting: "tolerance 1e-13".into(),
+        method: "rk4".into(),
+        setting: format!(
+            "dt {:.3e} (checked against dt {:.3e})",
+            dt * ref_scale,
+            dt * loose_scale
+        ),
         quantity: "pulse_speed".into(),
         value: c_ref,
         self_error: ((c_loose - c_ref) / c_ref).abs(),
@@ -253,18 +298,19 @@ pub fn chain(
     };
     let mut rows = Vec::new();
     for (i, cfg) in ladder.iter().enumerate() {
-        progress(
-            i + 2,
-            total,
-            &format!(
-                "{} {}",
-                cfg.label,
-                cfg.sets.last().cloned().unwrap_or_default()
-            ),
-        );
+        let setting = match (cfg.dt, cfg.tolerance) {
+            (Some(h), _) => format!("dt = {h:.3e}"),
+            (_, Some(t)) => format!("tolerance = {t:.0e}"),
+            _ => String::new(),
+        };
+        progress(i + 2, total, &format!("{} {setting}", cfg.label));
         let (s, steps, wall, unstable) = run_variant(base, &with(&cfg.sets))?;
         let v = num(&s, "pulse_speed").unwrap_or(f64::NAN);
-        let grains = num(&s, "grains").unwrap_or(0.0);
+        // The work actually done: grain-steps of the active region where it is on.
+        let grain_steps = s
+            .get("active")
+            .and_then(|a| num(a, "grain_steps"))
+            .unwrap_or(num(&s, "grains").unwrap_or(0.0) * steps as f64);
         rows.push(Row {
             method: cfg.label.clone(),
             dt: cfg.dt,
@@ -275,9 +321,11 @@ pub fn chain(
             error_stderr: None,
             energy_drift: num(&s, "energy_drift"),
             max_energy_drift: num(&s, "max_energy_drift"),
+            balance_error: None,
+            temperature_error: None,
             steps,
             wall_s: wall,
-            grain_steps_per_s: Some(grains * steps as f64 / wall.max(1e-12)),
+            grain_steps_per_s: Some(grain_steps / wall.max(1e-12)),
             unstable,
         });
     }
@@ -298,6 +346,8 @@ pub fn chain(
             error_stderr: None,
             energy_drift: None,
             max_energy_drift: None,
+            balance_error: None,
+            temperature_error: None,
             steps: 0,
             wall_s: t0.elapsed().as_secs_f64() / reps as f64,
             grain_steps_per_s: None,
@@ -326,10 +376,17 @@ pub fn orders(rows: &[Row], floor: f64) -> Vec<Order> {
                 .filter(|r| r.method == m && r.unstable.is_none() && r.error > 10.0 * floor)
                 .filter_map(|r| r.dt.or(r.tolerance).map(|x| (x, r.error)))
                 .collect();
-            fit_order(&pts).map(|order| Order {
-                method: m.to_string(),
-                order,
-                points: pts.len(),
+            fit_order(&pts).map(|order| {
+                let tb = textbook(m);
+                Order {
+                    method: m.to_string(),
+                    order,
+                    points: pts.len(),
+                    textbook: tb.map(|t| t.0),
+                    note: tb
+                        .filter(|t| (order - t.0).abs() > 0.3)
+                        .map(|t| t.1.to_string()),
+                }
             })
         })
         .collect()

@@ -65,7 +65,7 @@ pub fn gas(
         .scene
         .gas()
         .ok_or_else(|| StudyError::Scene(format!("{base} is not a gas scene")))?;
-    let seeds = if quick { 4 } else { 8 };
+    let seeds = if quick { 8 } else { 32 };
     let t0 = g
         .gas
         .dissipation
@@ -73,9 +73,9 @@ pub fn gas(
             d.model.contact_time(d.gamma)
         });
     let dts: Vec<f64> = if quick {
-        vec![t0 / 10.0, t0 / 20.0]
+        vec![t0 / 10.0, t0 / 40.0]
     } else {
-        vec![t0 / 5.0, t0 / 10.0, t0 / 20.0, t0 / 40.0]
+        vec![t0 / 10.0, t0 / 20.0, t0 / 40.0, t0 / 80.0, t0 / 160.0]
     };
     let with = |extra: Vec<String>| -> Vec<String> { sets.iter().cloned().chain(extra).collect() };
     let total = dts.len() + 1;
@@ -89,8 +89,10 @@ pub fn gas(
         value: reference.q_cold.0,
         error: 0.0,
         error_stderr: Some(reference.q_cold.1 / reference.q_cold.0.abs()),
-        energy_drift: Some(reference.balance),
+        energy_drift: None,
         max_energy_drift: None,
+        balance_error: Some(reference.balance),
+        temperature_error: Some(0.0),
         steps: reference.steps,
         wall_s: reference.wall,
         grain_steps_per_s: None,
@@ -117,19 +119,23 @@ pub fn gas(
             value: e.q_cold.0,
             error: rel.abs(),
             error_stderr: Some(se),
-            // For the gas, the "drift" columns carry the balance error and the ⟨T⟩ shift.
-            energy_drift: Some(e.balance),
-            max_energy_drift: Some((e.temp.0 - reference.temp.0) / reference.temp.0),
+            energy_drift: None,
+            max_energy_drift: None,
+            balance_error: Some(e.balance),
+            temperature_error: Some((e.temp.0 - reference.temp.0) / reference.temp.0),
             steps: e.steps,
             wall_s: e.wall,
             grain_steps_per_s: None,
             unstable: None,
         });
     }
-    let orders = super::accuracy::orders(
-        &rows[1..],
-        reference.q_cold.1 / reference.q_cold.0.abs() / 10.0,
-    );
+    // Orders only from errors that stand clear of their statistical uncertainty (> 3 SE).
+    let significant: Vec<Row> = rows[1..]
+        .iter()
+        .filter(|r| r.error > 3.0 * r.error_stderr.unwrap_or(0.0))
+        .cloned()
+        .collect();
+    let orders = super::accuracy::orders(&significant, 0.0);
     Ok(Study {
         scene: loaded.scene.name.clone(),
         rows,

@@ -80,7 +80,15 @@ impl Plot {
                 .copied()
                 .filter(|e| e.is_finite() && *e > 0.0)
         };
-        let (w, h, ml, mr, mt, mb) = (760.0, 480.0, 80.0, 200.0, 40.0, 60.0);
+        // The legend's margin grows with its longest label (≈ 7 px a character at 12 px).
+        let longest = self
+            .series
+            .iter()
+            .map(|s| s.label.chars().count())
+            .max()
+            .unwrap_or(0);
+        let mr = (36.0 + 7.0 * longest as f64).max(200.0);
+        let (w, h, ml, mt, mb) = (560.0 + mr, 480.0, 80.0, 40.0, 60.0);
         let tx = |v: f64| if self.log_x { v.log10() } else { v };
         let ty = |v: f64| if self.log_y { v.log10() } else { v };
         let pts: Vec<(f64, f64)> = self
