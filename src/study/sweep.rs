@@ -131,8 +131,34 @@ fn write_atomic(path: &Path, text: &str) -> Result<(), SweepError> {
     std::fs::rename(&tmp, path).map_err(|e| io(path, e))
 }
 
-/// Run the tasks of `points` (all when `None`) that have no result yet, on `jobs` threads.
-/// `progress(done, total)` is called from worker threads.
+/// A rough relative cost of one run of `scene`, to start the largest tasks first (so the
+/// last task to finish is a short one and no thread idles at the end of a sweep with unequal
+/// points): chain grains × steps; gas collisions ≈ N × density × thermal speed × t_end
+/// (or the collision limit); soft gas N × steps.
+pub fn cost(scene: &scene::Scene) -> f64 {
+    if let Some(c) = scene.chain() {
+        let t = scene.run.t_end.unwrap_or(1.0);
+        return c.chain.grains as f64 * t / c.integrator.dt;
+    }
+    let Some(g) = scene.gas() else { return 1.0 };
+    let p = &g.gas;
+    let n = p.grains as f64;
+    let t_wall = p
+        .walls
+        .map_or(p.initial_temperature, |w| w.t_left.max(w.t_right));
+    let t = scene.run.t_end.unwrap_or(1.0);
+    match p.engine {
+        crate::physics::gas::params::GasEngine::Event => scene.run.collisions.map_or_else(
+            || n * (n / p.length.max(1e-12)) * t_wall.max(1e-12).sqrt() * t,
+            |c| c as f64,
+        ),
+        _ => n * t / p.dt.max(1e-12),
+    }
+}
+
+/// Run the tasks of `points` (all when `None`) that have no result yet, on `jobs` threads,
+/// largest first (see [`cost`]; the order changes no result). `progress(done, total)` is
+/// called from worker threads.
 pub fn run(
     plan: &Plan,
     dir: &Path,
@@ -143,47 +169,74 @@ pub fn run(
 ) -> Result<usize, SweepError> {
     let all: Vec<usize> = (0..plan.points().len()).collect();
     let pts = points.unwrap_or(&all);
-    let todo: Vec<(usize, u64)> = pts
+    let mut todo: Vec<(usize, u64)> = pts
         .iter()
         .flat_map(|&p| (0..plan.seeds).map(move |s| (p, s)))
         .filter(|&(p, s)| !task_path(dir, p, plan.seed(s)).exists())
         .collect();
+    let costs: Vec<f64> = plan
+        .points()
+        .iter()
+        .map(|p| {
+            let mut sets = plan.sets.clone();
+            sets.extend(p.iter().cloned());
+            scene::load(&plan.scene, &sets).map_or(1.0, |l| cost(&l.scene))
+        })
+        .collect();
+    // Stable: equal costs keep (point, seed) order.
+    todo.sort_by(|a, b| costs[b.0].total_cmp(&costs[a.0]));
     let total = todo.len();
     let done = AtomicUsize::new(0);
-    let pool = rayon::ThreadPoolBuilder::new()
-        .num_threads(jobs.max(1))
-        .build()
-        .map_err(|e| SweepError::Other(format!("cannot start {jobs} worker threads: {e}")))?;
     let first_error: std::sync::Mutex<Option<SweepError>> = std::sync::Mutex::new(None);
-    pool.scope(|sc| {
-        for &(p, s) in &todo {
-            let (done, first_error) = (&done, &first_error);
-            sc.spawn(move |_| {
-                if stop.load(Ordering::Relaxed) || first_error.lock().expect("lock").is_some() {
-                    return;
+    // A plain work queue: `jobs` threads take the next task in cost order.
+    let next = AtomicUsize::new(0);
+    let worker = || {
+        loop {
+            let i = next.fetch_add(1, Ordering::Relaxed);
+            let Some(&(p, s)) = todo.get(i) else { break };
+            if stop.load(Ordering::Relaxed) || first_error.lock().expect("lock").is_some() {
+                break;
+            }
+            let r = run_task(plan, p, s, stop).and_then(|res| {
+                if let Some((res, wall)) = res {
+                    let text = serde_json::to_string(&res).expect("result serialises");
+                    write_atomic(&task_path(dir, p, res.seed), &text)?;
+                    let tpath = dir
+                        .join("timings")
+                        .join(format!("p{p:05}-s{}.json", res.seed));
+                    write_atomic(
+                        &tpath,
+                        &serde_json::json!({"point": p, "seed": res.seed, "wall_s": wall})
+                            .to_string(),
+                    )?;
                 }
-                let r = run_task(plan, p, s, stop).and_then(|res| {
-                    if let Some((res, wall)) = res {
-                        let text = serde_json::to_string(&res).expect("result serialises");
-                        write_atomic(&task_path(dir, p, res.seed), &text)?;
-                        let tpath = dir
-                            .join("timings")
-                            .join(format!("p{p:05}-s{}.json", res.seed));
-                        write_atomic(
-                            &tpath,
-                            &serde_json::json!({"point": p, "seed": res.seed, "wall_s": wall})
-                                .to_string(),
-                        )?;
-                    }
-                    Ok(())
-                });
-                if let Err(e) = r {
-                    first_error.lock().expect("lock").get_or_insert(e);
-                    stop.store(true, Ordering::Relaxed);
-                }
-                let n = done.fetch_add(1, Ordering::Relaxed) + 1;
-                progress(n, total);
+                Ok(())
             });
+            if let Err(e) = r {
+                first_error.lock().expect("lock").get_or_insert(e);
+                stop.store(true, Ordering::Relaxed);
+            }
+            let n = done.fetch_add(1, Ordering::Relaxed) + 1;
+            progress(n, total);
+        }
+    };
+    std::thread::scope(|sc| {
+        let handles: Vec<_> = (0..jobs.max(1).min(total.max(1)))
+            .map(|_| {
+                std::thread::Builder::new()
+                    .name("sweep-worker".into())
+                    .spawn_scoped(sc, worker)
+            })
+            .collect();
+        for h in handles {
+            if let Err(e) = h {
+                first_error
+                    .lock()
+                    .expect("lock")
+                    .get_or_insert(SweepError::Other(format!(
+                        "cannot start {jobs} worker threads: {e}"
+                    )));
+            }
         }
     });
     if let Some(e) = first_error.into_inner().expect("lock") {
