@@ -28,6 +28,11 @@ pub struct Scale {
     pub warmup: f64,
     pub seeds: u64,
     pub ledger_seeds: u64,
+    /// Figs 3.1-3.2 run longer than the others: the memory of the initial temperature in the
+    /// wall rates decays only like 1/t (rates over [t/2, t] differ by ≈ 1.6, 0.4, 0.06 for
+    /// t = 2000, 8000, 32000 at N = 1000), so the steady-state slopes are read over the second
+    /// half of this run.
+    pub ledger_t_end: f64,
     pub length_seeds: u64,
     /// ΔT of Fig 3.3, and of the profiles and ⟨ρ²⟩ (Figs 3.4-3.5, 3.10-3.11).
     pub delta_t: Vec<f64>,
@@ -52,7 +57,8 @@ impl Scale {
             gas_t_end: 2000.0,
             warmup: 0.5,
             seeds: 8,
-            ledger_seeds: 4,
+            ledger_seeds: 8,
+            ledger_t_end: 32000.0,
             length_seeds: 8,
             delta_t: vec![0.0, 0.25, 0.5, 1.0, 2.0, 3.0, 6.0, 9.0, 12.0, 15.0, 18.0],
             profile_dt: vec![3.0, 6.0, 9.0, 12.0, 15.0, 18.0],
@@ -79,7 +85,8 @@ impl Scale {
             gas_t_end: 1000.0,
             warmup: 0.5,
             seeds: 6,
-            ledger_seeds: 3,
+            ledger_seeds: 4,
+            ledger_t_end: 8000.0,
             length_seeds: 6,
             delta_t: vec![0.0, 0.5, 1.0, 3.0, 9.0, 18.0],
             profile_dt: vec![3.0, 9.0, 18.0],

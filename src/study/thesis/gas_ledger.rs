@@ -1,6 +1,8 @@
 //! Figs 3.1-3.2: energy injected and absorbed by each wall against time, for two initial
 //! temperatures (model D, walls 6 | 10 as in the thesis' captions): linear after a short
-//! transient, with slopes that do not depend on the initial temperature.
+//! transient, with slopes that do not depend on the initial temperature. These runs are
+//! longer than the other gas runs (`Scale::ledger_t_end`): the initial temperature is
+//! remembered in the rates like 1/t, and the report shows that decay window by window.
 
 use super::Scale;
 use super::common::{Csv, GasSpec, Model, Status, Verdict, f, linfit, mean_se, par_map};
@@ -18,7 +20,7 @@ const KEYS: [(&str, &str); 5] = [
     ("e_abs_hot", "absorbed, right wall T=10"),
     ("e_dis", "dissipated"),
 ];
-const SAMPLES: usize = 100;
+const SAMPLES: usize = 400;
 
 /// One run's samples: (time, value per key).
 type Samples = Vec<(f64, Vec<f64>)>;
@@ -32,6 +34,15 @@ struct Curve {
     r2: Vec<f64>,
     /// Per key: rate (mean, se) over the first and the second half of the linear part.
     halves: Vec<[(f64, f64); 2]>,
+    /// Per key: rate (mean, se) over [t/2, t] for each t of `memory_times`.
+    memory: Vec<Vec<(f64, f64)>>,
+}
+
+/// The ends t of the windows [t/2, t] over which the memory of the initial temperature is
+/// shown decaying: t_end/16, t_end/4, t_end.
+fn memory_times(scale: &Scale) -> [f64; 3] {
+    let t = scale.ledger_t_end;
+    [t / 16.0, t / 4.0, t]
 }
 
 fn run_one(scale: &Scale, t_init: f64, seed: u64) -> Result<Samples, String> {
@@ -43,12 +54,12 @@ fn run_one(scale: &Scale, t_init: f64, seed: u64) -> Result<Samples, String> {
         t_left: T_LEFT,
         t_right: T_RIGHT,
         t_init,
-        t_end: scale.gas_t_end,
+        t_end: scale.ledger_t_end,
         seed,
         warmup_fraction: scale.warmup,
         placement: "lattice",
     };
-    let d = super::common::drive(&spec.scene()?, Some(scale.gas_t_end / SAMPLES as f64))?;
+    let d = super::common::drive(&spec.scene()?, Some(scale.ledger_t_end / SAMPLES as f64))?;
     Ok(d.samples
         .iter()
         .map(|(t, live)| {
@@ -73,7 +84,7 @@ fn curve(scale: &Scale, runs: &[Samples]) -> Curve {
                 .collect()
         })
         .collect();
-    let from = scale.warmup * scale.gas_t_end;
+    let from = scale.warmup * scale.ledger_t_end;
     let slopes = (0..KEYS.len())
         .map(|k| {
             let per_seed: Vec<f64> = runs
@@ -99,7 +110,7 @@ fn curve(scale: &Scale, runs: &[Samples]) -> Curve {
             linfit(&p).2
         })
         .collect();
-    let to = scale.gas_t_end;
+    let to = scale.ledger_t_end;
     let mid = 0.5 * (from + to);
     let at = |r: &[(f64, Vec<f64>)], t: f64, k: usize| {
         let i = r.iter().position(|s| s.0 >= t).unwrap_or(r.len() - 1);
@@ -121,12 +132,31 @@ fn curve(scale: &Scale, runs: &[Samples]) -> Curve {
             [rate(from, mid), rate(mid, to)]
         })
         .collect();
+    let memory = (0..KEYS.len())
+        .map(|k| {
+            memory_times(scale)
+                .iter()
+                .map(|&te| {
+                    let v: Vec<f64> = runs
+                        .iter()
+                        .map(|r| {
+                            let (ta, ya) = at(r, te / 2.0, k);
+                            let (tb, yb) = at(r, te, k);
+                            (yb - ya) / (tb - ta)
+                        })
+                        .collect();
+                    mean_se(&v)
+                })
+                .collect()
+        })
+        .collect();
     Curve {
         t,
         values,
         slopes,
         r2,
         halves,
+        memory,
     }
 }
 
@@ -141,7 +171,7 @@ pub fn run(scale: &Scale, dir: &Path) -> Result<Vec<Verdict>, String> {
     }
     let curves: Vec<Curve> = per_t0.iter().map(|r| curve(scale, r)).collect();
     let mut verdicts = Vec::new();
-    let from = scale.warmup * scale.gas_t_end;
+    let from = scale.warmup * scale.ledger_t_end;
     for (i, c) in curves.iter().enumerate() {
         let fig = format!("Fig 3.{}", i + 1);
         let stem = format!("fig3_{}_wall_energies_T0_{}", i + 1, INITIAL[i]);
@@ -201,7 +231,7 @@ pub fn run(scale: &Scale, dir: &Path) -> Result<Vec<Verdict>, String> {
                      if they agree within 3 s.e. or 5%); least R² of a line through the mean \
                      curves there: {min_r2:.5}",
                     INITIAL[i],
-                    scale.gas_t_end,
+                    scale.ledger_t_end,
                     words.join(", ")
                 ),
                 Status::from_parts(&parts),
@@ -226,6 +256,23 @@ pub fn run(scale: &Scale, dir: &Path) -> Result<Vec<Verdict>, String> {
             ));
         }
     }
+    // The memory of the initial temperature, window by window (not part of the verdict).
+    let memory: Vec<String> = memory_times(scale)
+        .iter()
+        .enumerate()
+        .map(|(w, te)| {
+            let d: Vec<String> = KEYS
+                .iter()
+                .enumerate()
+                .take(4)
+                .map(|(k, (key, _))| {
+                    let (a, b) = (curves[0].memory[k][w], curves[1].memory[k][w]);
+                    format!("{key} {:+.3}±{:.3}", b.0 - a.0, a.1.hypot(b.1))
+                })
+                .collect();
+            format!("[{}, {te}]: {}", te / 2.0, d.join(", "))
+        })
+        .collect();
     let name = "fig3_1-2_wall_slopes.csv";
     std::fs::write(dir.join(name), csv.text()).map_err(|e| e.to_string())?;
     verdicts.push(
@@ -234,8 +281,11 @@ pub fn run(scale: &Scale, dir: &Path) -> Result<Vec<Verdict>, String> {
             "the steady-state slopes (injection and absorption rates) do not depend on the \
              initial temperature",
             format!(
-                "rates for initial T = 1 vs 6, t ≥ {from}: {} (allowed: 3 s.e. or 3%)",
-                words.join("; ")
+                "rates for initial T = 1 vs 6, t ≥ {from}: {} (allowed: 3 s.e. or 3%); the \
+                 memory of the start, rate(T0 = 6) − rate(T0 = 1) over earlier windows, falls \
+                 like 1/t: {}",
+                words.join("; "),
+                memory.join("; ")
             ),
             Status::from_parts(&ok),
         )

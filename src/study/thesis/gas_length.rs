@@ -9,6 +9,18 @@ use super::common::{
 use crate::study::svg::{Plot, Series};
 use std::path::Path;
 
+/// Each length runs at least this many time units per unit of length: the memory of the
+/// initial state lasts a number of transits L/⟨|v|⟩ and decays only like 1/t, so a run length
+/// fixed for all L leaves the longest systems furthest from their steady state (model M,
+/// γL = 0.1, L = 1000: Q_cold 0.963 ± 0.028 over [1000, 2000], 0.914 ± 0.013 over
+/// [4000, 8000]; L = 50 moves by less than its error).
+pub const TIME_PER_LENGTH: f64 = 8.0;
+
+/// Run length of the length series at length `l`.
+pub fn t_end(scale: &Scale, l: f64) -> f64 {
+    scale.gas_t_end.max(TIME_PER_LENGTH * l)
+}
+
 const T_LEFT: f64 = 3.0;
 const T_RIGHT: f64 = 6.0;
 /// (summary key, CSV/legend name) of the window rates shown.
@@ -58,7 +70,7 @@ pub fn run(scale: &Scale, dir: &Path) -> Result<Vec<Verdict>, String> {
             t_left: T_LEFT,
             t_right: T_RIGHT,
             t_init: (T_LEFT * T_RIGHT).sqrt(),
-            t_end: scale.gas_t_end,
+            t_end: t_end(scale, l),
             seed,
             warmup_fraction: scale.warmup,
             placement: "lattice",

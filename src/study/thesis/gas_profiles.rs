@@ -55,6 +55,9 @@ struct Shape {
     excess: [(f64, f64); 2],
     /// Bulk bins strictly between the wall temperatures.
     between: bool,
+    /// Middle bin minus the chord through the bulk's end bins, with its s.e.: where the
+    /// line fails, this says whether the profile bends (< 0: convex, sagging below the chord).
+    sag: (f64, f64),
 }
 
 fn shape(prof: &[(f64, f64)], length: f64, t_hot: f64) -> Shape {
@@ -81,6 +84,13 @@ fn shape(prof: &[(f64, f64)], length: f64, t_hot: f64) -> Shape {
             (prof[b - 1].0 - fit(x(b - 1)), prof[b - 1].1),
         ],
         between: (edge..b - edge).all(|i| prof[i].0 > T_COLD && prof[i].0 < t_hot),
+        sag: {
+            let (a, z, m) = (prof[edge], prof[b - 1 - edge], prof[b / 2]);
+            (
+                m.0 - 0.5 * (a.0 + z.0),
+                (m.1 * m.1 + 0.25 * (a.1 * a.1 + z.1 * z.1)).sqrt(),
+            )
+        },
     }
 }
 
@@ -140,9 +150,9 @@ pub fn fig_3_4_5(scale: &Scale, points: &[Point], dir: &Path) -> Result<Vec<Verd
             .iter()
             .map(|(d, s)| {
                 format!(
-                    "ΔT {d}: χ²/dof {:.2} (line if < {:.2}), slope {:.2e} ± {:.1e}, bulk between \
-                     walls {}",
-                    s.chi2, s.chi2_bound, s.slope, s.slope_se, s.between
+                    "ΔT {d}: χ²/dof {:.2} (line if < {:.2}), slope {:.2e} ± {:.1e}, middle bin \
+                     vs chord {:+.3} ± {:.3}, bulk between walls {}",
+                    s.chi2, s.chi2_bound, s.slope, s.slope_se, s.sag.0, s.sag.1, s.between
                 )
             })
             .collect::<Vec<_>>()

@@ -125,18 +125,20 @@ pub fn write(
         "- Gas: event-driven engine, flux-weighted walls, grains initially on a lattice (density \
          exactly 1, as the thesis' captions say) with Maxwellian velocities at T = √(T_cold·T_hot) \
          (the elastic steady state, to shorten the slow 1/t transient; the thesis starts at T = 1; \
-         Figs 3.1-3.2 use the thesis' initial T = 1 and 6), N = L = {} (lengths {:?} for Figs 3.6-3.9), γ = {:e}, t_end = {}, averages over \
+         Figs 3.1-3.2 use the thesis' initial T = 1 and 6), N = L = {} (lengths {:?} for Figs 3.6-3.9, each run to t = max(t_end, {}·L)), γ = {:e}, t_end = {}, averages over \
          the window after a warm-up of {}·t_end, {} seeds per ΔT point, {} per length, {} per \
-         wall-energy curve. ΔT series (T_cold = 3 on the left): {:?}; profiles and ⟨ρ²⟩ for ΔT = \
+         wall-energy curve (run to t = {}: the 1/t memory of the start). ΔT series (T_cold = 3 on the left): {:?}; profiles and ⟨ρ²⟩ for ΔT = \
          {:?}.",
         scale.gas_n,
         scale.lengths,
+        super::gas_length::TIME_PER_LENGTH,
         scale.gamma,
         scale.gas_t_end,
         scale.warmup,
         scale.seeds,
         scale.length_seeds,
         scale.ledger_seeds,
+        scale.ledger_t_end,
         scale.delta_t,
         scale.profile_dt
     );
@@ -167,7 +169,16 @@ pub fn write(
          2√2/π ≈ 0.900 of the sound speed √F'(δ) (the `bca_over_sound` column of Fig 3.16), so \
          ε must approach ≈ 11% there: no fixed bound holds for large δ.\n\
          - Under gravity the local speed is the least-squares slope over windows of 10 grains, \
-         computed the same way from the simulation's and the BCA's arrival times.",
+         computed the same way from the simulation's and the BCA's arrival times.\n\
+         - Fig 3.5 (model M) disagrees with the thesis where the line test fails: the bulk \
+         profile is convex (the middle bin sits below the chord through the bulk's ends) and \
+         longer runs do not straighten it (ΔT = 18, N = 1000, 8 seeds, checked outside this \
+         report with `grainline sweep gas-m-3-21`: χ²/dof of the bulk line 4.9 over \
+         [1000, 2000], 7.0 over [4000, 8000], the profile rising 4.68 → 6.01 with its steepest \
+         part at the hot wall). The likely reason is physical, not statistical: with momentum \
+         conserved, 1-D heat transport is anomalous (no Fourier law), and the profile bends; \
+         model D, which loses momentum, gives lines (Fig 3.4). The thesis' averages of 1000 \
+         systems would resolve this bend, so its 'linear' reading is by eye.",
         eq_2_15(Model::M, scale.gamma, scale.gas_n),
         eq_2_15(Model::D, scale.gamma, scale.gas_n),
     );
