@@ -10,14 +10,18 @@ if ! command -v slurmctld >/dev/null || ! command -v munged >/dev/null; then
   echo "installing slurm-wlm and munge (apt-get)"
   apt-get update -qq && DEBIAN_FRONTEND=noninteractive apt-get install -y -qq slurm-wlm munge >/dev/null
 fi
-cargo build --release -q
+nice -n 15 cargo build --release -q
 bin="$root/target/release/grainline"
 work=$(mktemp -d /tmp/grainline-slurm.XXXXXX)
 pids=()
+started_munge=""
+# Stop only what this script started, by process id.
 cleanup() {
   for p in "${pids[@]}"; do kill "$p" 2>/dev/null || true; done
-  pkill -f "slurmd -D" 2>/dev/null || true
-  pkill -f "slurmctld -D" 2>/dev/null || true
+  for p in "${pids[@]}"; do wait "$p" 2>/dev/null || true; done
+  if [ -n "$started_munge" ] && [ -s /var/run/munge/munged.pid ]; then
+    kill "$(cat /var/run/munge/munged.pid)" 2>/dev/null || true
+  fi
 }
 trap cleanup EXIT
 
@@ -28,7 +32,10 @@ mkdir -p /etc/munge /var/run/munge /var/lib/munge /var/log/munge
 [ -s /etc/munge/munge.key ] || dd if=/dev/urandom of=/etc/munge/munge.key bs=1024 count=1 status=none
 chown -R munge:munge /etc/munge /var/run/munge /var/lib/munge /var/log/munge
 chmod 400 /etc/munge/munge.key
-pgrep -x munged >/dev/null || su -s /bin/sh munge -c "munged --force"
+if ! pgrep -x munged >/dev/null; then
+  su -s /bin/sh munge -c "munged --force"
+  started_munge=1
+fi
 mkdir -p /etc/slurm "$work/spool/ctld" "$work/spool/d"
 cat > /etc/slurm/slurm.conf <<CONF
 ClusterName=grainline

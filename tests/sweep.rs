@@ -175,3 +175,87 @@ fn bad_axes_are_refused() {
         );
     }
 }
+
+/// A sweep killed with SIGKILL part-way (no chance to clean up) and run again gives the table
+/// of an uninterrupted sweep: finished task files are kept, half-written ones never appear
+/// (each is written to a temporary name and renamed).
+#[test]
+fn killed_sweep_resumes_to_the_same_table() {
+    let d = tempfile::tempdir().unwrap();
+    let a = d.path().join("whole").display().to_string();
+    let b = d.path().join("killed").display().to_string();
+    let args = |out: &str| -> Vec<String> {
+        [
+            "sweep",
+            "gas-m-3-6",
+            "--vary",
+            "effects.walls.t_right=6,9,12,15",
+            "--seeds",
+            "4",
+            "--jobs",
+            "2",
+            "--out",
+            out,
+            "--set",
+            "gas.grains=200",
+            "--set",
+            "gas.length=200",
+            "--set",
+            "run.t_end=1000",
+        ]
+        .iter()
+        .map(|s| s.to_string())
+        .collect()
+    };
+    let whole = Command::new(env!("CARGO_BIN_EXE_grainline"))
+        .args(args(&a))
+        .env("GRAINLINE_QUIET", "1")
+        .output()
+        .unwrap();
+    assert!(whole.status.success());
+    let mut child = Command::new(env!("CARGO_BIN_EXE_grainline"))
+        .args(args(&b))
+        .env("GRAINLINE_QUIET", "1")
+        .stdout(std::process::Stdio::null())
+        .stderr(std::process::Stdio::null())
+        .spawn()
+        .unwrap();
+    let tasks = std::path::Path::new(&b).join("tasks");
+    let count = || {
+        std::fs::read_dir(&tasks).map_or(0, |r| {
+            r.filter(|e| {
+                e.as_ref()
+                    .is_ok_and(|e| e.path().extension().is_some_and(|x| x == "json"))
+            })
+            .count()
+        })
+    };
+    let t0 = std::time::Instant::now();
+    while count() < 2 && t0.elapsed().as_secs() < 120 {
+        std::thread::sleep(std::time::Duration::from_millis(5));
+    }
+    child.kill().unwrap(); // SIGKILL
+    child.wait().unwrap();
+    let left = count();
+    assert!(
+        (2..16).contains(&left),
+        "kill landed after {left} of 16 tasks"
+    );
+    let resumed = Command::new(env!("CARGO_BIN_EXE_grainline"))
+        .args(args(&b))
+        .env("GRAINLINE_QUIET", "1")
+        .output()
+        .unwrap();
+    assert!(resumed.status.success());
+    let err = String::from_utf8_lossy(&resumed.stderr);
+    let ran: usize = err
+        .lines()
+        .find(|l| l.contains("runs done in"))
+        .and_then(|l| l.split_whitespace().next())
+        .and_then(|w| w.parse().ok())
+        .unwrap_or(usize::MAX);
+    assert_eq!(ran, 16 - left, "the resumed sweep reran finished tasks");
+    let ta = std::fs::read_to_string(format!("{a}/results.csv")).unwrap();
+    let tb = std::fs::read_to_string(format!("{b}/results.csv")).unwrap();
+    assert_eq!(ta, tb, "killed and resumed sweep differs");
+}
