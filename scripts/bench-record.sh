@@ -1,29 +1,52 @@
 #!/usr/bin/env bash
-# Recording overhead, side by side: the same scene with the MCAP sink and without, median of
-# REPS runs each, plus bytes per recorded step. Targets: chain N=1000 <= 10 %, gas N=1000
-# (every event recorded) <= 50 %.
-# Usage: scripts/bench-record.sh [REPS]   (needs `grainline run --record/--no-record`)
+# Recording overhead, side by side in one run: the same scene recorded and with --no-record,
+# interleaved, median of REPS runs each (wall time, and CPU time = user + sys of all threads),
+# bytes per recorded step, and how long `grainline verify` takes against the run it checks.
+# Targets: chain N=1000 <= 10 %, gas N=1000 (every event recorded) <= 50 %; verify no slower
+# than the simulation (verify wall / run wall <= 1).
+# Usage: scripts/bench-record.sh [REPS]
 set -euo pipefail
 cd "$(dirname "$0")/.."
 REPS=${1:-5}
-cargo build --release --quiet
+nice -n 15 cargo build --release --quiet
 BIN=target/release/grainline
 OUT=$(mktemp -d)
 trap 'rm -rf "$OUT"' EXIT
+echo "load before: $(uptime)"
 median() { sort -g | awk '{a[NR]=$1} END {print a[int((NR+1)/2)]}'; }
+timed() { # file-prefix command...: appends wall and cpu seconds
+  local p=$1; shift
+  /usr/bin/time -f "%e %U %S" -o "$OUT/t" "$@" > /dev/null 2> "$OUT/err" || { cat "$OUT/err" >&2; exit 1; }
+  awk '{print $1}' "$OUT/t" >> "$p.wall"
+  awk '{print $2 + $3}' "$OUT/t" >> "$p.cpu"
+}
 bench() { # name scene sets...
   local name=$1 scene=$2; shift 2
   local sets=(); for s in "$@"; do sets+=(--set "$s"); done
-  : > "$OUT/off"; : > "$OUT/on"
+  rm -f "$OUT"/*.wall "$OUT"/*.cpu
   for _ in $(seq "$REPS"); do
-    /usr/bin/time -f %e -o "$OUT/t" "$BIN" run "$scene" "${sets[@]}" --headless --json --no-record > "$OUT/j"; cat "$OUT/t" >> "$OUT/off"
-    /usr/bin/time -f %e -o "$OUT/t" "$BIN" run "$scene" "${sets[@]}" --headless --json --record "$OUT/r.mcap" > "$OUT/j"; cat "$OUT/t" >> "$OUT/on"
+    timed "$OUT/off" "$BIN" run "$scene" "${sets[@]}" --headless --json --no-record
+    timed "$OUT/on" "$BIN" run "$scene" "${sets[@]}" --headless --json --record "$OUT/r.mcap"
+    timed "$OUT/verify" "$BIN" verify "$OUT/r.mcap"
+    timed "$OUT/straight" "$BIN" verify --straight "$OUT/r.mcap"
   done
-  local off on steps bytes
-  off=$(median < "$OUT/off"); on=$(median < "$OUT/on")
+  local steps bytes
   steps=$("$BIN" inspect --json "$OUT/r.mcap" | python3 -c 'import json,sys; print(json.load(sys.stdin)["frames"]["count"])')
   bytes=$(stat -c %s "$OUT/r.mcap")
-  python3 -c "print(f'$name: off {$off:.2f} s, on {$on:.2f} s, overhead {($on/$off-1)*100:.1f} %, {$bytes/$steps:.1f} bytes/step ({$steps} steps)')"
+  python3 - "$name" "$steps" "$bytes" \
+    "$(median < "$OUT/off.wall")" "$(median < "$OUT/on.wall")" \
+    "$(median < "$OUT/off.cpu")" "$(median < "$OUT/on.cpu")" \
+    "$(median < "$OUT/verify.wall")" "$(median < "$OUT/straight.wall")" <<'PY'
+import sys
+name, steps, size = sys.argv[1], int(sys.argv[2]), int(sys.argv[3])
+off, on, off_cpu, on_cpu, ver, straight = map(float, sys.argv[4:])
+print(f"{name}: {steps} steps recorded, {size / steps:.1f} bytes/step")
+print(f"  wall  off {off:.3f} s  on {on:.3f} s  overhead {(on / off - 1) * 100:+.1f} %")
+print(f"  cpu   off {off_cpu:.3f} s  on {on_cpu:.3f} s  overhead {(on_cpu / off_cpu - 1) * 100:+.1f} %")
+print(f"  verify {ver:.3f} s = {ver / off:.2f} x the run without recording "
+      f"(--straight {straight:.3f} s = {straight / off:.2f} x)")
+PY
 }
 bench "chain N=1000" chain-sonic-b4 chain.grains=1000 run.t_end=100
 bench "gas N=1000 every event" gas-m-3-6 run.t_end=2000
+echo "load after: $(uptime)"

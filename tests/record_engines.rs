@@ -109,3 +109,47 @@ fn gas_tampered_file_fails_verify_at_that_event() {
     assert_eq!(v["mismatch"]["field"], "e_dis");
     assert!(String::from_utf8_lossy(&out.stderr).contains("step 12345"));
 }
+
+const CHAIN: &[&str] = &[
+    "chain.grains=100",
+    "run.t_end=5",
+    "record.keyframe_every=1500",
+];
+
+#[test]
+fn chain_round_trip_verifies_with_zero_mismatches() {
+    let dir = tempfile::tempdir().unwrap();
+    let s = scene("chain-sonic-b4", CHAIN);
+    let rec = record(&dir.path().join("chain.mcap"), &s);
+    assert!(rec.finished() && rec.frames.count >= 5000, "{rec:?}");
+    for straight in [false, true] {
+        let r = replay::verify(
+            &rec,
+            &VerifyOptions {
+                straight,
+                jobs: None,
+            },
+        )
+        .unwrap();
+        assert_eq!(r.mismatch, None);
+        assert_eq!(r.frames_checked, rec.frames.count);
+    }
+}
+
+#[test]
+fn chain_seek_equals_a_straight_run() {
+    let dir = tempfile::tempdir().unwrap();
+    let s = scene("chain-sonic-b4", CHAIN);
+    let rec = record(&dir.path().join("seek.mcap"), &s);
+    for step in [0, 1, 1499, 1500, 1501, 4000, rec.frames.last_index] {
+        let mut straight = engines::build(&s).unwrap();
+        while straight.index() < step {
+            straight.step();
+        }
+        assert_eq!(
+            replay::seek(&rec, step).unwrap().keyframe(),
+            straight.keyframe(),
+            "step {step}"
+        );
+    }
+}

@@ -146,16 +146,3 @@ fn a_tampered_value_fails_verify_naming_the_step_and_field() {
     let m = r.mismatch.expect("a mismatch");
     assert_eq!((m.step, m.field.as_str()), (1377, "energy"));
 }
-
-/// `GRAINLINE_SAMPLES=DIR cargo test --release --test record_roundtrip -- --ignored`
-/// writes mock recordings for scripts/check-mcap.py to read.
-#[test]
-#[ignore]
-fn write_sample_recordings() {
-    let dir = std::path::PathBuf::from(
-        std::env::var("GRAINLINE_SAMPLES").unwrap_or_else(|_| "target/samples".into()),
-    );
-    std::fs::create_dir_all(&dir).unwrap();
-    record(&dir.join("mock-chain.mcap"), "chain", 20000, 1, 5000);
-    record(&dir.join("mock-gas.mcap"), "gas", 20000, 1, 5000);
-}

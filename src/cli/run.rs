@@ -118,13 +118,19 @@ pub fn headless(mut ctl: Controller, scene: &Scene) -> Result<RunEnd, Failure> {
     ctl.status_snapshots = false;
     let status = Arc::new(Mutex::new(Status::default()));
     let st = Arc::clone(&status);
+    // Dropped when the run returns (or panics): the wait below ends at once, not at the next tick.
+    let (done, ended) = std::sync::mpsc::channel::<()>();
     let worker = std::thread::Builder::new()
         .name("simulation".into())
-        .spawn(move || ctl.run(None, Some(st)))
+        .spawn(move || {
+            let _done = done;
+            ctl.run(None, Some(st))
+        })
         .map_err(|e| Failure::Input(anyhow::anyhow!("cannot start the simulation thread: {e}")))?;
     let mut progress = Progress::new(&scene.name);
-    while !worker.is_finished() {
-        std::thread::sleep(Duration::from_millis(100));
+    while let Err(std::sync::mpsc::RecvTimeoutError::Timeout) =
+        ended.recv_timeout(Duration::from_millis(100))
+    {
         let s = status.lock().expect("status lock").clone();
         let (frac, detail) = fraction(scene, &s);
         progress.update(frac, &detail);

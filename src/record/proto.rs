@@ -58,6 +58,55 @@ impl<'a> Enc<'a> {
     }
 }
 
+/// Writes fields into a slice sized for a message's largest encoding: the per-frame path
+/// (no allocation, no growth checks). Overrunning the slice is a bug and panics.
+pub struct Put<'a> {
+    buf: &'a mut [u8],
+    pos: usize,
+}
+
+impl<'a> Put<'a> {
+    pub fn new(buf: &'a mut [u8]) -> Self {
+        Put { buf, pos: 0 }
+    }
+    /// Bytes written so far.
+    pub fn len(&self) -> usize {
+        self.pos
+    }
+    pub fn is_empty(&self) -> bool {
+        self.pos == 0
+    }
+    #[inline]
+    fn varint_raw(&mut self, mut v: u64) {
+        while v >= 0x80 {
+            self.buf[self.pos] = (v as u8) | 0x80;
+            self.pos += 1;
+            v >>= 7;
+        }
+        self.buf[self.pos] = v as u8;
+        self.pos += 1;
+    }
+    #[inline]
+    pub fn uint(&mut self, field: u32, v: u64) {
+        self.varint_raw(((field as u64) << 3) | VARINT as u64);
+        self.varint_raw(v);
+    }
+    #[inline]
+    pub fn fixed64(&mut self, field: u32, v: u64) {
+        self.varint_raw(((field as u64) << 3) | FIXED64 as u64);
+        self.buf[self.pos..self.pos + 8].copy_from_slice(&v.to_le_bytes());
+        self.pos += 8;
+    }
+    #[inline]
+    pub fn double(&mut self, field: u32, v: f64) {
+        self.fixed64(field, v.to_bits());
+    }
+}
+
+/// The most bytes a field takes: its tag (field < 16: one byte) and a 10-byte varint or 8 bytes.
+pub const MAX_VARINT_FIELD: usize = 11;
+pub const FIXED64_FIELD: usize = 9;
+
 /// One decoded field value.
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub enum Value<'a> {

@@ -2,25 +2,35 @@
 //! FileDescriptorSet that makes the channels self-describing (Foxglove, Rerun, Python `mcap`).
 
 use super::RecordError;
-use super::proto::{Dec, Enc};
+use super::proto::{Dec, Enc, FIXED64_FIELD, MAX_VARINT_FIELD, Put};
 use crate::run::{ChainFrame, Frame, GasEventKind, GasFrame, Steer};
 
 /// Bumped when a message layout changes incompatibly.
 pub const SCHEMA_VERSION: u32 = 1;
 pub const PACKAGE: &str = "grainline";
 
-pub fn encode_chain(f: &ChainFrame, out: &mut Vec<u8>) {
-    let mut e = Enc::new(out);
+/// The most bytes a `ChainStep` message takes.
+pub const CHAIN_MAX: usize = 2 * MAX_VARINT_FIELD + 4 * FIXED64_FIELD;
+/// The most bytes a `GasEvent` message takes.
+pub const GAS_MAX: usize = 3 * MAX_VARINT_FIELD + 7 * FIXED64_FIELD;
+
+/// A `ChainStep` into `out` (at least `CHAIN_MAX` bytes); returns the length.
+#[inline]
+pub fn put_chain(f: &ChainFrame, out: &mut [u8]) -> usize {
+    let mut e = Put::new(out);
     e.uint(1, f.step);
     e.double(2, f.t);
     e.double(3, f.energy);
     e.uint(4, f.pulse_grain as u64);
     e.double(5, f.max_velocity);
     e.fixed64(6, f.digest);
+    e.len()
 }
 
-pub fn encode_gas(f: &GasFrame, out: &mut Vec<u8>) {
-    let mut e = Enc::new(out);
+/// A `GasEvent` into `out` (at least `GAS_MAX` bytes); returns the length.
+#[inline]
+pub fn put_gas(f: &GasFrame, out: &mut [u8]) -> usize {
+    let mut e = Put::new(out);
     e.uint(1, f.event);
     e.double(2, f.t);
     e.uint(3, f.kind as u64);
@@ -31,6 +41,22 @@ pub fn encode_gas(f: &GasFrame, out: &mut Vec<u8>) {
     e.double(8, f.e_abs_right);
     e.double(9, f.e_dis);
     e.fixed64(10, f.digest);
+    e.len()
+}
+
+fn append(out: &mut Vec<u8>, max: usize, put: impl FnOnce(&mut [u8]) -> usize) {
+    let start = out.len();
+    out.resize(start + max, 0);
+    let n = put(&mut out[start..]);
+    out.truncate(start + n);
+}
+
+pub fn encode_chain(f: &ChainFrame, out: &mut Vec<u8>) {
+    append(out, CHAIN_MAX, |b| put_chain(f, b))
+}
+
+pub fn encode_gas(f: &GasFrame, out: &mut Vec<u8>) {
+    append(out, GAS_MAX, |b| put_gas(f, b))
 }
 
 pub fn decode_chain(b: &[u8]) -> Result<ChainFrame, RecordError> {
@@ -304,4 +330,41 @@ pub fn descriptor_set() -> Vec<u8> {
         file.string(12, "proto3");
     });
     out
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn frames_at_their_largest_fit_and_decode_back() {
+        let c = ChainFrame {
+            step: u64::MAX,
+            t: -0.0,
+            energy: f64::MAX,
+            pulse_grain: u32::MAX,
+            max_velocity: f64::MIN_POSITIVE,
+            digest: u64::MAX,
+        };
+        let mut b = Vec::new();
+        encode_chain(&c, &mut b);
+        assert!(b.len() <= CHAIN_MAX);
+        assert_eq!(decode_chain(&b).unwrap(), c);
+        let g = GasFrame {
+            event: u64::MAX,
+            t: 1e300,
+            kind: GasEventKind::Step,
+            grain: u32::MAX,
+            e_inj_left: 1.0,
+            e_abs_left: 2.0,
+            e_inj_right: 3.0,
+            e_abs_right: 4.0,
+            e_dis: 5.0,
+            digest: 7,
+        };
+        let mut b = vec![0xAA];
+        encode_gas(&g, &mut b);
+        assert!(b.len() <= 1 + GAS_MAX);
+        assert_eq!(decode_gas(&b[1..]).unwrap(), g);
+    }
 }

@@ -29,7 +29,6 @@ pub struct McapSink {
     path: PathBuf,
     writer: Option<McapWriter>,
     ids: Ids,
-    buf: Vec<u8>,
     seq: u32,
     /// Index and time of the last frame, for the end message if the run never finishes.
     last: (u64, f64),
@@ -80,7 +79,6 @@ impl McapSink {
             path: path.to_path_buf(),
             writer: Some(w),
             ids,
-            buf: Vec::with_capacity(128),
             seq: 0,
             last: (0, 0.0),
         })
@@ -174,17 +172,38 @@ impl Sink for McapSink {
     }
 
     fn frame(&mut self, frame: &Frame) -> Result<(), SinkError> {
-        let mut buf = std::mem::take(&mut self.buf);
-        buf.clear();
-        match frame {
-            Frame::Chain(f) => schema::encode_chain(f, &mut buf),
-            Frame::Gas(f) => schema::encode_gas(f, &mut buf),
+        self.frames(std::slice::from_ref(frame))
+    }
+
+    /// Each frame is encoded straight into the open chunk.
+    fn frames(&mut self, frames: &[Frame]) -> Result<(), SinkError> {
+        let Some(last) = frames.last() else {
+            return Ok(());
+        };
+        let w = self
+            .writer
+            .as_mut()
+            .ok_or_else(|| SinkError("recording already finished".into()))?;
+        let id = self.ids.frame;
+        let mut seq = self.seq;
+        let mut result = Ok(());
+        for frame in frames {
+            result = match frame {
+                Frame::Chain(f) => w.message_with(id, seq, log_time(f.t), schema::CHAIN_MAX, |b| {
+                    schema::put_chain(f, b)
+                }),
+                Frame::Gas(f) => w.message_with(id, seq, log_time(f.t), schema::GAS_MAX, |b| {
+                    schema::put_gas(f, b)
+                }),
+            };
+            seq = seq.wrapping_add(1);
+            if result.is_err() {
+                break;
+            }
         }
-        let t = frame.time();
-        self.last = (frame.index(), t);
-        let r = self.write(self.ids.frame, t, &buf);
-        self.buf = buf;
-        r
+        self.seq = seq;
+        self.last = (last.index(), last.time());
+        result.map_err(|e| SinkError(format!("{}: {e}", self.path.display())))
     }
 
     fn keyframe(&mut self, index: u64, t: f64, state: &[u8]) -> Result<(), SinkError> {

@@ -12,7 +12,7 @@ use std::collections::BTreeMap;
 use std::fs::File;
 use std::io::Write;
 use std::os::unix::fs::FileExt;
-use std::sync::mpsc::{Receiver, SyncSender, sync_channel};
+use std::sync::mpsc::{Receiver, Sender, SyncSender, channel, sync_channel};
 use std::thread::JoinHandle;
 
 const OP_HEADER: u8 = 0x01;
@@ -20,8 +20,14 @@ const OP_CHUNK_INDEX: u8 = 0x08;
 const OP_STATISTICS: u8 = 0x0B;
 const OP_METADATA_INDEX: u8 = 0x0D;
 const OP_SUMMARY_OFFSET: u8 = 0x0E;
-/// zstd level: 1 keeps the compressor ahead of the fastest engine on one core.
-pub const ZSTD_LEVEL: i32 = 1;
+/// zstd level -1: the fast strategy without Huffman-coded literals. On recorded frames it
+/// compresses as well as level 1 (their literals are mantissa and digest bytes, close to
+/// random) at about 1.5 times the speed; see scripts/bench-record.sh.
+pub const ZSTD_LEVEL: i32 = -1;
+/// Bytes before a message's data: opcode, record length, channel, sequence, log and publish time.
+const MESSAGE_HEAD: usize = 1 + 8 + 2 + 4 + 8 + 8;
+/// Room past the chunk size so the message that crosses it still fits the buffer.
+const CHUNK_SLACK: usize = 4096;
 
 fn put_str(b: &mut Vec<u8>, s: &str) {
     b.extend_from_slice(&(s.len() as u32).to_le_bytes());
@@ -39,8 +45,10 @@ fn record(op: u8, body: &[u8]) -> Vec<u8> {
 enum Job {
     /// Raw records written outside chunks (header, metadata).
     Raw(Vec<u8>, Option<String>),
+    /// The first `len` bytes of `records` are the chunk's records (the buffer is reused).
     Chunk {
         records: Vec<u8>,
+        len: usize,
         start: u64,
         end: u64,
     },
@@ -58,10 +66,16 @@ enum Job {
 pub struct McapWriter {
     tx: Option<SyncSender<Job>>,
     worker: Option<JoinHandle<Result<(), String>>>,
+    /// The open chunk: its first `used` bytes; the buffer is kept at full length, so
+    /// appending is a copy into place (no growth, no zero fill).
     chunk: Vec<u8>,
+    used: usize,
     bounds: Option<(u64, u64)>,
     chunk_bounds: Option<(u64, u64)>,
-    counts: BTreeMap<u16, u64>,
+    /// Messages per channel, indexed by channel id.
+    counts: Vec<u64>,
+    /// Chunk buffers the writer thread is done with, for reuse (no fresh pages per chunk).
+    spare: Receiver<Vec<u8>>,
     /// Schema and channel records: in the first chunk and again in the summary.
     defs: Vec<u8>,
     schemas: u16,
@@ -72,17 +86,20 @@ pub struct McapWriter {
 impl McapWriter {
     pub fn create(file: File, library: &str, chunk_size: usize) -> Result<Self, RecordError> {
         let (tx, rx) = sync_channel::<Job>(2);
+        let (back, spare) = channel();
         let worker = std::thread::Builder::new()
             .name("mcap-writer".into())
-            .spawn(move || worker(file, rx))
+            .spawn(move || worker(file, rx, back))
             .map_err(|e| RecordError::Write(format!("cannot start the writer thread: {e}")))?;
         let mut w = McapWriter {
             tx: Some(tx),
             worker: Some(worker),
-            chunk: Vec::with_capacity(chunk_size + 4096),
+            chunk: vec![0; chunk_size + CHUNK_SLACK],
+            used: 0,
             bounds: None,
             chunk_bounds: None,
-            counts: BTreeMap::new(),
+            counts: vec![0],
+            spare,
             defs: Vec::new(),
             schemas: 0,
             channels: 0,
@@ -155,12 +172,11 @@ impl McapWriter {
         put_str(&mut b, encoding);
         b.extend_from_slice(&0u32.to_le_bytes());
         self.defs.extend(record(OP_CHANNEL, &b));
-        self.counts.insert(id, 0);
+        self.counts.resize(id as usize + 1, 0);
         id
     }
 
-    /// Append one message to the open chunk (the hot path: no allocation, no syscall).
-    #[inline]
+    /// Append one message to the open chunk.
     pub fn message(
         &mut self,
         channel: u16,
@@ -168,26 +184,65 @@ impl McapWriter {
         log_time: u64,
         data: &[u8],
     ) -> Result<(), RecordError> {
-        if self.chunk.is_empty() && self.chunk_bounds.is_none() && self.bounds.is_none() {
-            let defs = self.defs.clone();
-            self.chunk.extend(defs);
+        self.message_with(channel, sequence, log_time, data.len(), |b| {
+            b.copy_from_slice(data);
+            data.len()
+        })
+    }
+
+    /// Append one message whose data `encode` writes in place into the open chunk (the hot
+    /// path: no allocation, no syscall). `encode` gets `max_len` bytes and returns how many
+    /// it used.
+    #[inline]
+    pub fn message_with(
+        &mut self,
+        channel: u16,
+        sequence: u32,
+        log_time: u64,
+        max_len: usize,
+        encode: impl FnOnce(&mut [u8]) -> usize,
+    ) -> Result<(), RecordError> {
+        let need = MESSAGE_HEAD + max_len;
+        if self.chunk_bounds.is_some() && self.used + need > self.chunk.len() {
+            // A big message (a keyframe) starts the next chunk rather than growing this one.
+            self.flush()?;
         }
-        let c = &mut self.chunk;
-        c.push(OP_MESSAGE);
-        c.extend_from_slice(&(22 + data.len() as u64).to_le_bytes());
-        c.extend_from_slice(&channel.to_le_bytes());
-        c.extend_from_slice(&sequence.to_le_bytes());
-        c.extend_from_slice(&log_time.to_le_bytes());
-        c.extend_from_slice(&log_time.to_le_bytes());
-        c.extend_from_slice(data);
-        *self.counts.entry(channel).or_insert(0) += 1;
+        if self.used == 0 && self.chunk_bounds.is_none() && self.bounds.is_none() {
+            let defs = std::mem::take(&mut self.defs);
+            self.room(defs.len()).copy_from_slice(&defs);
+            self.used = defs.len();
+            self.defs = defs;
+        }
+        let start = self.used;
+        let rec = self.room(need);
+        let n = encode(&mut rec[MESSAGE_HEAD..need]);
+        rec[0] = OP_MESSAGE;
+        rec[1..9].copy_from_slice(&((MESSAGE_HEAD - 9 + n) as u64).to_le_bytes());
+        rec[9..11].copy_from_slice(&channel.to_le_bytes());
+        rec[11..15].copy_from_slice(&sequence.to_le_bytes());
+        rec[15..23].copy_from_slice(&log_time.to_le_bytes());
+        rec[23..31].copy_from_slice(&log_time.to_le_bytes());
+        self.used = start + MESSAGE_HEAD + n;
+        if let Some(c) = self.counts.get_mut(channel as usize) {
+            *c += 1;
+        }
         let b = self.chunk_bounds.get_or_insert((log_time, log_time));
         b.0 = b.0.min(log_time);
         b.1 = b.1.max(log_time);
-        if self.chunk.len() >= self.chunk_size {
+        if self.used >= self.chunk_size {
             self.flush()?;
         }
         Ok(())
+    }
+
+    /// The `n` bytes after the open chunk's records, growing the buffer only for a message
+    /// larger than a whole chunk.
+    fn room(&mut self, n: usize) -> &mut [u8] {
+        let end = self.used + n;
+        if end > self.chunk.len() {
+            self.chunk.resize(end, 0);
+        }
+        &mut self.chunk[self.used..end]
     }
 
     /// Hand the open chunk to the writer thread (it reaches the file shortly after).
@@ -197,10 +252,15 @@ impl McapWriter {
         };
         let b = self.bounds.get_or_insert((start, end));
         (b.0, b.1) = (b.0.min(start), b.1.max(end));
-        let records =
-            std::mem::replace(&mut self.chunk, Vec::with_capacity(self.chunk_size + 4096));
+        let next = self
+            .spare
+            .try_recv()
+            .unwrap_or_else(|_| vec![0; self.chunk_size + CHUNK_SLACK]);
+        let records = std::mem::replace(&mut self.chunk, next);
+        let len = std::mem::take(&mut self.used);
         self.send(Job::Chunk {
             records,
+            len,
             start,
             end,
         })
@@ -222,13 +282,21 @@ impl McapWriter {
         }
         if self.bounds.is_none() && self.chunk_bounds.is_none() {
             // No message at all: still put the definitions in the data section.
-            self.chunk.extend(self.defs.clone());
+            let defs = self.defs.clone();
+            self.room(defs.len()).copy_from_slice(&defs);
+            self.used = defs.len();
             self.chunk_bounds = Some((0, 0));
         }
         self.flush()?;
+        let counts = std::mem::take(&mut self.counts)
+            .into_iter()
+            .enumerate()
+            .skip(1)
+            .map(|(id, n)| (id as u16, n))
+            .collect();
         let job = Job::Finish {
             summary_records: self.defs.clone(),
-            counts: std::mem::take(&mut self.counts),
+            counts,
             bounds: self.bounds.unwrap_or((0, 0)),
             schemas: self.schemas,
             channels: self.channels,
@@ -252,7 +320,7 @@ struct ChunkIndex {
     uncompressed: u64,
 }
 
-fn worker(file: File, rx: Receiver<Job>) -> Result<(), String> {
+fn worker(file: File, rx: Receiver<Job>, back: Sender<Vec<u8>>) -> Result<(), String> {
     let mut pos = 0u64;
     let mut crc = crc32fast::Hasher::new();
     let mut chunks: Vec<ChunkIndex> = Vec::new();
@@ -278,21 +346,26 @@ fn worker(file: File, rx: Receiver<Job>) -> Result<(), String> {
                 put(&bytes, &mut pos, Some(&mut crc))?;
             }
             Job::Chunk {
-                records,
+                records: buffer,
+                len,
                 start,
                 end,
             } => {
-                let data = z.compress(&records).map_err(|e| format!("zstd: {e}"))?;
+                let records = &buffer[..len];
+                let data = z.compress(records).map_err(|e| format!("zstd: {e}"))?;
                 let mut b = Vec::with_capacity(data.len() + 64);
                 b.push(OP_CHUNK);
                 b.extend_from_slice(&u64::MAX.to_le_bytes());
                 b.extend_from_slice(&start.to_le_bytes());
                 b.extend_from_slice(&end.to_le_bytes());
                 b.extend_from_slice(&(records.len() as u64).to_le_bytes());
-                b.extend_from_slice(&crc32fast::hash(&records).to_le_bytes());
+                b.extend_from_slice(&crc32fast::hash(records).to_le_bytes());
                 put_str(&mut b, "zstd");
                 b.extend_from_slice(&(data.len() as u64).to_le_bytes());
                 b.extend_from_slice(&data);
+                let uncompressed = records.len() as u64;
+                // The buffer goes back for reuse; a finished writer simply drops it.
+                let _ = back.send(buffer);
                 let len = (b.len() - 9) as u64;
                 let offset = pos;
                 put(&b, &mut pos, None)?;
@@ -307,7 +380,7 @@ fn worker(file: File, rx: Receiver<Job>) -> Result<(), String> {
                     offset,
                     length: b.len() as u64,
                     compressed: data.len() as u64,
-                    uncompressed: records.len() as u64,
+                    uncompressed,
                 });
             }
             Job::Sync(ack) => {

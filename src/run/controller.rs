@@ -97,7 +97,11 @@ impl Controller {
         let start = Instant::now();
         let mut errors = Vec::new();
         let mut recording = true;
-        let first = self.sim.keyframe();
+        let first = if self.slots.is_empty() {
+            Vec::new()
+        } else {
+            self.sim.keyframe()
+        };
         for slot in &mut self.slots {
             if let Err(e) = slot.sink.start(&self.meta, Some(&first)) {
                 slot.failed = true;
@@ -121,6 +125,7 @@ impl Controller {
             .min();
         let mut last_snap = Instant::now() - snap_every.unwrap_or_default();
         let mut speed = (0.0, Instant::now(), self.sim.index());
+        let mut pending: Vec<Frame> = Vec::with_capacity(FRAME_BATCH);
         let mut reason = None;
         while reason.is_none() {
             if self.stop.load(Ordering::Relaxed) {
@@ -241,13 +246,19 @@ impl Controller {
                 n = n.min(allowed - idx);
             }
             let t0 = Instant::now();
+            // Nobody listening: no frames to hand over, no keyframes to serialise.
+            let listening = active(&self.slots, recording);
             for _ in 0..n {
                 let frame = self.sim.step();
                 let i = frame.index();
-                if i.is_multiple_of(every) {
-                    each_frame(&mut self.slots, &mut errors, recording, &frame);
+                if listening && i.is_multiple_of(every) {
+                    pending.push(frame);
+                    if pending.len() == FRAME_BATCH {
+                        each_frames(&mut self.slots, &mut errors, recording, &mut pending);
+                    }
                 }
-                if i.is_multiple_of(kf_every) {
+                if listening && i.is_multiple_of(kf_every) {
+                    each_frames(&mut self.slots, &mut errors, recording, &mut pending);
                     let kf = self.sim.keyframe();
                     let t = self.sim.time();
                     each_sink_rec(&mut self.slots, &mut errors, recording, |s| {
@@ -262,6 +273,7 @@ impl Controller {
                     break;
                 }
             }
+            each_frames(&mut self.slots, &mut errors, recording, &mut pending);
             pending_steps = pending_steps.saturating_sub(n);
             let el = t0.elapsed();
             if el < Duration::from_millis(2) && batch < 1 << 16 {
@@ -298,7 +310,7 @@ impl Controller {
         }
         let reason = reason.expect("loop ends with a reason");
         let (i, t) = (self.sim.index(), self.sim.time());
-        if !matches!(reason, EndReason::Unstable(_)) {
+        if !matches!(reason, EndReason::Unstable(_)) && active(&self.slots, recording) {
             let kf = self.sim.keyframe();
             each_sink_rec(&mut self.slots, &mut errors, recording, |s| {
                 s.keyframe(i, t, &kf)
@@ -368,16 +380,36 @@ fn publish(
     }
 }
 
-fn each_frame(slots: &mut [Slot], errors: &mut Vec<String>, recording: bool, frame: &Frame) {
+/// Frames handed to the sinks at once (the simulation thread buffers at most this many).
+const FRAME_BATCH: usize = 256;
+
+/// Whether any sink gets frames now.
+fn active(slots: &[Slot], recording: bool) -> bool {
+    slots
+        .iter()
+        .any(|s| !s.failed && (recording || s.role != SinkRole::Recording))
+}
+
+/// Hand the buffered frames to every sink that takes them, and empty the buffer.
+fn each_frames(
+    slots: &mut [Slot],
+    errors: &mut Vec<String>,
+    recording: bool,
+    frames: &mut Vec<Frame>,
+) {
+    if frames.is_empty() {
+        return;
+    }
     for slot in slots.iter_mut() {
         if slot.failed || (!recording && slot.role == SinkRole::Recording) {
             continue;
         }
-        if let Err(e) = slot.sink.frame(frame) {
+        if let Err(e) = slot.sink.frames(frames) {
             slot.failed = true;
             errors.push(format!("sink stopped: {e}"));
         }
     }
+    frames.clear();
 }
 
 fn each_sink_rec(

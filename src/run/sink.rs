@@ -65,6 +65,10 @@ impl From<std::io::Error> for SinkError {
 pub trait Sink: Send {
     fn start(&mut self, meta: &RunMeta, first: Option<&[u8]>) -> Result<(), SinkError>;
     fn frame(&mut self, frame: &Frame) -> Result<(), SinkError>;
+    /// Consecutive frames in order (the controller hands them over in batches).
+    fn frames(&mut self, frames: &[Frame]) -> Result<(), SinkError> {
+        frames.iter().try_for_each(|f| self.frame(f))
+    }
     /// A full-state keyframe after frame `index`.
     fn keyframe(&mut self, index: u64, t: f64, state: &[u8]) -> Result<(), SinkError>;
     /// A parameter changed after frame `index`.
@@ -110,6 +114,10 @@ impl Sink for MemorySink {
         self.frames.push(*frame);
         Ok(())
     }
+    fn frames(&mut self, frames: &[Frame]) -> Result<(), SinkError> {
+        self.frames.extend_from_slice(frames);
+        Ok(())
+    }
     fn keyframe(&mut self, index: u64, t: f64, state: &[u8]) -> Result<(), SinkError> {
         self.keyframes.push((index, t, state.to_vec()));
         Ok(())
@@ -131,6 +139,9 @@ impl<S: Sink> Sink for std::sync::Arc<std::sync::Mutex<S>> {
     }
     fn frame(&mut self, frame: &Frame) -> Result<(), SinkError> {
         self.lock().expect("sink lock").frame(frame)
+    }
+    fn frames(&mut self, frames: &[Frame]) -> Result<(), SinkError> {
+        self.lock().expect("sink lock").frames(frames)
     }
     fn keyframe(&mut self, index: u64, t: f64, state: &[u8]) -> Result<(), SinkError> {
         self.lock().expect("sink lock").keyframe(index, t, state)
