@@ -47,6 +47,6 @@ print(f"  verify {ver:.3f} s = {ver / off:.2f} x the run without recording "
       f"(--straight {straight:.3f} s = {straight / off:.2f} x)")
 PY
 }
-bench "chain N=1000" chain-sonic-b4 chain.grains=1000 run.t_end=100
+bench "chain N=1000" chain-sonic-b4 chain.grains=1000 run.t_end=1000
 bench "gas N=1000 every event" gas-m-3-6 run.t_end=2000
 echo "load after: $(uptime)"

@@ -15,7 +15,7 @@ use std::path::Path;
 
 /// Open a recording for replay (the TUI's entry point).
 pub fn open(path: &Path) -> Result<Recording, ReplayError> {
-    Ok(Recording::open(path)?)
+    Ok(Recording::open_keeping_frames(path)?)
 }
 
 /// How replay builds simulations: the real engines, or a stand-in in tests.

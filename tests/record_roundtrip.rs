@@ -146,3 +146,24 @@ fn a_tampered_value_fails_verify_naming_the_step_and_field() {
     let m = r.mismatch.expect("a mismatch");
     assert_eq!((m.step, m.field.as_str()), (1377, "energy"));
 }
+
+#[test]
+fn frames_kept_while_opening_equal_frames_decoded_on_demand() {
+    let dir = tempfile::tempdir().unwrap();
+    let path = dir.path().join("kept.mcap");
+    record(&path, "gas", 40000, 1, 7000);
+    let (plain, kept) = (
+        Recording::open(&path).unwrap(),
+        Recording::open_keeping_frames(&path).unwrap(),
+    );
+    for from in [0, 1, 6999, 20001, 40000, 40001] {
+        let a: Vec<Frame> = plain.frames_from(from).map(Result::unwrap).collect();
+        let b: Vec<Frame> = kept.frames_from(from).map(Result::unwrap).collect();
+        assert_eq!(
+            a.len() as u64,
+            40001u64.saturating_sub(from.max(1)),
+            "from {from}"
+        );
+        assert_eq!(a, b, "from {from}");
+    }
+}

@@ -207,6 +207,54 @@ impl<'a> Dec<'a> {
     }
 }
 
+/// Reads a message laid out exactly as our writers lay it out (each field once, in order,
+/// one-byte tags): the fast path for frames. `None` at the first surprise, after which the
+/// caller decodes with `Dec`, so what is accepted and the errors given stay `Dec`'s.
+pub struct Expect<'a> {
+    buf: &'a [u8],
+    pos: usize,
+}
+
+impl<'a> Expect<'a> {
+    pub fn new(buf: &'a [u8]) -> Self {
+        Expect { buf, pos: 0 }
+    }
+    #[inline]
+    fn tag(&mut self, field: u32, wire: u8) -> Option<()> {
+        let want = ((field << 3) as u8) | wire;
+        (field < 16 && *self.buf.get(self.pos)? == want).then(|| self.pos += 1)
+    }
+    #[inline]
+    pub fn uint(&mut self, field: u32) -> Option<u64> {
+        self.tag(field, VARINT)?;
+        let mut v: u64 = 0;
+        for shift in (0..64).step_by(7) {
+            let b = *self.buf.get(self.pos)?;
+            self.pos += 1;
+            v |= ((b & 0x7f) as u64) << shift;
+            if b & 0x80 == 0 {
+                return Some(v);
+            }
+        }
+        None
+    }
+    #[inline]
+    pub fn fixed64(&mut self, field: u32) -> Option<u64> {
+        self.tag(field, FIXED64)?;
+        let b = self.buf.get(self.pos..self.pos + 8)?;
+        self.pos += 8;
+        Some(u64::from_le_bytes(b.try_into().ok()?))
+    }
+    #[inline]
+    pub fn double(&mut self, field: u32) -> Option<f64> {
+        self.fixed64(field).map(f64::from_bits)
+    }
+    /// Whether the whole message was read.
+    pub fn done(&self) -> bool {
+        self.pos == self.buf.len()
+    }
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;

@@ -1,6 +1,7 @@
 //! Reading a recording back: the run's facts, keyframes, steers and end record in memory,
-//! frames streamed chunk by chunk in order. Opening checks the whole file, so a reader
-//! command fails up front (exit 2) instead of halfway through.
+//! frames streamed chunk by chunk in order. Opening checks the whole file (its chunks
+//! decompressed in parallel), so a reader command fails up front (exit 2) instead of halfway
+//! through; the frames it decoded are kept when they fit a memory budget.
 
 use super::proto::Dec;
 use super::scan::{self, OP_CHANNEL, OP_CHUNK, OP_MESSAGE, OP_METADATA, OP_SCHEMA, Tail};
@@ -9,7 +10,9 @@ use super::{
     METADATA_NAME, RecordError, TOPIC_END, TOPIC_KEYFRAME, TOPIC_SCENE, TOPIC_STEER, frame_topic,
 };
 use crate::run::{Frame, RunMeta, Steer};
+use rayon::prelude::*;
 use serde::Serialize;
+use std::borrow::Cow;
 use std::collections::HashMap;
 use std::path::{Path, PathBuf};
 
@@ -81,8 +84,16 @@ pub struct Recording {
     pub bytes: u64,
     data: Vec<u8>,
     chunks: Vec<ChunkSpan>,
+    /// The frames of each chunk, decoded while opening, when all of them fit
+    /// `CACHE_BYTES` (verify and replay then read them without decompressing again).
+    cached: Option<Vec<Vec<Frame>>>,
     frame_channels: Vec<u16>,
 }
+
+/// Memory for keeping the decoded frames of an opened recording.
+const CACHE_BYTES: usize = 256 << 20;
+/// Chunks decompressed in parallel while opening.
+const OPEN_WINDOW: usize = 16;
 
 /// Everything learned in the one pass over the file.
 #[derive(Default)]
@@ -97,6 +108,8 @@ struct Pass {
     end: Option<RecordedEnd>,
     frames: FrameSpan,
     order: u64,
+    /// Frames decoded from the current chunk, kept for the cache (`None`: not caching).
+    keep: Option<Vec<Frame>>,
 }
 
 impl Recording {
@@ -110,25 +123,68 @@ impl Recording {
         Self::from_bytes(data, path)
     }
 
+    /// `open`, keeping the decoded frames when they fit the memory budget: for readers of
+    /// every frame (verify, replay), which then do not decompress the file a second time.
+    pub fn open_keeping_frames(path: &Path) -> Result<Recording, RecordError> {
+        let data = std::fs::read(path).map_err(|source| RecordError::Io {
+            action: "read",
+            path: path.display().to_string(),
+            source,
+        })?;
+        Self::read(data, path, true)
+    }
+
     pub fn from_bytes(data: Vec<u8>, path: &Path) -> Result<Recording, RecordError> {
-        let mut pass = Pass::default();
+        Self::read(data, path, false)
+    }
+
+    fn read(data: Vec<u8>, path: &Path, keep: bool) -> Result<Recording, RecordError> {
+        let mut pass = Pass {
+            keep: keep.then(Vec::new),
+            ..Pass::default()
+        };
         let mut chunks = Vec::new();
+        let mut cached = keep.then(Vec::new);
+        let mut cached_bytes = 0;
         let (recs, tail) = scan::top_level(&data)?;
-        for rec in &recs {
+        // Chunks decompress in parallel, a window at a time; records are read in file order,
+        // so the first problem in the file is the one reported.
+        let mut inflated = Vec::new().into_iter();
+        for (i, rec) in recs.iter().enumerate() {
+            if i % OPEN_WINDOW == 0 {
+                let window = &recs[i..recs.len().min(i + OPEN_WINDOW)];
+                inflated = window
+                    .par_iter()
+                    .map(|r| (r.op == OP_CHUNK).then(|| scan::chunk_records(r.body, r.offset)))
+                    .collect::<Vec<_>>()
+                    .into_iter();
+            }
+            let inner = inflated.next().flatten();
             match rec.op {
                 OP_CHUNK => {
-                    let inner = scan::chunk_records(rec.body, rec.offset)?;
+                    let inner = inner.expect("chunks are inflated")?;
+                    if let Some(k) = &mut pass.keep {
+                        k.reserve(inner.len() / 64);
+                    }
                     let before = pass.frames.count;
                     for r in scan::inner_records(&inner) {
                         let (op, body) = r?;
                         pass.record(op, body)?;
                     }
+                    let frames = pass.keep.as_mut().map(std::mem::take).unwrap_or_default();
                     if pass.frames.count > before {
                         chunks.push(ChunkSpan {
                             offset: rec.offset,
                             len: rec.body.len(),
                             last_index: pass.frames.last_index,
                         });
+                        cached_bytes += frames.len() * std::mem::size_of::<Frame>();
+                        if cached_bytes > CACHE_BYTES {
+                            (cached, pass.keep) = (None, None);
+                        }
+                        if let Some(c) = &mut cached {
+                            c.push(frames);
+                        }
                     }
                 }
                 OP_METADATA => {
@@ -137,7 +193,13 @@ impl Recording {
                         pass.metadata = Some(map);
                     }
                 }
-                op @ (OP_SCHEMA | OP_CHANNEL | OP_MESSAGE) => pass.record(op, rec.body)?,
+                op @ (OP_SCHEMA | OP_CHANNEL | OP_MESSAGE) => {
+                    pass.record(op, rec.body)?;
+                    // Frames outside chunks are not streamed: not cached either.
+                    if let Some(k) = &mut pass.keep {
+                        k.clear();
+                    }
+                }
                 _ => {}
             }
         }
@@ -170,6 +232,7 @@ impl Recording {
             bytes: data.len() as u64,
             data,
             chunks,
+            cached,
             frame_channels,
         })
     }
@@ -203,7 +266,8 @@ impl Recording {
             rec: self,
             chunk,
             from,
-            buf: Vec::new().into_iter(),
+            buf: Cow::Owned(Vec::new()),
+            pos: 0,
         }
     }
 
@@ -250,14 +314,17 @@ pub struct Frames<'a> {
     rec: &'a Recording,
     chunk: usize,
     from: u64,
-    buf: std::vec::IntoIter<Frame>,
+    /// The current chunk's frames (borrowed from the cache, or decoded) and the next one.
+    buf: Cow<'a, [Frame]>,
+    pos: usize,
 }
 
 impl Iterator for Frames<'_> {
     type Item = Result<Frame, RecordError>;
     fn next(&mut self) -> Option<Self::Item> {
         loop {
-            if let Some(f) = self.buf.next() {
+            if let Some(&f) = self.buf.get(self.pos) {
+                self.pos += 1;
                 if f.index() >= self.from {
                     return Some(Ok(f));
                 }
@@ -265,8 +332,13 @@ impl Iterator for Frames<'_> {
             }
             let c = *self.rec.chunks.get(self.chunk)?;
             self.chunk += 1;
+            self.pos = 0;
+            if let Some(frames) = self.rec.cached.as_ref().and_then(|v| v.get(self.chunk - 1)) {
+                self.buf = Cow::Borrowed(frames);
+                continue;
+            }
             match self.rec.chunk_frames(c) {
-                Ok(v) => self.buf = v.into_iter(),
+                Ok(v) => self.buf = Cow::Owned(v),
                 Err(e) => {
                     self.chunk = usize::MAX;
                     return Some(Err(e));
@@ -343,6 +415,9 @@ impl Pass {
                 }
                 (s.last_index, s.t_last) = (f.index(), f.time());
                 s.count += 1;
+                if let Some(k) = &mut self.keep {
+                    k.push(f);
+                }
             }
             TOPIC_KEYFRAME => {
                 let (index, t, state) = schema::decode_keyframe(payload)?;

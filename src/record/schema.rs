@@ -2,7 +2,7 @@
 //! FileDescriptorSet that makes the channels self-describing (Foxglove, Rerun, Python `mcap`).
 
 use super::RecordError;
-use super::proto::{Dec, Enc, FIXED64_FIELD, MAX_VARINT_FIELD, Put};
+use super::proto::{Dec, Enc, Expect, FIXED64_FIELD, MAX_VARINT_FIELD, Put};
 use crate::run::{ChainFrame, Frame, GasEventKind, GasFrame, Steer};
 
 /// Bumped when a message layout changes incompatibly.
@@ -60,6 +60,28 @@ pub fn encode_gas(f: &GasFrame, out: &mut Vec<u8>) {
 }
 
 pub fn decode_chain(b: &[u8]) -> Result<ChainFrame, RecordError> {
+    match expect_chain(b) {
+        Some(f) => Ok(f),
+        None => decode_chain_fields(b),
+    }
+}
+
+/// The layout `put_chain` writes, read straight through.
+#[inline]
+fn expect_chain(b: &[u8]) -> Option<ChainFrame> {
+    let mut e = Expect::new(b);
+    let f = ChainFrame {
+        step: e.uint(1)?,
+        t: e.double(2)?,
+        energy: e.double(3)?,
+        pulse_grain: u32::try_from(e.uint(4)?).ok()?,
+        max_velocity: e.double(5)?,
+        digest: e.fixed64(6)?,
+    };
+    e.done().then_some(f)
+}
+
+fn decode_chain_fields(b: &[u8]) -> Result<ChainFrame, RecordError> {
     let mut f = ChainFrame {
         step: 0,
         t: 0.0,
@@ -84,6 +106,32 @@ pub fn decode_chain(b: &[u8]) -> Result<ChainFrame, RecordError> {
 }
 
 pub fn decode_gas(b: &[u8]) -> Result<GasFrame, RecordError> {
+    match expect_gas(b) {
+        Some(f) => Ok(f),
+        None => decode_gas_fields(b),
+    }
+}
+
+/// The layout `put_gas` writes, read straight through.
+#[inline]
+fn expect_gas(b: &[u8]) -> Option<GasFrame> {
+    let mut e = Expect::new(b);
+    let f = GasFrame {
+        event: e.uint(1)?,
+        t: e.double(2)?,
+        kind: kind_from(e.uint(3)?).ok()?,
+        grain: u32::try_from(e.uint(4)?).ok()?,
+        e_inj_left: e.double(5)?,
+        e_abs_left: e.double(6)?,
+        e_inj_right: e.double(7)?,
+        e_abs_right: e.double(8)?,
+        e_dis: e.double(9)?,
+        digest: e.fixed64(10)?,
+    };
+    e.done().then_some(f)
+}
+
+fn decode_gas_fields(b: &[u8]) -> Result<GasFrame, RecordError> {
     let mut f = GasFrame {
         event: 0,
         t: 0.0,
@@ -366,5 +414,43 @@ mod tests {
         encode_gas(&g, &mut b);
         assert!(b.len() <= 1 + GAS_MAX);
         assert_eq!(decode_gas(&b[1..]).unwrap(), g);
+    }
+
+    #[test]
+    fn the_fast_path_and_the_field_decoder_agree() {
+        let g = GasFrame {
+            event: 300,
+            t: 0.25,
+            kind: GasEventKind::WallLeft,
+            grain: 0,
+            e_inj_left: 1.5,
+            e_abs_left: 2.5,
+            e_inj_right: 0.0,
+            e_abs_right: 0.0,
+            e_dis: 1e-9,
+            digest: u64::MAX - 3,
+        };
+        let mut b = Vec::new();
+        encode_gas(&g, &mut b);
+        assert_eq!(expect_gas(&b), Some(g));
+        assert_eq!(decode_gas_fields(&b).unwrap(), g);
+        // Another writer's order (digest first, zeros left out) takes the field decoder.
+        let mut other = Vec::new();
+        let mut e = Enc::new(&mut other);
+        e.fixed64(10, g.digest);
+        e.uint(1, g.event);
+        e.double(2, g.t);
+        e.uint(3, g.kind as u64);
+        e.double(5, g.e_inj_left);
+        e.double(6, g.e_abs_left);
+        e.double(9, g.e_dis);
+        assert_eq!(expect_gas(&other), None);
+        assert_eq!(decode_gas(&other).unwrap(), g);
+        // A cut or padded message is never taken by the fast path.
+        for cut in 0..b.len() {
+            assert_eq!(expect_gas(&b[..cut]), None, "cut {cut}");
+        }
+        b.push(0);
+        assert_eq!(expect_gas(&b), None);
     }
 }
