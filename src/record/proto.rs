@@ -58,6 +58,55 @@ impl<'a> Enc<'a> {
     }
 }
 
+/// Writes fields into a slice sized for a message's largest encoding: the per-frame path
+/// (no allocation, no growth checks). Overrunning the slice is a bug and panics.
+pub struct Put<'a> {
+    buf: &'a mut [u8],
+    pos: usize,
+}
+
+impl<'a> Put<'a> {
+    pub fn new(buf: &'a mut [u8]) -> Self {
+        Put { buf, pos: 0 }
+    }
+    /// Bytes written so far.
+    pub fn len(&self) -> usize {
+        self.pos
+    }
+    pub fn is_empty(&self) -> bool {
+        self.pos == 0
+    }
+    #[inline]
+    fn varint_raw(&mut self, mut v: u64) {
+        while v >= 0x80 {
+            self.buf[self.pos] = (v as u8) | 0x80;
+            self.pos += 1;
+            v >>= 7;
+        }
+        self.buf[self.pos] = v as u8;
+        self.pos += 1;
+    }
+    #[inline]
+    pub fn uint(&mut self, field: u32, v: u64) {
+        self.varint_raw(((field as u64) << 3) | VARINT as u64);
+        self.varint_raw(v);
+    }
+    #[inline]
+    pub fn fixed64(&mut self, field: u32, v: u64) {
+        self.varint_raw(((field as u64) << 3) | FIXED64 as u64);
+        self.buf[self.pos..self.pos + 8].copy_from_slice(&v.to_le_bytes());
+        self.pos += 8;
+    }
+    #[inline]
+    pub fn double(&mut self, field: u32, v: f64) {
+        self.fixed64(field, v.to_bits());
+    }
+}
+
+/// The most bytes a field takes: its tag (field < 16: one byte) and a 10-byte varint or 8 bytes.
+pub const MAX_VARINT_FIELD: usize = 11;
+pub const FIXED64_FIELD: usize = 9;
+
 /// One decoded field value.
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub enum Value<'a> {
@@ -155,6 +204,54 @@ impl<'a> Dec<'a> {
             w => return Err(RecordError::decode(format!("unsupported wire type {w}"))),
         };
         Ok(Some((field, v)))
+    }
+}
+
+/// Reads a message laid out exactly as our writers lay it out (each field once, in order,
+/// one-byte tags): the fast path for frames. `None` at the first surprise, after which the
+/// caller decodes with `Dec`, so what is accepted and the errors given stay `Dec`'s.
+pub struct Expect<'a> {
+    buf: &'a [u8],
+    pos: usize,
+}
+
+impl<'a> Expect<'a> {
+    pub fn new(buf: &'a [u8]) -> Self {
+        Expect { buf, pos: 0 }
+    }
+    #[inline]
+    fn tag(&mut self, field: u32, wire: u8) -> Option<()> {
+        let want = ((field << 3) as u8) | wire;
+        (field < 16 && *self.buf.get(self.pos)? == want).then(|| self.pos += 1)
+    }
+    #[inline]
+    pub fn uint(&mut self, field: u32) -> Option<u64> {
+        self.tag(field, VARINT)?;
+        let mut v: u64 = 0;
+        for shift in (0..64).step_by(7) {
+            let b = *self.buf.get(self.pos)?;
+            self.pos += 1;
+            v |= ((b & 0x7f) as u64) << shift;
+            if b & 0x80 == 0 {
+                return Some(v);
+            }
+        }
+        None
+    }
+    #[inline]
+    pub fn fixed64(&mut self, field: u32) -> Option<u64> {
+        self.tag(field, FIXED64)?;
+        let b = self.buf.get(self.pos..self.pos + 8)?;
+        self.pos += 8;
+        Some(u64::from_le_bytes(b.try_into().ok()?))
+    }
+    #[inline]
+    pub fn double(&mut self, field: u32) -> Option<f64> {
+        self.fixed64(field).map(f64::from_bits)
+    }
+    /// Whether the whole message was read.
+    pub fn done(&self) -> bool {
+        self.pos == self.buf.len()
     }
 }
 
