@@ -76,7 +76,7 @@ fn main() {
     let s = sim.summary();
     let full = n as f64 * sim.steps() as f64;
     println!(
-        "{{\"code\":\"grainline\",\"method\":\"{}\",\"grains\":{n},\"steps\":{},\"dt\":{dt},\"t_end\":{},\"active\":{},\"wall_s\":{wall:.6},\"cpu_s\":{cpu:.6},\"grain_steps_per_s\":{:.6e},\"ns_per_grain_step\":{:.4},\"integrated_grain_steps\":{},\"final_energy\":{:.17},\"energy_rel_drift\":{:.3e},\"pulse_grain\":{},\"pulse_speed\":{},\"guard_ok\":{guard_ok},\"max_width\":{},\"fused_pairs\":{}}}",
+        "{{\"code\":\"grainline\",\"method\":\"{}\",\"grains\":{n},\"steps\":{},\"dt\":{dt},\"t_end\":{},\"active\":{},\"wall_s\":{wall:.6},\"cpu_s\":{cpu:.6},\"grain_steps_per_s\":{:.6e},\"ns_per_grain_step\":{:.4},\"integrated_grain_steps\":{},\"final_energy\":{:.17},\"energy_rel_drift\":{:.3e},\"pulse_grain\":{},\"pulse_speed\":{},\"guard_ok\":{guard_ok},\"max_width\":{},\"fused_pairs\":{},\"islands\":{},\"frozen\":{}}}",
         method.name(),
         sim.steps(),
         sim.time(),
@@ -90,6 +90,8 @@ fn main() {
         s.pulse_speed.map_or("null".into(), |v| format!("{v:.9}")),
         s.active.max_width,
         sim.fused_pairs(),
+        s.active.islands,
+        s.active.frozen,
     );
 }
 
