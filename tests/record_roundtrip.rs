@@ -147,15 +147,23 @@ fn a_tampered_value_fails_verify_naming_the_step_and_field() {
     assert_eq!((m.step, m.field.as_str()), (1377, "energy"));
 }
 
-/// `GRAINLINE_SAMPLES=DIR cargo test --release --test record_roundtrip -- --ignored`
-/// writes mock recordings for scripts/check-mcap.py to read.
 #[test]
-#[ignore]
-fn write_sample_recordings() {
-    let dir = std::path::PathBuf::from(
-        std::env::var("GRAINLINE_SAMPLES").unwrap_or_else(|_| "target/samples".into()),
+fn frames_kept_while_opening_equal_frames_decoded_on_demand() {
+    let dir = tempfile::tempdir().unwrap();
+    let path = dir.path().join("kept.mcap");
+    record(&path, "gas", 40000, 1, 7000);
+    let (plain, kept) = (
+        Recording::open(&path).unwrap(),
+        Recording::open_keeping_frames(&path).unwrap(),
     );
-    std::fs::create_dir_all(&dir).unwrap();
-    record(&dir.join("mock-chain.mcap"), "chain", 20000, 1, 5000);
-    record(&dir.join("mock-gas.mcap"), "gas", 20000, 1, 5000);
+    for from in [0, 1, 6999, 20001, 40000, 40001] {
+        let a: Vec<Frame> = plain.frames_from(from).map(Result::unwrap).collect();
+        let b: Vec<Frame> = kept.frames_from(from).map(Result::unwrap).collect();
+        assert_eq!(
+            a.len() as u64,
+            40001u64.saturating_sub(from.max(1)),
+            "from {from}"
+        );
+        assert_eq!(a, b, "from {from}");
+    }
 }
