@@ -58,6 +58,11 @@ const FREEZE_LAG: usize = 6;
 /// Every this many steps the islands are scanned whole (not only peeled at their ends), so a
 /// long-lived contact inside the tail cannot keep the free grains behind it integrated.
 const SCAN_EVERY: u64 = 32;
+/// Islands separated by at most this many frozen grains are merged (the grains between them
+/// thawed: always exact, see the module docs), and the whole-island scan only freezes runs
+/// longer than this, so the tail is not cut into many tiny islands whose fixed per-step
+/// costs (a kernel call, boundary checks) outweigh integrating a few free grains.
+const MERGE_GAP: usize = 16;
 /// Shortest segment worth freezing a grain for (steps).
 const MIN_SEGMENT: u64 = 64;
 /// Events are processed this many steps before they are due; a freeze is refused if an
@@ -432,16 +437,39 @@ impl ChainSim {
                 b
             };
             let mut start = a;
-            for k in a..stop.max(a) {
-                if self.try_freeze(k) {
-                    if start < k {
-                        self.islands.push((start, k));
+            let mut k = a;
+            while k < stop {
+                // a run of grains that could freeze (cheap necessary test first)
+                let run_end = (k..stop)
+                    .find(|&j| self.core.free_rate(j).is_none())
+                    .unwrap_or(stop);
+                if run_end - k > MERGE_GAP {
+                    for j in k..run_end {
+                        if self.try_freeze(j) {
+                            if start < j {
+                                self.islands.push((start, j));
+                            }
+                            start = j + 1;
+                        }
                     }
-                    start = k + 1;
                 }
+                k = run_end + 1;
             }
             if start < b {
                 self.islands.push((start, b));
+            }
+        }
+    }
+
+    /// Thaws the frozen grains between islands that are at most `MERGE_GAP` apart.
+    fn merge_close_islands(&mut self) {
+        let mut i = 0;
+        while i + 1 < self.islands.len() {
+            let (b, a) = (self.islands[i].1, self.islands[i + 1].0);
+            if a - b <= MERGE_GAP && (b..a).all(|k| self.frozen.frozen(k)) {
+                self.thaw_island(b, a); // touches both neighbours: one island now
+            } else {
+                i += 1;
             }
         }
     }
@@ -461,12 +489,14 @@ impl ChainSim {
             let front = i + 1 == self.islands.len();
             loop {
                 let (a, b) = self.islands[i];
+                // an end close to the previous island stays: the two are to be merged
+                let far = i == 0 || a - self.islands[i - 1].1 > MERGE_GAP;
                 let ok = if front {
                     a + FREEZE_LAG < self.tracker.pulse && a + keep < b
                 } else {
                     a < b
                 };
-                if !ok || !self.try_freeze(a) {
+                if !ok || !far || !self.try_freeze(a) {
                     break;
                 }
                 self.islands[i].0 = a + 1;
@@ -474,7 +504,8 @@ impl ChainSim {
             if !front {
                 loop {
                     let (a, b) = self.islands[i];
-                    if a >= b || !self.try_freeze(b - 1) {
+                    let far = self.islands[i + 1].0 - b > MERGE_GAP;
+                    if a >= b || !far || !self.try_freeze(b - 1) {
                         break;
                     }
                     self.islands[i].1 = b - 1;
@@ -486,5 +517,6 @@ impl ChainSim {
             }
             i += 1;
         }
+        self.merge_close_islands();
     }
 }
