@@ -41,7 +41,8 @@ use super::ChainSim;
 use crate::physics::chain::params::Method;
 use crate::physics::integrate::Span;
 use std::cmp::Reverse;
-use std::collections::BinaryHeap;
+
+pub(crate) use super::frozen::{Frozen, Segment};
 
 /// Trailing all-zero grains kept inside the front island: more than the distance a
 /// disturbance can travel in one step (Gear, Verlet: 1 grain; RK4: 2; DOP853's 12 stages: 6).
@@ -68,123 +69,6 @@ const MIN_SEGMENT: u64 = 64;
 /// Events are processed this many steps before they are due; a freeze is refused if an
 /// event of the grain would be due within `2·LEAD` steps.
 const LEAD: u64 = 2;
-
-/// A frozen grain's exact free flight: after step s (s0 ≤ s ≤ end) it is at x0 + (s − s0)·q.
-#[derive(Clone, Copy, Debug, Default, PartialEq)]
-pub(crate) struct Segment {
-    pub s0: u64,
-    pub end: u64,
-    pub x0: f64,
-    pub q: f64,
-}
-
-impl Segment {
-    #[inline]
-    pub fn at(&self, s: u64) -> f64 {
-        debug_assert!(s >= self.s0 && s <= self.end);
-        self.x0 + (s - self.s0) as f64 * self.q
-    }
-}
-
-/// (due step, grain, kind 0 = pair (grain, grain+1) / 1 = segment end, generations).
-type Event = (u64, usize, u8, u32, u32);
-
-/// Per-grain frozen state (allocated when the first grain freezes).
-#[derive(Clone, Debug, Default)]
-pub(crate) struct Frozen {
-    pub seg: Vec<Segment>,
-    pub is: Vec<bool>,
-    pub generation: Vec<u32>,
-    pub count: usize,
-    /// Σ ½v² of the frozen grains.
-    pub kinetic: f64,
-    /// (due step, grain, kind 0 = pair (grain, grain+1) / 1 = segment end, gens).
-    pub events: BinaryHeap<Reverse<Event>>,
-}
-
-impl Frozen {
-    #[inline]
-    pub fn frozen(&self, k: usize) -> bool {
-        self.is.get(k).copied().unwrap_or(false)
-    }
-    fn ensure(&mut self, n: usize) {
-        if self.is.is_empty() {
-            self.seg = vec![Segment::default(); n];
-            self.is = vec![false; n];
-            self.generation = vec![0; n];
-        }
-    }
-    /// Earliest step at which the gap between frozen grains i and i+1 could close.
-    fn pair_due(&self, i: usize) -> u64 {
-        let (a, b) = (self.seg[i], self.seg[i + 1]);
-        let s = a.s0.max(b.s0);
-        if s > a.end.min(b.end) {
-            return s;
-        }
-        let d0 = a.at(s) - b.at(s);
-        if d0 >= 0.0 {
-            return s;
-        }
-        let dq = a.q - b.q;
-        if dq <= 0.0 {
-            return u64::MAX;
-        }
-        let t = (-d0 / dq) * (1.0 - 1e-9);
-        if t >= 1e18 {
-            return u64::MAX;
-        }
-        (s + t.floor() as u64).saturating_sub(3)
-    }
-    fn push_pair(&mut self, i: usize) {
-        let due = self.pair_due(i);
-        if due != u64::MAX {
-            self.events.push(Reverse((
-                due,
-                i,
-                0,
-                self.generation[i],
-                self.generation[i + 1],
-            )));
-        }
-    }
-    fn push_end(&mut self, k: usize) {
-        let due = self.seg[k].end;
-        if due != u64::MAX {
-            self.events
-                .push(Reverse((due, k, 1, self.generation[k], 0)));
-        }
-    }
-    /// Sets the frozen grains (a restore) and rebuilds the event heap from their segments.
-    pub fn restore(
-        &mut self,
-        n: usize,
-        frozen: impl Iterator<Item = (usize, Segment)>,
-        kinetic: f64,
-    ) {
-        *self = Frozen::default();
-        for (k, s) in frozen {
-            self.ensure(n);
-            self.seg[k] = s;
-            self.is[k] = true;
-            self.generation[k] = 1;
-            self.count += 1;
-        }
-        self.kinetic = kinetic;
-        self.rebuild_events();
-    }
-
-    fn rebuild_events(&mut self) {
-        self.events.clear();
-        for k in 0..self.is.len() {
-            if self.is[k] {
-                self.push_end(k);
-                if k + 1 < self.is.len() && self.is[k + 1] {
-                    self.push_pair(k);
-                }
-            }
-        }
-    }
-}
 
 impl ChainSim {
     /// Integrated grains right now.
