@@ -52,18 +52,7 @@ fn gas_round_trip_verifies_with_zero_mismatches() {
     let s = scene("gas-m-3-6", GAS);
     let rec = record(&dir.path().join("gas.mcap"), &s);
     assert!(rec.finished() && rec.frames.count > 30000, "{rec:?}");
-    for straight in [false, true] {
-        let r = replay::verify(
-            &rec,
-            &VerifyOptions {
-                straight,
-                jobs: None,
-            },
-        )
-        .unwrap();
-        assert_eq!(r.mismatch, None);
-        assert_eq!(r.frames_checked, rec.frames.count);
-    }
+    verifies_both_ways(&rec);
 }
 
 #[test]
@@ -71,17 +60,11 @@ fn gas_seek_equals_a_straight_run() {
     let dir = tempfile::tempdir().unwrap();
     let s = scene("gas-m-3-6", GAS);
     let rec = record(&dir.path().join("seek.mcap"), &s);
-    for step in [0, 1, 6999, 7000, 7001, 20000, rec.frames.last_index] {
-        let mut straight = engines::build(&s).unwrap();
-        while straight.index() < step {
-            straight.step();
-        }
-        assert_eq!(
-            replay::seek(&rec, step).unwrap().keyframe(),
-            straight.keyframe(),
-            "step {step}"
-        );
-    }
+    seeks_like_a_straight_run(
+        &rec,
+        &s,
+        &[0, 1, 6999, 7000, 7001, 20000, rec.frames.last_index],
+    );
 }
 
 #[test]
@@ -122,9 +105,26 @@ fn chain_round_trip_verifies_with_zero_mismatches() {
     let s = scene("chain-sonic-b4", CHAIN);
     let rec = record(&dir.path().join("chain.mcap"), &s);
     assert!(rec.finished() && rec.frames.count >= 5000, "{rec:?}");
+    verifies_both_ways(&rec);
+}
+
+#[test]
+fn chain_seek_equals_a_straight_run() {
+    let dir = tempfile::tempdir().unwrap();
+    let s = scene("chain-sonic-b4", CHAIN);
+    let rec = record(&dir.path().join("seek.mcap"), &s);
+    seeks_like_a_straight_run(
+        &rec,
+        &s,
+        &[0, 1, 1499, 1500, 1501, 4000, rec.frames.last_index],
+    );
+}
+
+/// verify from keyframes and straight: 0 mismatches, every frame checked.
+fn verifies_both_ways(rec: &Recording) {
     for straight in [false, true] {
         let r = replay::verify(
-            &rec,
+            rec,
             &VerifyOptions {
                 straight,
                 jobs: None,
@@ -136,18 +136,15 @@ fn chain_round_trip_verifies_with_zero_mismatches() {
     }
 }
 
-#[test]
-fn chain_seek_equals_a_straight_run() {
-    let dir = tempfile::tempdir().unwrap();
-    let s = scene("chain-sonic-b4", CHAIN);
-    let rec = record(&dir.path().join("seek.mcap"), &s);
-    for step in [0, 1, 1499, 1500, 1501, 4000, rec.frames.last_index] {
-        let mut straight = engines::build(&s).unwrap();
+/// seek(step) has the state of a straight run to that step, bit for bit.
+fn seeks_like_a_straight_run(rec: &Recording, s: &Scene, steps: &[u64]) {
+    for &step in steps {
+        let mut straight = engines::build(s).unwrap();
         while straight.index() < step {
             straight.step();
         }
         assert_eq!(
-            replay::seek(&rec, step).unwrap().keyframe(),
+            replay::seek(rec, step).unwrap().keyframe(),
             straight.keyframe(),
             "step {step}"
         );

@@ -231,12 +231,7 @@ impl LiveRun {
     /// Copy the latest Status (a short lock; the controller never waits on us) and reap the
     /// thread once it has ended.
     pub fn poll(&mut self) {
-        let status = self
-            .shared
-            .lock()
-            .unwrap_or_else(|e| e.into_inner())
-            .clone();
-        self.state.absorb(status);
+        self.absorb_latest();
         if self.handle.as_ref().is_some_and(|h| h.is_finished()) {
             self.join();
         }
@@ -255,13 +250,18 @@ impl LiveRun {
                     self.crashed = Some(msg);
                 }
             }
-            let status = self
-                .shared
-                .lock()
-                .unwrap_or_else(|e| e.into_inner())
-                .clone();
-            self.state.absorb(status);
+            self.absorb_latest();
         }
+    }
+
+    /// Takes in the controller's latest Status.
+    fn absorb_latest(&mut self) {
+        let status = self
+            .shared
+            .lock()
+            .unwrap_or_else(|e| e.into_inner())
+            .clone();
+        self.state.absorb(status);
     }
 
     pub fn send(&mut self, cmd: Command) {
