@@ -17,6 +17,8 @@ pub(crate) enum MethodState {
     Gear {
         r: [AVec; 6],
         alpha: [f64; 6],
+        /// The sweeps' force scratch (kept here: not zeroed on every step).
+        fb: AVec,
     },
     Verlet {
         x: AVec,
@@ -84,6 +86,7 @@ fn method_state(n: usize, integ: &IntegratorParams) -> MethodState {
         Method::Gear6 => MethodState::Gear {
             r: [zs(0), zs(1), zs(2), zs(3), zs(4), zs(5)],
             alpha: gear6::alphas(integ.alpha0.value()),
+            fb: AVec::zeros_staggered(gear6::SCRATCH, 6),
         },
         Method::Verlet => MethodState::Verlet {
             x: zs(0),
@@ -138,8 +141,8 @@ impl<C: Contacts> Core for Engine<C> {
     fn step(&mut self, span: Span, dt: f64) -> (f64, f64) {
         let c = &self.c;
         match &mut self.m {
-            MethodState::Gear { r, alpha } => {
-                gear6::step(c, r, span, 0.5 * dt * dt, alpha);
+            MethodState::Gear { r, alpha, fb } => {
+                gear6::step(c, r, span, 0.5 * dt * dt, alpha, fb);
                 (dt, dt)
             }
             MethodState::Verlet { x, v, a } => {
@@ -181,10 +184,10 @@ impl<C: Contacts> Core for Engine<C> {
         }
     }
     fn step2(&mut self, span: Span, dt: f64, v1: &mut [f64]) -> bool {
-        let MethodState::Gear { r, alpha } = &mut self.m else {
+        let MethodState::Gear { r, alpha, fb } = &mut self.m else {
             return false;
         };
-        gear6::step2(&self.c, r, span, 0.5 * dt * dt, alpha, v1);
+        gear6::step2(&self.c, r, span, 0.5 * dt * dt, alpha, v1, fb);
         true
     }
     fn velocity(&self, k: usize, dt: f64) -> f64 {

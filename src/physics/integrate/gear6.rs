@@ -26,13 +26,28 @@ use super::{BLOCK, Span, dispatch_simd};
 pub const FLUSH: f64 = 1e-150;
 pub const FLUSH_EVERY: u64 = 16;
 
-/// Zeroes the numerical dust in r3..r5 of grains lo..hi.
+/// Zeroes the numerical dust in r3..r5 of grains lo..hi (AVX-512 where the CPU has it: the
+/// baseline build of this loop was 3% of a dense N = 1000 run).
 pub fn flush(r: &mut [AVec; 6], lo: usize, hi: usize) {
-    for rn in &mut r[3..] {
-        for x in &mut rn[lo..hi] {
-            *x = if x.abs() < FLUSH { 0.0 } else { *x };
+    #[inline(always)]
+    fn body(r: &mut [AVec; 6], lo: usize, hi: usize) {
+        for rn in &mut r[3..] {
+            for x in &mut rn[lo..hi] {
+                *x = if x.abs() < FLUSH { 0.0 } else { *x };
+            }
         }
     }
+    #[cfg(target_arch = "x86_64")]
+    #[target_feature(enable = "avx512f,avx512vl,avx512dq,avx2,fma")]
+    unsafe fn body_avx512(r: &mut [AVec; 6], lo: usize, hi: usize) {
+        body(r, lo, hi)
+    }
+    #[cfg(target_arch = "x86_64")]
+    if super::simd_allowed() && std::arch::is_x86_feature_detected!("avx512f") {
+        // SAFETY: the feature was detected on this CPU.
+        return unsafe { body_avx512(r, lo, hi) };
+    }
+    body(r, lo, hi)
 }
 
 /// α for the given α0.
@@ -65,21 +80,39 @@ pub fn rescale(r: &mut [AVec; 6], lo: usize, hi: usize, q: f64) {
     }
 }
 
-/// One chunk of a fused sweep at one time level: predict grains `from..to`, compute the
-/// forces of contacts `c0..to-1` from predicted positions (`c0 = from − 1`, or `lo` for the
-/// first chunk), correct grains `c0..to-1`. `carry` is the force of grain c0's left contact
-/// on entry and of grain to−1's left contact on exit. Every grain gets the same arithmetic
-/// whatever the chunking, so any sequence of chunks covering the span gives the same bits.
+/// Length of the force scratch the sweeps need (see [`step`]).
+pub const SCRATCH: usize = BLOCK + 32;
+
+/// Where a sweep's chunk starting at `st` ends: at a multiple of 8 grains (so that every
+/// corrector range below starts on a 64-byte line), about `BLOCK` on, or at `hi`.
+#[inline(always)]
+fn chunk_end(st: usize, hi: usize) -> usize {
+    ((st + BLOCK) & !7).min(hi)
+}
+
+/// How far a chunk ending at `to` can correct: grain k needs the predicted position of
+/// k + 1, so at most to − 1; inside the span, the line-aligned to − 8 (all of it at the end).
+#[inline(always)]
+fn correct_end(to: usize, hi: usize) -> usize {
+    if to == hi { hi - 1 } else { to - 8 }
+}
+
+/// One chunk of a fused sweep at one time level: predict grains `from..to`, then compute the
+/// forces of contacts `*done..upto` from predicted positions and correct grains `*done..upto`
+/// (`upto ≤ to − 1`; on exit `*done = upto`). `carry` is the force of grain `*done`'s left
+/// contact on entry and on exit. Every grain gets the same arithmetic whatever the chunking,
+/// so any sequence of chunks covering the span gives the same bits. The corrector lags the
+/// predictor by a line (8 grains) rather than by the one grain it must: its loads and
+/// stores then never straddle cache lines.
 #[inline(always)]
 #[allow(clippy::too_many_arguments)]
 fn chunk<C: super::Contacts>(
     c: &C,
     r: &mut [AVec; 6],
-    lo: usize,
-    from: usize,
-    to: usize,
+    (from, to, upto): (usize, usize, usize),
+    done: &mut usize,
     carry: &mut f64,
-    fb: &mut [f64; BLOCK + 2],
+    fb: &mut [f64],
     h2: f64,
     al: &[f64; 6],
 ) {
@@ -101,14 +134,13 @@ fn chunk<C: super::Contacts>(
             p4[k] = 5.0f64.mul_add(x5, x4);
         }
     }
-    let c0 = if from > lo { from - 1 } else { lo };
-    let nc = to - 1 - c0;
+    let c0 = *done;
+    let nc = upto - c0;
     fb[0] = *carry;
-    c.block(&mut fb[1..1 + nc], &r0[c0..to], c0);
+    c.block(&mut fb[1..1 + nc], &r0[c0..upto + 1], c0);
     let f = &fb[..nc + 1];
-    let e = c0 + nc;
-    let (q0, q1, q2) = (&mut r0[c0..e], &mut r1[c0..e], &mut r2[c0..e]);
-    let (q3, q4, q5) = (&mut r3[c0..e], &mut r4[c0..e], &mut r5[c0..e]);
+    let (q0, q1, q2) = (&mut r0[c0..upto], &mut r1[c0..upto], &mut r2[c0..upto]);
+    let (q3, q4, q5) = (&mut r3[c0..upto], &mut r4[c0..upto], &mut r5[c0..upto]);
     for j in 0..nc {
         let a = f[j] - f[j + 1];
         let ah = a * h2;
@@ -120,9 +152,8 @@ fn chunk<C: super::Contacts>(
         q4[j] = a4.mul_add(d, q4[j]);
         q5[j] = a5.mul_add(d, q5[j]);
     }
-    if nc > 0 {
-        *carry = fb[nc];
-    }
+    *carry = fb[nc];
+    *done = upto;
 }
 
 /// Corrects the span's last grain (its right contact: the chain's end or a grain at rest).
@@ -148,18 +179,16 @@ fn last<C: super::Contacts>(
 }
 
 dispatch_simd! {
-    /// One Gear step of the grains in `span`; `h2 = dt²/2`.
-    pub fn step<C>(c: &C, r: &mut [AVec; 6], span: Span, h2: f64, al: &[f64; 6]) {
+    /// One Gear step of the grains in `span`; `h2 = dt²/2`; `fb`: scratch of [`SCRATCH`].
+    pub fn step<C>(c: &C, r: &mut [AVec; 6], span: Span, h2: f64, al: &[f64; 6], fb: &mut [f64]) {
         let (lo, hi) = (span.lo, span.hi);
         if hi <= lo {
             return;
         }
-        let mut fb = [0.0f64; BLOCK + 2];
-        let mut carry = 0.0;
-        let mut st = lo;
+        let (mut carry, mut done, mut st) = (0.0, lo, lo);
         while st < hi {
-            let en = (st + BLOCK).min(hi);
-            chunk(c, r, lo, st, en, &mut carry, &mut fb, h2, al);
+            let en = chunk_end(st, hi);
+            chunk(c, r, (st, en, correct_end(en, hi)), &mut done, &mut carry, fb, h2, al);
             st = en;
         }
         last(c, r, span, carry, h2, al);
@@ -168,32 +197,41 @@ dispatch_simd! {
 
 dispatch_simd! {
     /// Two Gear steps of the grains in `span` in one pass over memory (temporal blocking):
-    /// the second step's sweep follows the first one a grain behind, on grains whose first
-    /// step is complete, so each grain's arrays are loaded and stored once for both steps
-    /// while they are in cache. Bit for bit the same as two calls of [`step`]. `v1` receives
-    /// the scaled velocities r1 of the span's grains after the first step (for observers of
-    /// every step); `v1.len() ≥ span width`.
-    pub fn step2<C>(c: &C, r: &mut [AVec; 6], span: Span, h2: f64, al: &[f64; 6], v1: &mut [f64]) {
+    /// the second step's sweep follows the first one, on grains whose first step is
+    /// complete, so each grain's arrays are loaded and stored once for both steps while they
+    /// are in cache. Bit for bit the same as two calls of [`step`]. `v1` receives the scaled
+    /// velocities r1 of the span's grains after the first step (for observers of every
+    /// step); `v1.len() ≥ span width`.
+    pub fn step2<C>(
+        c: &C,
+        r: &mut [AVec; 6],
+        span: Span,
+        h2: f64,
+        al: &[f64; 6],
+        v1: &mut [f64],
+        fb: &mut [f64],
+    ) {
         let (lo, hi) = (span.lo, span.hi);
         if hi <= lo {
             return;
         }
-        let mut fb = [0.0f64; BLOCK + 2];
         let (mut carry1, mut carry2) = (0.0, 0.0);
+        let (mut done1, mut done2) = (lo, lo);
         let (mut s1, mut s2) = (lo, lo);
         while s1 < hi {
-            let e1 = (s1 + BLOCK).min(hi);
-            chunk(c, r, lo, s1, e1, &mut carry1, &mut fb, h2, al);
-            // First-step values are final for grains lo..e1-1 (all of them at the end).
+            let e1 = chunk_end(s1, hi);
+            chunk(c, r, (s1, e1, correct_end(e1, hi)), &mut done1, &mut carry1, fb, h2, al);
+            // First-step values are final for grains lo..done1 (all of them at the end).
             let e2 = if e1 == hi {
                 last(c, r, span, carry1, h2, al);
                 hi
             } else {
-                e1 - 1
+                done1
             };
             if e2 > s2 {
                 v1[s2 - lo..e2 - lo].copy_from_slice(&r[1][s2..e2]);
-                chunk(c, r, lo, s2, e2, &mut carry2, &mut fb, h2, al);
+                let u2 = correct_end(e2, hi).max(done2);
+                chunk(c, r, (s2, e2, u2), &mut done2, &mut carry2, fb, h2, al);
                 s2 = e2;
             }
             s1 = e1;
