@@ -1,10 +1,12 @@
 //! A minimal MCAP writer tuned for one small message per simulation step. The simulation
 //! thread only appends records to an in-memory chunk; a background thread compresses each
-//! full chunk (zstd) and writes it, so recording costs the hot loop a memcpy per frame.
+//! full chunk (zstd, at a level that keeps up: see `pace`) and writes it, so recording costs
+//! the hot loop a memcpy per frame.
 //! A chunk goes to disk as one write with a placeholder length that is patched afterwards,
 //! so a SIGKILL leaves either whole chunks or a marked, ignorable open one.
 
 use super::RecordError;
+use super::pace::{self, Pace, Queued};
 use super::scan::{
     MAGIC, OP_CHANNEL, OP_CHUNK, OP_DATA_END, OP_FOOTER, OP_MESSAGE, OP_METADATA, OP_SCHEMA,
 };
@@ -20,10 +22,6 @@ const OP_CHUNK_INDEX: u8 = 0x08;
 const OP_STATISTICS: u8 = 0x0B;
 const OP_METADATA_INDEX: u8 = 0x0D;
 const OP_SUMMARY_OFFSET: u8 = 0x0E;
-/// zstd level -1: the fast strategy without Huffman-coded literals. On recorded frames it
-/// compresses as well as level 1 (their literals are mantissa and digest bytes, close to
-/// random) at about 1.5 times the speed; see scripts/bench-record.sh.
-pub const ZSTD_LEVEL: i32 = -1;
 /// Bytes before a message's data: opcode, record length, channel, sequence, log and publish time.
 const MESSAGE_HEAD: usize = 1 + 8 + 2 + 4 + 8 + 8;
 /// Room past the chunk size so the message that crosses it still fits the buffer.
@@ -81,15 +79,18 @@ pub struct McapWriter {
     schemas: u16,
     channels: u32,
     chunk_size: usize,
+    queued: Queued,
 }
 
 impl McapWriter {
     pub fn create(file: File, library: &str, chunk_size: usize) -> Result<Self, RecordError> {
         let (tx, rx) = sync_channel::<Job>(2);
         let (back, spare) = channel();
+        let queued = Queued::default();
+        let pace = Pace::new(queued.clone());
         let worker = std::thread::Builder::new()
             .name("mcap-writer".into())
-            .spawn(move || worker(file, rx, back))
+            .spawn(move || worker(file, rx, back, pace))
             .map_err(|e| RecordError::Write(format!("cannot start the writer thread: {e}")))?;
         let mut w = McapWriter {
             tx: Some(tx),
@@ -104,6 +105,7 @@ impl McapWriter {
             schemas: 0,
             channels: 0,
             chunk_size,
+            queued,
         };
         let mut h = Vec::new();
         put_str(&mut h, "");
@@ -258,6 +260,7 @@ impl McapWriter {
             .unwrap_or_else(|_| vec![0; self.chunk_size + CHUNK_SLACK]);
         let records = std::mem::replace(&mut self.chunk, next);
         let len = std::mem::take(&mut self.used);
+        self.queued.sent();
         self.send(Job::Chunk {
             records,
             len,
@@ -320,12 +323,18 @@ struct ChunkIndex {
     uncompressed: u64,
 }
 
-fn worker(file: File, rx: Receiver<Job>, back: Sender<Vec<u8>>) -> Result<(), String> {
+fn worker(
+    file: File,
+    rx: Receiver<Job>,
+    back: Sender<Vec<u8>>,
+    mut pace: Pace,
+) -> Result<(), String> {
     let mut pos = 0u64;
     let mut crc = crc32fast::Hasher::new();
     let mut chunks: Vec<ChunkIndex> = Vec::new();
     let mut metas: Vec<(u64, u64, String)> = Vec::new();
-    let mut z = zstd::bulk::Compressor::new(ZSTD_LEVEL).map_err(|e| format!("zstd: {e}"))?;
+    let mut level = pace::LADDER[0];
+    let mut z = zstd::bulk::Compressor::new(level).map_err(|e| format!("zstd: {e}"))?;
     let mut out = &file;
     let mut put =
         |bytes: &[u8], pos: &mut u64, crc: Option<&mut crc32fast::Hasher>| -> Result<(), String> {
@@ -352,7 +361,14 @@ fn worker(file: File, rx: Receiver<Job>, back: Sender<Vec<u8>>) -> Result<(), St
                 end,
             } => {
                 let records = &buffer[..len];
+                let next = pace.level();
+                if next != level {
+                    z.set_compression_level(next)
+                        .map_err(|e| format!("zstd: {e}"))?;
+                    level = next;
+                }
                 let data = z.compress(records).map_err(|e| format!("zstd: {e}"))?;
+                pace.compressed();
                 let mut b = Vec::with_capacity(data.len() + 64);
                 b.push(OP_CHUNK);
                 b.extend_from_slice(&u64::MAX.to_le_bytes());
