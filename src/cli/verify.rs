@@ -21,7 +21,7 @@ pub struct VerifyArgs {
 }
 
 pub fn main(args: &VerifyArgs) -> CliResult {
-    let rec = Recording::open_keeping_frames(&args.file).map_err(|e| Failure::Input(e.into()))?;
+    let rec = Recording::open(&args.file).map_err(|e| Failure::Input(e.into()))?;
     let opts = VerifyOptions {
         straight: args.straight,
         jobs: args.jobs.filter(|n| *n > 0),
