@@ -11,6 +11,8 @@ use crate::physics::integrate::rk4::{self, Rk4Work};
 use crate::physics::integrate::{Contacts, Span, gear6, verlet};
 
 /// The method's own arrays (displacements from the static state, never absolute positions).
+// Built once per run and never moved in a hot loop: the size difference costs nothing.
+#[allow(clippy::large_enum_variant)]
 #[derive(Clone, Debug)]
 pub(crate) enum MethodState {
     /// Scaled derivatives r_n = x^{(n)} dt^n/n!.
