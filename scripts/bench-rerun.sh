@@ -81,7 +81,7 @@ if [[ $KIND == long ]]; then
 fi
 
 if [[ $KIND == chain ]]; then
-    SETS=(--set chain.grains=1000 --set run.t_end=200 "$@"); KEY=grain_steps_per_s
+    SETS=(--set chain.grains=1000 --set run.t_end=1000 "$@"); KEY=grain_steps_per_s
 else
     SETS=(--set gas.grains=1000 --set run.t_end=1e9 --set run.collisions=5000000 "$@")
     KEY=events_per_s
