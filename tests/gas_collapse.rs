@@ -39,6 +39,18 @@ fn preset_collapse_scene_terminates_with_collapses_counted() {
         total += s.collapse.count;
         for ev in &s.collapse.events {
             assert!(ev.first_grain <= ev.last_grain && ev.last_grain < 10 && ev.collisions > 64);
+            // Plain numbers in the report: a time inside the run, a rate that is the count
+            // over the span (or none when the collisions took no time).
+            assert!(
+                ev.time > 0.0 && ev.time <= 100.0,
+                "collapse time {}",
+                ev.time
+            );
+            assert!(ev.span >= 0.0 && ev.span <= ev.time, "span {}", ev.span);
+            match ev.rate {
+                Some(r) => assert_eq!(r, ev.collisions as f64 / ev.span),
+                None => assert_eq!(ev.span, 0.0),
+            }
         }
     }
     assert!(total > 0, "no collapse detected in the collapse preset");

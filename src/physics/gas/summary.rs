@@ -48,7 +48,34 @@ pub struct CollapseReport {
     /// Collisions resolved elastically by the TC rule.
     pub tc_collisions: u64,
     /// The first detected collapses in detail.
-    pub events: Vec<CollapseEvent>,
+    pub events: Vec<CollapseReported>,
+}
+
+/// A detected collapse as reported (plain numbers; the engine's [`CollapseEvent`] stores
+/// bit patterns for bit-exact restarts).
+#[derive(Clone, Debug, Default, PartialEq, Serialize, Deserialize)]
+pub struct CollapseReported {
+    pub time: f64,
+    pub first_grain: usize,
+    pub last_grain: usize,
+    /// Collisions of the detecting grain in its window, and the time they took.
+    pub collisions: u32,
+    pub span: f64,
+    /// collisions / span; `None` (JSON null) when they took no time at all.
+    pub rate: Option<f64>,
+}
+
+impl From<&CollapseEvent> for CollapseReported {
+    fn from(e: &CollapseEvent) -> Self {
+        CollapseReported {
+            time: e.time,
+            first_grain: e.first_grain,
+            last_grain: e.last_grain,
+            collisions: e.collisions,
+            span: e.span,
+            rate: (e.span > 0.0).then(|| e.collisions as f64 / e.span),
+        }
+    }
 }
 
 #[derive(Clone, Debug, Default, PartialEq, Serialize, Deserialize)]
@@ -165,7 +192,7 @@ pub fn summarize(engine: &str, c: &Common, now: Ledger, collapse: Option<&Collap
         s.collapse = CollapseReport {
             count: col.count,
             tc_collisions: col.tc_collisions,
-            events: col.events.clone(),
+            events: col.events.iter().map(CollapseReported::from).collect(),
         };
     }
     let Some(from) = c.obs.window_start(c.time) else {
