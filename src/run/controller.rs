@@ -108,8 +108,8 @@ impl Controller {
                 errors.push(format!("sink failed to start: {e}"));
             }
         }
-        let every = self.meta.every.max(1);
-        let kf_every = self.meta.keyframe_every.max(1);
+        let mut every = Stride::new(self.meta.every);
+        let mut kf_every = Stride::new(self.meta.keyframe_every);
         let mut paused = false;
         let mut rate: Option<f64> = None;
         let mut pending_steps: u64 = 0;
@@ -256,13 +256,13 @@ impl Controller {
                 for _ in 0..n {
                     let frame = self.sim.step();
                     let i = frame.index();
-                    if listening && i.is_multiple_of(every) {
+                    if listening && every.hit(i) {
                         pending.push(frame);
                         if pending.len() == FRAME_BATCH {
                             each_frames(&mut self.slots, &mut errors, recording, &mut pending);
                         }
                     }
-                    if listening && i.is_multiple_of(kf_every) {
+                    if listening && kf_every.hit(i) {
                         each_frames(&mut self.slots, &mut errors, recording, &mut pending);
                         let kf = self.sim.keyframe();
                         let t = self.sim.time();
@@ -396,6 +396,35 @@ fn active(slots: &[Slot], recording: bool) -> bool {
         .any(|s| !s.failed && (recording || s.role != SinkRole::Recording))
 }
 
+/// `i % every == 0` for the (normally consecutive) indices of a run without a division per
+/// step (two per step were ~5% of a recorded gas run); jumps either way resynchronise.
+struct Stride {
+    every: u64,
+    next: u64,
+}
+
+impl Stride {
+    fn new(every: u64) -> Stride {
+        Stride {
+            every: every.max(1),
+            next: 0,
+        }
+    }
+
+    #[inline]
+    fn hit(&mut self, i: u64) -> bool {
+        if i >= self.next || i.saturating_add(self.every) < self.next {
+            self.next = i.next_multiple_of(self.every);
+        }
+        if i == self.next {
+            self.next += self.every;
+            true
+        } else {
+            false
+        }
+    }
+}
+
 /// Hand the buffered frames to every sink that takes them, and empty the buffer.
 fn each_frames(
     slots: &mut [Slot],
@@ -445,6 +474,26 @@ fn each_sink(
         if let Err(e) = f(slot.sink.as_mut()) {
             slot.failed = true;
             errors.push(format!("sink stopped: {e}"));
+        }
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::Stride;
+
+    /// Same answers as `i % every == 0`, for consecutive indices and after jumps both ways.
+    #[test]
+    fn stride_matches_the_modulo() {
+        for every in [1, 2, 7, 10_000] {
+            let mut s = Stride::new(every);
+            let seq = (0..25_000u64)
+                .chain(40_000..40_100)
+                .chain(3..30_000)
+                .chain([12]);
+            for i in seq {
+                assert_eq!(s.hit(i), i.is_multiple_of(every), "every {every}, i {i}");
+            }
         }
     }
 }
