@@ -102,6 +102,10 @@ pub struct Replay {
     pub view: LiveState,
     shown: Option<usize>,
     first_energy: Option<f64>,
+    /// Chain: the BCA speed of the recorded scene and the grains the pulse speed is fitted
+    /// over (the scene's fit window), as in the live run.
+    bca: Option<f64>,
+    fit: Option<(usize, usize)>,
     /// Stretches where recording was off.
     pub gaps: Vec<Gap>,
 }
@@ -119,6 +123,12 @@ impl Replay {
             _ => None,
         };
         let gaps = gaps(&*source);
+        let bca = crate::run::engines::bca_speed(&loaded.scene);
+        let fit = loaded.scene.chain().map(|c| {
+            let n = c.chain.grains;
+            let lo = c.observe.fit_skip.min(n);
+            (lo, n.saturating_sub(c.observe.fit_tail).max(lo))
+        });
         let mut r = Replay {
             source,
             pos: 0,
@@ -128,6 +138,8 @@ impl Replay {
             view: LiveState::new(loaded),
             shown: None,
             first_energy,
+            bca,
+            fit,
             gaps,
         };
         r.refresh();
@@ -226,15 +238,30 @@ impl Replay {
         changes.sort_by_key(|c| c.0);
         view.changes = changes.into_iter().map(|c| c.1).collect();
         let k = SAMPLES.min(self.pos + 1);
+        let mut track = Vec::with_capacity(k);
         for j in 0..k {
             let i = if k == 1 {
                 self.pos
             } else {
                 j * self.pos / (k - 1)
             };
-            view.absorb(self.status_at(i, false));
+            let st = self.status_at(i, false);
+            if let Some(Frame::Chain(c)) = st.last_frame {
+                track.push((c.t, c.pulse_grain as f64));
+            }
+            view.absorb(st);
         }
-        view.absorb(self.status_at(self.pos, true));
+        let mut last = self.status_at(self.pos, true);
+        if let Some(b) = self.bca {
+            last.live.push(("bca_speed", b));
+        }
+        if let Some(c) = self.fit.and_then(|(lo, hi)| pulse_speed(&track, lo, hi)) {
+            last.live.push(("pulse_speed", c));
+            if let Some(b) = self.bca {
+                last.live.push(("rel_error", ((b - c) / b).abs()));
+            }
+        }
+        view.absorb(last);
         self.view = view;
     }
 
@@ -275,6 +302,29 @@ impl Replay {
             ..Status::default()
         }
     }
+}
+
+/// The pulse speed from recorded frames: the least-squares slope of the pulse grain against
+/// time over the samples whose pulse lies in the fit window [lo, hi) (None with fewer than
+/// 8 such samples or no time spread). The live run fits arrival times per grain instead; on
+/// the same window both measure the steady speed.
+fn pulse_speed(track: &[(f64, f64)], lo: usize, hi: usize) -> Option<f64> {
+    let pts: Vec<(f64, f64)> = track
+        .iter()
+        .copied()
+        .filter(|&(_, g)| g >= lo as f64 && g < hi as f64)
+        .collect();
+    if pts.len() < 8 {
+        return None;
+    }
+    let n = pts.len() as f64;
+    let (mt, mg) = pts
+        .iter()
+        .fold((0.0, 0.0), |(a, b), &(t, g)| (a + t / n, b + g / n));
+    let (sxy, sxx) = pts.iter().fold((0.0, 0.0), |(a, b), &(t, g)| {
+        (a + (t - mt) * (g - mg), b + (t - mt) * (t - mt))
+    });
+    (sxx > 0.0).then(|| sxy / sxx)
 }
 
 /// The first i in [0, n) for which `before(i)` is false (frames are in index and time order).
