@@ -2,6 +2,7 @@
 //! back. The sink survives Ctrl-C, SIGTERM and panics; the reader survives SIGKILLed,
 //! truncated and corrupted files with an error instead of a panic.
 
+pub mod index;
 pub mod pace;
 pub mod proto;
 pub mod reader;

@@ -15,7 +15,8 @@ use std::process::Command;
 fn killed_run(path: &Path, steps: u64, flush_at: u64) {
     let (scene, meta) = meta("chain", 1, 400);
     let mut sim = MockEngine { steps }.build(&scene).unwrap();
-    let mut sink = McapSink::create(path, &meta).unwrap();
+    let live = path.with_extension("live");
+    let mut sink = McapSink::create(&live, &meta).unwrap();
     sink.start(&meta, Some(&sim.keyframe())).unwrap();
     while !sim.finished() {
         let f = sim.step();
@@ -30,6 +31,9 @@ fn killed_run(path: &Path, steps: u64, flush_at: u64) {
     }
     // No finish, no drop: buffered bytes and the open chunk are lost, as after SIGKILL.
     std::mem::forget(sink);
+    // The writer thread lives on (chunks handed to it before the "kill" still land), so
+    // the file as it is at this moment, copied, is what a kill would leave.
+    std::fs::copy(&live, path).unwrap();
 }
 
 #[test]
@@ -112,7 +116,14 @@ fn lcg(state: &mut u64) -> u64 {
 }
 
 fn no_panic_open(bytes: Vec<u8>) -> Result<Recording, String> {
-    std::panic::catch_unwind(|| Recording::from_bytes(bytes, Path::new("x.mcap")))
+    no_panic(bytes, Recording::from_bytes)
+}
+
+fn no_panic(
+    bytes: Vec<u8>,
+    read: fn(Vec<u8>, &Path) -> Result<Recording, grainline::record::RecordError>,
+) -> Result<Recording, String> {
+    std::panic::catch_unwind(|| read(bytes, Path::new("x.mcap")))
         .map_err(|_| "reader panicked".to_string())
         .and_then(|r| r.map_err(|e| e.to_string()))
 }
@@ -128,16 +139,19 @@ fn every_single_byte_flip_is_an_error_never_a_panic() {
         let mut b = good.clone();
         let at = lcg(&mut seed) as usize % b.len();
         b[at] ^= 1 << (lcg(&mut seed) % 8);
-        let r = no_panic_open(b);
-        assert!(
-            r.is_err(),
-            "flip at byte {at} of {} went unnoticed",
-            good.len()
-        );
-        assert!(
-            !r.unwrap_err().contains("panicked"),
-            "flip at byte {at} panicked"
-        );
+        // Through the frame index and with the checking pass.
+        for read in [Recording::from_bytes, Recording::from_bytes_checked] {
+            let r = no_panic(b.clone(), read);
+            assert!(
+                r.is_err(),
+                "flip at byte {at} of {} went unnoticed",
+                good.len()
+            );
+            assert!(
+                !r.unwrap_err().contains("panicked"),
+                "flip at byte {at} panicked"
+            );
+        }
     }
 }
 

@@ -21,7 +21,7 @@ pub struct InspectArgs {
 }
 
 pub fn main(args: &InspectArgs) -> CliResult {
-    let rec = Recording::open(&args.file).map_err(|e| Failure::Input(e.into()))?;
+    let rec = Recording::open_checked(&args.file).map_err(|e| Failure::Input(e.into()))?;
     let mut v = describe(&rec);
     let mut at = Vec::new();
     for &step in &args.frames {

@@ -1,6 +1,8 @@
 //! The MCAP sink: one protobuf message per frame into zstd chunks, flushed on every tick
-//! (≈1 s) so a SIGKILL loses at most the open chunk, and finished on drop if the run never
-//! reached `finish` (a panic), with the end reason `aborted`.
+//! (≈1 s) so a SIGKILL loses at most the open chunk; every other message (scene, keyframe,
+//! steer, end) in a chunk of its own, so chunks of frames can be indexed and skipped; and
+//! finished on drop if the run never reached `finish` (a panic), with the end reason
+//! `aborted`.
 
 use super::schema::{self, MessageDef};
 use super::write::McapWriter;
@@ -95,7 +97,7 @@ impl McapSink {
             .ok_or_else(|| SinkError("recording already finished".into()))?;
         let seq = self.seq;
         self.seq = self.seq.wrapping_add(1);
-        w.message(channel, seq, log_time(t), data)
+        w.message_alone(channel, seq, log_time(t), data)
             .map_err(|e| SinkError(format!("{}: {e}", self.path.display())))
     }
 
@@ -189,12 +191,18 @@ impl Sink for McapSink {
         let mut result = Ok(());
         for frame in frames {
             result = match frame {
-                Frame::Chain(f) => w.message_with(id, seq, log_time(f.t), schema::CHAIN_MAX, |b| {
-                    schema::put_chain(f, b)
-                }),
-                Frame::Gas(f) => w.message_with(id, seq, log_time(f.t), schema::GAS_MAX, |b| {
-                    schema::put_gas(f, b)
-                }),
+                Frame::Chain(f) => {
+                    let at = (f.step, f.t);
+                    w.frame_with(id, seq, log_time(f.t), at, schema::CHAIN_MAX, |b| {
+                        schema::put_chain(f, b)
+                    })
+                }
+                Frame::Gas(f) => {
+                    let at = (f.event, f.t);
+                    w.frame_with(id, seq, log_time(f.t), at, schema::GAS_MAX, |b| {
+                        schema::put_gas(f, b)
+                    })
+                }
             };
             seq = seq.wrapping_add(1);
             if result.is_err() {

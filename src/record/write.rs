@@ -5,23 +5,18 @@
 //! A chunk goes to disk as one write with a placeholder length that is patched afterwards,
 //! so a SIGKILL leaves either whole chunks or a marked, ignorable open one.
 
+mod worker;
+
 use super::RecordError;
-use super::pace::{self, Pace, Queued};
-use super::scan::{
-    MAGIC, OP_CHANNEL, OP_CHUNK, OP_DATA_END, OP_FOOTER, OP_MESSAGE, OP_METADATA, OP_SCHEMA,
-};
+use super::index::FrameChunk;
+use super::pace::{Pace, Queued};
+use super::scan::{MAGIC, OP_CHANNEL, OP_HEADER, OP_MESSAGE, OP_METADATA, OP_SCHEMA};
 use std::collections::BTreeMap;
 use std::fs::File;
-use std::io::Write;
-use std::os::unix::fs::FileExt;
-use std::sync::mpsc::{Receiver, Sender, SyncSender, channel, sync_channel};
+use std::sync::mpsc::{Receiver, SyncSender, channel, sync_channel};
 use std::thread::JoinHandle;
+use worker::worker;
 
-const OP_HEADER: u8 = 0x01;
-const OP_CHUNK_INDEX: u8 = 0x08;
-const OP_STATISTICS: u8 = 0x0B;
-const OP_METADATA_INDEX: u8 = 0x0D;
-const OP_SUMMARY_OFFSET: u8 = 0x0E;
 /// Bytes before a message's data: opcode, record length, channel, sequence, log and publish time.
 const MESSAGE_HEAD: usize = 1 + 8 + 2 + 4 + 8 + 8;
 /// Room past the chunk size so the message that crosses it still fits the buffer.
@@ -40,6 +35,20 @@ fn record(op: u8, body: &[u8]) -> Vec<u8> {
     r
 }
 
+/// A Metadata record.
+fn metadata_record(name: &str, map: &BTreeMap<String, String>) -> Vec<u8> {
+    let mut b = Vec::new();
+    put_str(&mut b, name);
+    let mut m = Vec::new();
+    for (k, v) in map {
+        put_str(&mut m, k);
+        put_str(&mut m, v);
+    }
+    b.extend_from_slice(&(m.len() as u32).to_le_bytes());
+    b.extend(m);
+    record(OP_METADATA, &b)
+}
+
 enum Job {
     /// Raw records written outside chunks (header, metadata).
     Raw(Vec<u8>, Option<String>),
@@ -49,6 +58,8 @@ enum Job {
         len: usize,
         start: u64,
         end: u64,
+        /// Set when the chunk holds only frames: goes into the index.
+        frames: Option<FrameChunk>,
     },
     /// Answer once every earlier job is in the file.
     Sync(SyncSender<()>),
@@ -70,6 +81,10 @@ pub struct McapWriter {
     used: usize,
     bounds: Option<(u64, u64)>,
     chunk_bounds: Option<(u64, u64)>,
+    /// The frames of the open chunk, while it holds nothing but frames.
+    chunk_frames: Option<FrameChunk>,
+    /// The open chunk holds something other than frames (definitions, a keyframe, ...).
+    chunk_mixed: bool,
     /// Messages per channel, indexed by channel id.
     counts: Vec<u64>,
     /// Chunk buffers the writer thread is done with, for reuse (no fresh pages per chunk).
@@ -99,6 +114,8 @@ impl McapWriter {
             used: 0,
             bounds: None,
             chunk_bounds: None,
+            chunk_frames: None,
+            chunk_mixed: false,
             counts: vec![0],
             spare,
             defs: Vec::new(),
@@ -141,17 +158,8 @@ impl McapWriter {
         name: &str,
         map: &BTreeMap<String, String>,
     ) -> Result<(), RecordError> {
-        let mut b = Vec::new();
-        put_str(&mut b, name);
-        let mut m = Vec::new();
-        for (k, v) in map {
-            put_str(&mut m, k);
-            put_str(&mut m, v);
-        }
-        b.extend_from_slice(&(m.len() as u32).to_le_bytes());
-        b.extend(m);
         self.flush()?;
-        self.send(Job::Raw(record(OP_METADATA, &b), Some(name.to_string())))
+        self.send(Job::Raw(metadata_record(name, map), Some(name.to_string())))
     }
 
     pub fn schema(&mut self, name: &str, encoding: &str, data: &[u8]) -> u16 {
@@ -186,21 +194,57 @@ impl McapWriter {
         log_time: u64,
         data: &[u8],
     ) -> Result<(), RecordError> {
-        self.message_with(channel, sequence, log_time, data.len(), |b| {
+        self.append(channel, sequence, log_time, None, data.len(), |b| {
             b.copy_from_slice(data);
             data.len()
         })
     }
 
-    /// Append one message whose data `encode` writes in place into the open chunk (the hot
-    /// path: no allocation, no syscall). `encode` gets `max_len` bytes and returns how many
-    /// it used.
-    #[inline]
-    pub fn message_with(
+    /// Write one message in a chunk of its own (keyframes, steers, scene, end), so the
+    /// chunks around it hold only frames and a reader can find it without inflating them.
+    pub fn message_alone(
         &mut self,
         channel: u16,
         sequence: u32,
         log_time: u64,
+        data: &[u8],
+    ) -> Result<(), RecordError> {
+        self.flush()?;
+        self.message(channel, sequence, log_time, data)?;
+        self.flush()
+    }
+
+    /// Append frame `index` (time `t`), whose data `encode` writes in place into the open
+    /// chunk (the hot path: no allocation, no syscall). `encode` gets `max_len` bytes and
+    /// returns how many it used.
+    #[inline]
+    #[allow(clippy::too_many_arguments)]
+    pub fn frame_with(
+        &mut self,
+        channel: u16,
+        sequence: u32,
+        log_time: u64,
+        (index, t): (u64, f64),
+        max_len: usize,
+        encode: impl FnOnce(&mut [u8]) -> usize,
+    ) -> Result<(), RecordError> {
+        self.append(
+            channel,
+            sequence,
+            log_time,
+            Some((index, t)),
+            max_len,
+            encode,
+        )
+    }
+
+    #[inline]
+    fn append(
+        &mut self,
+        channel: u16,
+        sequence: u32,
+        log_time: u64,
+        frame: Option<(u64, f64)>,
         max_len: usize,
         encode: impl FnOnce(&mut [u8]) -> usize,
     ) -> Result<(), RecordError> {
@@ -214,6 +258,7 @@ impl McapWriter {
             self.room(defs.len()).copy_from_slice(&defs);
             self.used = defs.len();
             self.defs = defs;
+            self.chunk_mixed = true;
         }
         let start = self.used;
         let rec = self.room(need);
@@ -227,6 +272,11 @@ impl McapWriter {
         self.used = start + MESSAGE_HEAD + n;
         if let Some(c) = self.counts.get_mut(channel as usize) {
             *c += 1;
+        }
+        match (frame, &mut self.chunk_frames) {
+            (Some((i, t)), Some(c)) => c.push(i, t),
+            (Some((i, t)), None) => self.chunk_frames = Some(FrameChunk::starting(i, t)),
+            (None, _) => self.chunk_mixed = true,
         }
         let b = self.chunk_bounds.get_or_insert((log_time, log_time));
         b.0 = b.0.min(log_time);
@@ -260,12 +310,15 @@ impl McapWriter {
             .unwrap_or_else(|_| vec![0; self.chunk_size + CHUNK_SLACK]);
         let records = std::mem::replace(&mut self.chunk, next);
         let len = std::mem::take(&mut self.used);
+        let mixed = std::mem::take(&mut self.chunk_mixed);
+        let frames = self.chunk_frames.take().filter(|_| !mixed);
         self.queued.sent();
         self.send(Job::Chunk {
             records,
             len,
             start,
             end,
+            frames,
         })
     }
 
@@ -312,192 +365,4 @@ impl McapWriter {
             _ => Ok(()),
         }
     }
-}
-
-struct ChunkIndex {
-    start: u64,
-    end: u64,
-    offset: u64,
-    length: u64,
-    compressed: u64,
-    uncompressed: u64,
-}
-
-fn worker(
-    file: File,
-    rx: Receiver<Job>,
-    back: Sender<Vec<u8>>,
-    mut pace: Pace,
-) -> Result<(), String> {
-    let mut pos = 0u64;
-    let mut crc = crc32fast::Hasher::new();
-    let mut chunks: Vec<ChunkIndex> = Vec::new();
-    let mut metas: Vec<(u64, u64, String)> = Vec::new();
-    let mut level = pace::LADDER[0];
-    let mut z = zstd::bulk::Compressor::new(level).map_err(|e| format!("zstd: {e}"))?;
-    let mut out = &file;
-    let mut put =
-        |bytes: &[u8], pos: &mut u64, crc: Option<&mut crc32fast::Hasher>| -> Result<(), String> {
-            out.write_all(bytes)
-                .map_err(|e| format!("write failed: {e}"))?;
-            if let Some(c) = crc {
-                c.update(bytes);
-            }
-            *pos += bytes.len() as u64;
-            Ok(())
-        };
-    for job in rx {
-        match job {
-            Job::Raw(bytes, name) => {
-                if let Some(name) = name {
-                    metas.push((pos, bytes.len() as u64, name));
-                }
-                put(&bytes, &mut pos, Some(&mut crc))?;
-            }
-            Job::Chunk {
-                records: buffer,
-                len,
-                start,
-                end,
-            } => {
-                let records = &buffer[..len];
-                let next = pace.level();
-                if next != level {
-                    z.set_compression_level(next)
-                        .map_err(|e| format!("zstd: {e}"))?;
-                    level = next;
-                }
-                let data = z.compress(records).map_err(|e| format!("zstd: {e}"))?;
-                pace.compressed();
-                let mut b = Vec::with_capacity(data.len() + 64);
-                b.push(OP_CHUNK);
-                b.extend_from_slice(&u64::MAX.to_le_bytes());
-                b.extend_from_slice(&start.to_le_bytes());
-                b.extend_from_slice(&end.to_le_bytes());
-                b.extend_from_slice(&(records.len() as u64).to_le_bytes());
-                b.extend_from_slice(&crc32fast::hash(records).to_le_bytes());
-                put_str(&mut b, "zstd");
-                b.extend_from_slice(&(data.len() as u64).to_le_bytes());
-                b.extend_from_slice(&data);
-                let uncompressed = records.len() as u64;
-                // The buffer goes back for reuse; a finished writer simply drops it.
-                let _ = back.send(buffer);
-                let len = (b.len() - 9) as u64;
-                let offset = pos;
-                put(&b, &mut pos, None)?;
-                // Patch the real length in only once the whole chunk is in the file.
-                file.write_all_at(&len.to_le_bytes(), offset + 1)
-                    .map_err(|e| format!("write failed: {e}"))?;
-                b[1..9].copy_from_slice(&len.to_le_bytes());
-                crc.update(&b);
-                chunks.push(ChunkIndex {
-                    start,
-                    end,
-                    offset,
-                    length: b.len() as u64,
-                    compressed: data.len() as u64,
-                    uncompressed,
-                });
-            }
-            Job::Sync(ack) => {
-                let _ = ack.send(());
-            }
-            Job::Finish {
-                summary_records,
-                counts,
-                bounds,
-                schemas,
-                channels,
-            } => {
-                let data_crc = crc.clone().finalize();
-                put(
-                    &record(OP_DATA_END, &data_crc.to_le_bytes()),
-                    &mut pos,
-                    None,
-                )?;
-                let summary_start = pos;
-                let mut s = Vec::new();
-                let mut offsets = Vec::new();
-                let mut group = |s: &mut Vec<u8>, op: u8, recs: Vec<u8>| {
-                    if !recs.is_empty() {
-                        offsets.push((op, summary_start + s.len() as u64, recs.len() as u64));
-                        s.extend(recs);
-                    }
-                };
-                let (sch, chan): (Vec<u8>, Vec<u8>) = split_defs(&summary_records);
-                group(&mut s, OP_SCHEMA, sch);
-                group(&mut s, OP_CHANNEL, chan);
-                let mut st = Vec::new();
-                st.extend_from_slice(&counts.values().sum::<u64>().to_le_bytes());
-                st.extend_from_slice(&schemas.to_le_bytes());
-                st.extend_from_slice(&channels.to_le_bytes());
-                st.extend_from_slice(&0u32.to_le_bytes());
-                st.extend_from_slice(&(metas.len() as u32).to_le_bytes());
-                st.extend_from_slice(&(chunks.len() as u32).to_le_bytes());
-                st.extend_from_slice(&bounds.0.to_le_bytes());
-                st.extend_from_slice(&bounds.1.to_le_bytes());
-                st.extend_from_slice(&((counts.len() * 10) as u32).to_le_bytes());
-                for (ch, n) in &counts {
-                    st.extend_from_slice(&ch.to_le_bytes());
-                    st.extend_from_slice(&n.to_le_bytes());
-                }
-                group(&mut s, OP_STATISTICS, record(OP_STATISTICS, &st));
-                let mut ci = Vec::new();
-                for c in &chunks {
-                    let mut b = Vec::new();
-                    for v in [c.start, c.end, c.offset, c.length] {
-                        b.extend_from_slice(&v.to_le_bytes());
-                    }
-                    b.extend_from_slice(&0u32.to_le_bytes());
-                    b.extend_from_slice(&0u64.to_le_bytes());
-                    put_str(&mut b, "zstd");
-                    b.extend_from_slice(&c.compressed.to_le_bytes());
-                    b.extend_from_slice(&c.uncompressed.to_le_bytes());
-                    ci.extend(record(OP_CHUNK_INDEX, &b));
-                }
-                group(&mut s, OP_CHUNK_INDEX, ci);
-                let mut mi = Vec::new();
-                for (off, len, name) in &metas {
-                    let mut b = off.to_le_bytes().to_vec();
-                    b.extend_from_slice(&len.to_le_bytes());
-                    put_str(&mut b, name);
-                    mi.extend(record(OP_METADATA_INDEX, &b));
-                }
-                group(&mut s, OP_METADATA_INDEX, mi);
-                let offset_start = summary_start + s.len() as u64;
-                for (op, start, len) in offsets {
-                    let mut b = vec![op];
-                    b.extend_from_slice(&start.to_le_bytes());
-                    b.extend_from_slice(&len.to_le_bytes());
-                    s.extend(record(OP_SUMMARY_OFFSET, &b));
-                }
-                s.push(OP_FOOTER);
-                s.extend_from_slice(&20u64.to_le_bytes());
-                s.extend_from_slice(&summary_start.to_le_bytes());
-                s.extend_from_slice(&offset_start.to_le_bytes());
-                let summary_crc = crc32fast::hash(&s);
-                s.extend_from_slice(&summary_crc.to_le_bytes());
-                s.extend_from_slice(MAGIC);
-                put(&s, &mut pos, None)?;
-                out.flush().map_err(|e| format!("flush failed: {e}"))?;
-                return Ok(());
-            }
-        }
-    }
-    // The sender went away without finishing (the sink was forgotten): leave the file as is.
-    Ok(())
-}
-
-/// Schema records and channel records, each group in order.
-fn split_defs(defs: &[u8]) -> (Vec<u8>, Vec<u8>) {
-    let (mut s, mut c) = (Vec::new(), Vec::new());
-    for r in super::scan::inner_records(defs).flatten() {
-        let whole = record(r.0, r.1);
-        if r.0 == OP_SCHEMA {
-            s.extend(whole)
-        } else {
-            c.extend(whole)
-        }
-    }
-    (s, c)
 }
