@@ -1,7 +1,8 @@
 #!/usr/bin/env bash
 # Recording overhead, side by side in one run: the same scene recorded and with --no-record,
 # interleaved, median of REPS runs each (wall time, and CPU time = user + sys of all threads),
-# bytes per recorded step, and how long `grainline verify` takes against the run it checks.
+# bytes per recorded step, and how long `grainline verify` takes against the run it checks
+# (against the run without recording and against the recorded run), with its peak RSS.
 # Targets: chain N=1000 <= 10 %, gas N=1000 (every event recorded) <= 50 %; verify no slower
 # than the simulation (verify wall / run wall <= 1).
 # Usage: scripts/bench-record.sh [REPS]
@@ -16,14 +17,15 @@ echo "load before: $(uptime)"
 median() { sort -g | awk '{a[NR]=$1} END {print a[int((NR+1)/2)]}'; }
 timed() { # file-prefix command...: appends wall and cpu seconds
   local p=$1; shift
-  /usr/bin/time -f "%e %U %S" -o "$OUT/t" "$@" > /dev/null 2> "$OUT/err" || { cat "$OUT/err" >&2; exit 1; }
+  /usr/bin/time -f "%e %U %S %M" -o "$OUT/t" "$@" > /dev/null 2> "$OUT/err" || { cat "$OUT/err" >&2; exit 1; }
   awk '{print $1}' "$OUT/t" >> "$p.wall"
   awk '{print $2 + $3}' "$OUT/t" >> "$p.cpu"
+  awk '{print $4}' "$OUT/t" >> "$p.rss"
 }
 bench() { # name scene sets...
   local name=$1 scene=$2; shift 2
   local sets=(); for s in "$@"; do sets+=(--set "$s"); done
-  rm -f "$OUT"/*.wall "$OUT"/*.cpu
+  rm -f "$OUT"/*.wall "$OUT"/*.cpu "$OUT"/*.rss
   for _ in $(seq "$REPS"); do
     timed "$OUT/off" "$BIN" run "$scene" "${sets[@]}" --headless --json --no-record
     timed "$OUT/on" "$BIN" run "$scene" "${sets[@]}" --headless --json --record "$OUT/r.mcap"
@@ -36,15 +38,17 @@ bench() { # name scene sets...
   python3 - "$name" "$steps" "$bytes" \
     "$(median < "$OUT/off.wall")" "$(median < "$OUT/on.wall")" \
     "$(median < "$OUT/off.cpu")" "$(median < "$OUT/on.cpu")" \
-    "$(median < "$OUT/verify.wall")" "$(median < "$OUT/straight.wall")" <<'PY'
+    "$(median < "$OUT/verify.wall")" "$(median < "$OUT/straight.wall")" \
+    "$(median < "$OUT/verify.cpu")" "$(median < "$OUT/verify.rss")" <<'PY'
 import sys
 name, steps, size = sys.argv[1], int(sys.argv[2]), int(sys.argv[3])
-off, on, off_cpu, on_cpu, ver, straight = map(float, sys.argv[4:])
+off, on, off_cpu, on_cpu, ver, straight, ver_cpu, ver_rss = map(float, sys.argv[4:])
 print(f"{name}: {steps} steps recorded, {size / steps:.1f} bytes/step")
 print(f"  wall  off {off:.3f} s  on {on:.3f} s  overhead {(on / off - 1) * 100:+.1f} %")
 print(f"  cpu   off {off_cpu:.3f} s  on {on_cpu:.3f} s  overhead {(on_cpu / off_cpu - 1) * 100:+.1f} %")
 print(f"  verify {ver:.3f} s = {ver / off:.2f} x the run without recording "
       f"(--straight {straight:.3f} s = {straight / off:.2f} x)")
+print(f"  verify {ver / on:.2f} x the recorded run; cpu {ver_cpu:.3f} s, peak rss {ver_rss / 1024:.0f} MB")
 PY
 }
 bench "chain N=1000" chain-sonic-b4 chain.grains=1000 run.t_end=1000

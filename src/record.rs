@@ -3,6 +3,7 @@
 //! truncated and corrupted files with an error instead of a panic.
 
 pub mod index;
+pub mod load;
 pub mod pace;
 pub mod proto;
 pub mod reader;

@@ -13,12 +13,12 @@ mod pass;
 pub use frames::Frames;
 
 use super::index::{self, FrameChunk};
+use super::load::{self, BlockCrcs};
 use super::scan::{self, Tail};
 use super::schema::SCHEMA_VERSION;
 use super::{RecordError, frame_topic};
 use crate::run::{Frame, RunMeta, Steer};
 use serde::Serialize;
-use std::borrow::Cow;
 use std::path::{Path, PathBuf};
 
 #[derive(Clone, Debug, PartialEq)]
@@ -111,8 +111,8 @@ enum Mode {
     Keep,
 }
 
-fn read_file(path: &Path) -> Result<Vec<u8>, RecordError> {
-    std::fs::read(path).map_err(|source| RecordError::Io {
+fn read_file(path: &Path) -> Result<(Vec<u8>, BlockCrcs), RecordError> {
+    load::read(path).map_err(|source| RecordError::Io {
         action: "read",
         path: path.display().to_string(),
         source,
@@ -140,16 +140,22 @@ impl Recording {
 
     /// `open` on bytes already read.
     pub fn from_bytes(data: Vec<u8>, path: &Path) -> Result<Recording, RecordError> {
-        Self::read(data, path, Mode::Indexed)
+        let crcs = BlockCrcs::of(&data);
+        Self::read((data, crcs), path, Mode::Indexed)
     }
 
     /// `open_checked` on bytes already read.
     pub fn from_bytes_checked(data: Vec<u8>, path: &Path) -> Result<Recording, RecordError> {
-        Self::read(data, path, Mode::Checked)
+        let crcs = BlockCrcs::of(&data);
+        Self::read((data, crcs), path, Mode::Checked)
     }
 
-    fn read(data: Vec<u8>, path: &Path, mode: Mode) -> Result<Recording, RecordError> {
-        let (recs, tail) = scan::top_level(&data)?;
+    fn read(
+        (data, crcs): (Vec<u8>, BlockCrcs),
+        path: &Path,
+        mode: Mode,
+    ) -> Result<Recording, RecordError> {
+        let (recs, tail) = scan::top_level_with(&data, &|end| crcs.prefix(&data, end))?;
         let index = (mode == Mode::Indexed && tail == Tail::Finished)
             .then(|| find_index(&recs))
             .transpose()?
@@ -243,13 +249,7 @@ impl Recording {
     /// Frames with index ≥ `from`, in order, decoding only the chunks that hold them.
     pub fn frames_from(&self, from: u64) -> Frames<'_> {
         let chunk = self.chunks.partition_point(|c| c.frames.last < from);
-        Frames {
-            rec: self,
-            chunk,
-            from,
-            buf: Cow::Owned(Vec::new()),
-            pos: 0,
-        }
+        Frames::new(self, chunk, from)
     }
 
     /// The chunks holding frames, in file order (what the frame index lists, for a file

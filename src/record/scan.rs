@@ -96,6 +96,15 @@ pub enum Tail {
 /// The top-level records of a file (chunks still compressed), CRCs of the data and
 /// summary sections checked.
 pub fn top_level(file: &[u8]) -> Result<(Vec<Rec<'_>>, Tail), RecordError> {
+    top_level_with(file, &|end| crc32fast::hash(&file[..end]))
+}
+
+/// `top_level`, with the CRC of the file's first `end` bytes from `prefix_crc` (which a
+/// loader that read the file in blocks has at hand: see `load`).
+pub fn top_level_with<'a>(
+    file: &'a [u8],
+    prefix_crc: &dyn Fn(usize) -> u32,
+) -> Result<(Vec<Rec<'a>>, Tail), RecordError> {
     if file.len() < MAGIC.len() || &file[..8] != MAGIC {
         return Err(RecordError::corrupt(
             "not an mcap file (bad magic at the start)",
@@ -135,7 +144,7 @@ pub fn top_level(file: &[u8]) -> Result<(Vec<Rec<'_>>, Tail), RecordError> {
         match op {
             OP_DATA_END => {
                 let crc = Cur::new(body).u32("data end crc")?;
-                if crc != 0 && crc != crc32fast::hash(&file[..pos]) {
+                if crc != 0 && crc != prefix_crc(pos) {
                     return Err(RecordError::corrupt(
                         "data section crc mismatch: the file is damaged",
                     ));
@@ -187,6 +196,20 @@ pub fn top_level(file: &[u8]) -> Result<(Vec<Rec<'_>>, Tail), RecordError> {
 
 /// A chunk's records, decompressed and CRC-checked before anything in it is used.
 pub fn chunk_records(body: &[u8], offset: usize) -> Result<Vec<u8>, RecordError> {
+    let mut out = Vec::new();
+    let mut z = zstd::bulk::Decompressor::new()
+        .map_err(|e| RecordError::corrupt(format!("cannot start zstd: {e}")))?;
+    inflate_chunk(body, offset, &mut out, &mut z)?;
+    Ok(out)
+}
+
+/// `chunk_records` into `out` (its allocation reused), with a reused zstd context.
+pub fn inflate_chunk(
+    body: &[u8],
+    offset: usize,
+    out: &mut Vec<u8>,
+    z: &mut zstd::bulk::Decompressor<'static>,
+) -> Result<(), RecordError> {
     let mut c = Cur::new(body);
     c.u64("chunk start time")?;
     c.u64("chunk end time")?;
@@ -200,29 +223,33 @@ pub fn chunk_records(body: &[u8], offset: usize) -> Result<Vec<u8>, RecordError>
             "chunk at byte {offset} claims {size} uncompressed bytes"
         )));
     }
-    let out = match compression {
-        "" => data.to_vec(),
-        "zstd" => zstd::bulk::decompress(data, size as usize).map_err(|e| {
-            RecordError::corrupt(format!("chunk at byte {offset} does not decompress: {e}"))
-        })?,
+    out.clear();
+    match compression {
+        "" => out.extend_from_slice(data),
+        "zstd" => {
+            out.reserve(size as usize);
+            z.decompress_to_buffer(data, out).map_err(|e| {
+                RecordError::corrupt(format!("chunk at byte {offset} does not decompress: {e}"))
+            })?;
+        }
         other => {
             return Err(RecordError::corrupt(format!(
                 "chunk at byte {offset} uses unsupported compression `{other}`"
             )));
         }
-    };
+    }
     if out.len() as u64 != size {
         return Err(RecordError::corrupt(format!(
             "chunk at byte {offset} decompresses to {} bytes, not {size}",
             out.len()
         )));
     }
-    if crc != 0 && crc != crc32fast::hash(&out) {
+    if crc != 0 && crc != crc32fast::hash(out) {
         return Err(RecordError::corrupt(format!(
             "chunk at byte {offset} fails its crc: the file is damaged"
         )));
     }
-    Ok(out)
+    Ok(())
 }
 
 /// The records packed inside a decompressed chunk.

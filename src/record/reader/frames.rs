@@ -8,15 +8,65 @@ use crate::record::scan::{self, OP_MESSAGE};
 use crate::record::schema;
 use crate::run::Frame;
 use std::borrow::Cow;
+use std::cell::RefCell;
+
+/// A thread's buffers for decoding chunks: the zstd context, the inflated records, the
+/// decoded frames. Verify runs many short streams per thread (one per segment); they reuse
+/// these instead of faulting in fresh pages for every chunk.
+#[derive(Default)]
+pub(super) struct Scratch {
+    z: Option<zstd::bulk::Decompressor<'static>>,
+    records: Vec<u8>,
+    frames: Vec<Frame>,
+}
+
+thread_local! {
+    static SCRATCH: RefCell<Option<Scratch>> = const { RefCell::new(None) };
+}
+
+impl Scratch {
+    /// This thread's buffers (fresh ones if another stream of this thread holds them).
+    pub(super) fn take() -> Scratch {
+        SCRATCH.with(|s| s.borrow_mut().take()).unwrap_or_default()
+    }
+}
 
 /// Streams frames chunk by chunk (memory bounded by one chunk).
 pub struct Frames<'a> {
-    pub(super) rec: &'a Recording,
-    pub(super) chunk: usize,
-    pub(super) from: u64,
+    rec: &'a Recording,
+    chunk: usize,
+    from: u64,
     /// The current chunk's frames (borrowed from the cache, or decoded) and the next one.
-    pub(super) buf: Cow<'a, [Frame]>,
-    pub(super) pos: usize,
+    buf: Cow<'a, [Frame]>,
+    pos: usize,
+    scratch: Scratch,
+}
+
+impl<'a> Frames<'a> {
+    /// Frames with index ≥ `from`, from the `chunk`-th chunk of frames on.
+    pub(super) fn new(rec: &'a Recording, chunk: usize, from: u64) -> Self {
+        let mut scratch = Scratch::take();
+        let mut frames = std::mem::take(&mut scratch.frames);
+        frames.clear();
+        Frames {
+            rec,
+            chunk,
+            from,
+            buf: Cow::Owned(frames),
+            pos: 0,
+            scratch,
+        }
+    }
+}
+
+impl Drop for Frames<'_> {
+    fn drop(&mut self) {
+        let mut scratch = std::mem::take(&mut self.scratch);
+        if let Cow::Owned(v) = std::mem::take(&mut self.buf) {
+            scratch.frames = v;
+        }
+        let _ = SCRATCH.try_with(|s| *s.borrow_mut() = Some(scratch));
+    }
 }
 
 impl Iterator for Frames<'_> {
@@ -37,8 +87,12 @@ impl Iterator for Frames<'_> {
                 self.buf = Cow::Borrowed(frames);
                 continue;
             }
-            match chunk_frames(self.rec, c) {
-                Ok(v) => self.buf = Cow::Owned(v),
+            let mut out = match std::mem::take(&mut self.buf) {
+                Cow::Owned(v) => v,
+                Cow::Borrowed(_) => std::mem::take(&mut self.scratch.frames),
+            };
+            match chunk_frames(self.rec, c, &mut self.scratch, &mut out) {
+                Ok(()) => self.buf = Cow::Owned(out),
                 Err(e) => {
                     self.chunk = usize::MAX;
                     return Some(Err(e));
@@ -49,21 +103,35 @@ impl Iterator for Frames<'_> {
 }
 
 /// The frames of one chunk, checked against what opening learned about it.
-fn chunk_frames(rec: &Recording, c: ChunkSpan) -> Result<Vec<Frame>, RecordError> {
+fn chunk_frames(
+    rec: &Recording,
+    c: ChunkSpan,
+    scratch: &mut Scratch,
+    out: &mut Vec<Frame>,
+) -> Result<(), RecordError> {
     let offset = c.frames.offset as usize;
     let body = rec
         .data
         .get(offset + 9..offset + 9 + c.len)
         .ok_or_else(|| RecordError::corrupt(format!("no chunk at byte {offset}")))?;
-    let inner = scan::chunk_records(body, offset)?;
-    let mut out = Vec::with_capacity(c.frames.count as usize);
+    let z = match &mut scratch.z {
+        Some(z) => z,
+        None => scratch.z.insert(
+            zstd::bulk::Decompressor::new()
+                .map_err(|e| RecordError::corrupt(format!("cannot start zstd: {e}")))?,
+        ),
+    };
+    scan::inflate_chunk(body, offset, &mut scratch.records, z)?;
+    let inner = &scratch.records;
+    out.clear();
+    out.reserve(c.frames.count as usize);
     let stray = || {
         RecordError::corrupt(format!(
             "chunk at byte {offset} holds a record that is not a frame, \
              but the frame index lists it as frames only"
         ))
     };
-    for r in scan::inner_records(&inner) {
+    for r in scan::inner_records(inner) {
         let (op, body) = r?;
         if op != OP_MESSAGE {
             if c.only_frames {
@@ -107,5 +175,5 @@ fn chunk_frames(rec: &Recording, c: ChunkSpan) -> Result<Vec<Frame>, RecordError
             "chunk at byte {offset} holds frames out of order"
         )));
     }
-    Ok(out)
+    Ok(())
 }
