@@ -66,7 +66,7 @@ mod tests {
     #[test]
     fn prefix_crcs_equal_a_straight_crc() {
         let data: Vec<u8> = (0..3 * BLOCK + 12345)
-            .map(|i| (i as u64 * 2654435761 >> 13) as u8)
+            .map(|i| ((i as u64 * 2654435761) >> 13) as u8)
             .collect();
         let crcs = BlockCrcs::of(&data);
         for end in [0, 1, BLOCK - 1, BLOCK, BLOCK + 1, 3 * BLOCK, data.len()] {
