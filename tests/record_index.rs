@@ -156,3 +156,22 @@ fn an_index_that_disagrees_with_its_chunk_is_an_error() {
     let err = Recording::open_checked(&bad).unwrap_err();
     assert!(err.to_string().contains("frame index"), "{err}");
 }
+
+#[test]
+fn a_damaged_frame_chunk_fails_the_data_crc_when_opening_from_disk() {
+    let dir = tempfile::tempdir().unwrap();
+    let path = dir.path().join("gas.mcap");
+    gas_recording(&path);
+    let victim = Recording::open(&path).unwrap().frame_chunks()[1];
+    let mut bytes = std::fs::read(&path).unwrap();
+    // Frame chunk bodies are not loaded when opening from disk; the CRC still reads them.
+    bytes[victim.offset as usize + 300] ^= 0x04;
+    let bad = dir.path().join("bad.mcap");
+    std::fs::write(&bad, &bytes).unwrap();
+    let err = Recording::open(&bad).unwrap_err();
+    assert!(err.to_string().contains("crc mismatch"), "{err}");
+    let out = grainline(&["verify"], &bad);
+    let stderr = String::from_utf8_lossy(&out.stderr);
+    assert_eq!(out.status.code(), Some(2), "{stderr}");
+    assert!(stderr.contains("damaged"), "{stderr}");
+}

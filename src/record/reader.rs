@@ -93,7 +93,10 @@ pub struct Recording {
     pub bytes: u64,
     /// Opened through the frame index (frame chunks not yet inflated, checked as read).
     pub indexed: bool,
+    /// The file's bytes; after a sparse load, without the frame chunks' bodies.
     data: Vec<u8>,
+    /// Where the frame chunks' bodies are read from after a sparse load.
+    file: Option<std::fs::File>,
     chunks: Vec<ChunkSpan>,
     /// The frames of each chunk, decoded while opening, when all of them fit the
     /// budget (replay then reads them without decompressing again).
@@ -111,12 +114,25 @@ enum Mode {
     Keep,
 }
 
-fn read_file(path: &Path) -> Result<(Vec<u8>, BlockCrcs), RecordError> {
-    load::read(path).map_err(|source| RecordError::Io {
+/// Where the bytes of a file's data section come from, for its CRC.
+enum Source {
+    /// All in memory, with their block CRCs.
+    Memory(BlockCrcs),
+    /// Frame chunks left on disk (a sparse load).
+    File(std::fs::File),
+}
+
+fn io_error(path: &Path) -> impl FnOnce(std::io::Error) -> RecordError + '_ {
+    move |source| RecordError::Io {
         action: "read",
         path: path.display().to_string(),
         source,
-    })
+    }
+}
+
+fn read_file(path: &Path) -> Result<(Vec<u8>, Source), RecordError> {
+    let (data, crcs) = load::read(path).map_err(io_error(path))?;
+    Ok((data, Source::Memory(crcs)))
 }
 
 impl Recording {
@@ -124,6 +140,14 @@ impl Recording {
     /// has one (frame chunks are then checked as they are read), else as `open_checked`.
     /// Unfinished files (a killed run) open; damaged ones fail.
     pub fn open(path: &Path) -> Result<Recording, RecordError> {
+        if let Some((data, file)) = load::read_sparse(path).map_err(io_error(path))? {
+            // Anything amiss: read it whole, so that the checks report it as they would.
+            if let Ok(rec) = Self::read((data, Source::File(file)), path, Mode::Indexed)
+                && rec.indexed
+            {
+                return Ok(rec);
+            }
+        }
         Self::read(read_file(path)?, path, Mode::Indexed)
     }
 
@@ -141,21 +165,25 @@ impl Recording {
     /// `open` on bytes already read.
     pub fn from_bytes(data: Vec<u8>, path: &Path) -> Result<Recording, RecordError> {
         let crcs = BlockCrcs::of(&data);
-        Self::read((data, crcs), path, Mode::Indexed)
+        Self::read((data, Source::Memory(crcs)), path, Mode::Indexed)
     }
 
     /// `open_checked` on bytes already read.
     pub fn from_bytes_checked(data: Vec<u8>, path: &Path) -> Result<Recording, RecordError> {
         let crcs = BlockCrcs::of(&data);
-        Self::read((data, crcs), path, Mode::Checked)
+        Self::read((data, Source::Memory(crcs)), path, Mode::Checked)
     }
 
     fn read(
-        (data, crcs): (Vec<u8>, BlockCrcs),
+        (data, source): (Vec<u8>, Source),
         path: &Path,
         mode: Mode,
     ) -> Result<Recording, RecordError> {
-        let (recs, tail) = scan::top_level_with(&data, &|end| crcs.prefix(&data, end))?;
+        let (recs, tail) = scan::top_level_with(&data, &|end| match &source {
+            Source::Memory(crcs) => Ok(crcs.prefix(&data, end)),
+            Source::File(f) => load::file_crc(f, end).map_err(io_error(path)),
+        })?;
+        let sparse = matches!(source, Source::File(_));
         let index = (mode == Mode::Indexed && tail == Tail::Finished)
             .then(|| find_index(&recs))
             .transpose()?
@@ -164,6 +192,9 @@ impl Recording {
             Some(map) => {
                 let (pass, chunks) = indexed::open(&recs, map)?;
                 (pass, chunks, None)
+            }
+            None if sparse => {
+                return Err(RecordError::Format("no frame index after all".into()));
             }
             None => {
                 let (pass, chunks, cached) = pass::check_all(&recs, mode == Mode::Keep)?;
@@ -218,6 +249,10 @@ impl Recording {
             bytes: data.len() as u64,
             indexed: index.is_some(),
             data,
+            file: match source {
+                Source::File(f) => Some(f),
+                Source::Memory(_) => None,
+            },
             chunks,
             cached,
             frame_channels,

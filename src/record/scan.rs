@@ -96,14 +96,14 @@ pub enum Tail {
 /// The top-level records of a file (chunks still compressed), CRCs of the data and
 /// summary sections checked.
 pub fn top_level(file: &[u8]) -> Result<(Vec<Rec<'_>>, Tail), RecordError> {
-    top_level_with(file, &|end| crc32fast::hash(&file[..end]))
+    top_level_with(file, &|end| Ok(crc32fast::hash(&file[..end])))
 }
 
 /// `top_level`, with the CRC of the file's first `end` bytes from `prefix_crc` (which a
 /// loader that read the file in blocks has at hand: see `load`).
 pub fn top_level_with<'a>(
     file: &'a [u8],
-    prefix_crc: &dyn Fn(usize) -> u32,
+    prefix_crc: &dyn Fn(usize) -> Result<u32, RecordError>,
 ) -> Result<(Vec<Rec<'a>>, Tail), RecordError> {
     if file.len() < MAGIC.len() || &file[..8] != MAGIC {
         return Err(RecordError::corrupt(
@@ -144,7 +144,7 @@ pub fn top_level_with<'a>(
         match op {
             OP_DATA_END => {
                 let crc = Cur::new(body).u32("data end crc")?;
-                if crc != 0 && crc != prefix_crc(pos) {
+                if crc != 0 && crc != prefix_crc(pos)? {
                     return Err(RecordError::corrupt(
                         "data section crc mismatch: the file is damaged",
                     ));

@@ -16,6 +16,7 @@ use std::cell::RefCell;
 #[derive(Default)]
 pub(super) struct Scratch {
     z: Option<zstd::bulk::Decompressor<'static>>,
+    compressed: Vec<u8>,
     records: Vec<u8>,
     frames: Vec<Frame>,
 }
@@ -110,10 +111,24 @@ fn chunk_frames(
     out: &mut Vec<Frame>,
 ) -> Result<(), RecordError> {
     let offset = c.frames.offset as usize;
-    let body = rec
-        .data
-        .get(offset + 9..offset + 9 + c.len)
-        .ok_or_else(|| RecordError::corrupt(format!("no chunk at byte {offset}")))?;
+    let body = match &rec.file {
+        Some(file) => {
+            use std::os::unix::fs::FileExt;
+            let buf = &mut scratch.compressed;
+            buf.resize(c.len, 0);
+            file.read_exact_at(buf, offset as u64 + 9)
+                .map_err(|e| RecordError::Io {
+                    action: "read",
+                    path: rec.path.display().to_string(),
+                    source: e,
+                })?;
+            &scratch.compressed[..]
+        }
+        None => rec
+            .data
+            .get(offset + 9..offset + 9 + c.len)
+            .ok_or_else(|| RecordError::corrupt(format!("no chunk at byte {offset}")))?,
+    };
     let z = match &mut scratch.z {
         Some(z) => z,
         None => scratch.z.insert(
