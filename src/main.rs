@@ -6,6 +6,18 @@ use grainline::cli::{self, Cli, Command};
 fn main() {
     let cli = Cli::parse();
     cli::tui::set_fps_flag(cli.fps);
+    if matches!(
+        cli.command,
+        Some(
+            Command::Inspect(_)
+                | Command::Verify(_)
+                | Command::Replay(_)
+                | Command::Scenes(_)
+                | Command::Bca(_)
+        )
+    ) {
+        quiet_broken_pipe();
+    }
     let result = match &cli.command {
         Some(Command::Run(a)) => cli::run::main(a),
         Some(Command::Scenes(a)) => cli::scenes::main(a),
@@ -22,5 +34,15 @@ fn main() {
         let (cli::Failure::Input(e) | cli::Failure::Check(e)) = &f;
         eprintln!("grainline: {e:#}");
         std::process::exit(f.code());
+    }
+}
+
+/// Commands that only print (no recording to finish) end quietly when their reader goes
+/// away (`grainline inspect --json F | head -c 10`), as `cat` does, instead of panicking on
+/// the failed write. Commands that record keep Rust's default (an error on the write).
+fn quiet_broken_pipe() {
+    // SAFETY: restoring the default disposition of SIGPIPE before any thread is started.
+    unsafe {
+        libc::signal(libc::SIGPIPE, libc::SIG_DFL);
     }
 }

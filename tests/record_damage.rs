@@ -213,3 +213,23 @@ fn every_reader_command_exits_2_on_ten_truncations() {
         }
     }
 }
+
+#[test]
+fn a_reader_that_goes_away_ends_inspect_quietly() {
+    let dir = tempfile::tempdir().unwrap();
+    let path = dir.path().join("many.mcap");
+    // A keyframe every step: the JSON is larger than a pipe holds, so the write must fail.
+    record(&path, "chain", 3000, 1, 1);
+    let mut child = Command::new(env!("CARGO_BIN_EXE_grainline"))
+        .args(["inspect", "--json"])
+        .arg(&path)
+        .stdout(std::process::Stdio::piped())
+        .stderr(std::process::Stdio::piped())
+        .spawn()
+        .unwrap();
+    drop(child.stdout.take());
+    let out = child.wait_with_output().unwrap();
+    let err = String::from_utf8_lossy(&out.stderr);
+    assert!(err.is_empty(), "{err}");
+    assert_ne!(out.status.code(), Some(101), "a panic's exit code");
+}
