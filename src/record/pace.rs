@@ -3,9 +3,10 @@
 //! Frames arrive faster than zstd's default levels compress them when the simulation is
 //! cheap per step (the gas: ~100 raw bytes per event at ~7 million events per second), and
 //! a writer that falls behind stalls the simulation on the bounded chunk queue. So the
-//! level walks a ladder of zstd's fast levels: one rung faster whenever a chunk is waiting
-//! behind the one being compressed, one rung back (better ratio) after a few chunks in a
-//! row found the queue empty. The frames in the file are the same at every level; only the
+//! level walks a ladder of zstd's fast levels: one rung faster whenever a full chunk's worth
+//! of bytes is waiting behind the one being compressed, one rung back (better ratio) after a
+//! few chunks in a row found less. (Bytes, not chunks: a keyframe's small chunk of its own,
+//! sent right behind the frames before it, is not a backlog.) The frames in the file are the same at every level; only the
 //! file size and the compression time change (see scripts/bench-record.sh).
 
 use std::sync::Arc;
@@ -14,19 +15,19 @@ use std::sync::atomic::{AtomicUsize, Ordering};
 /// Fastest last. Level −1 is zstd's fast strategy without Huffman-coded literals; the
 /// negative levels skip ever more positions when searching for matches.
 pub const LADDER: [i32; 5] = [-1, -3, -5, -8, -12];
-/// Chunks in a row with an empty queue before a rung back up.
+/// Chunks in a row without a backlog before a rung back up.
 const CALM: u32 = 4;
 
-/// Chunks sent to the writer and not yet compressed (shared by both threads).
+/// Bytes of chunks sent to the writer and not yet compressed (shared by both threads).
 #[derive(Clone, Default)]
 pub struct Queued(Arc<AtomicUsize>);
 
 impl Queued {
-    pub fn sent(&self) {
-        self.0.fetch_add(1, Ordering::Relaxed);
+    pub fn sent(&self, bytes: usize) {
+        self.0.fetch_add(bytes, Ordering::Relaxed);
     }
-    fn done(&self) {
-        self.0.fetch_sub(1, Ordering::Relaxed);
+    fn done(&self, bytes: usize) {
+        self.0.fetch_sub(bytes, Ordering::Relaxed);
     }
     fn waiting(&self) -> usize {
         self.0.load(Ordering::Relaxed)
@@ -35,22 +36,25 @@ impl Queued {
 
 pub struct Pace {
     queued: Queued,
+    /// Bytes of a full chunk.
+    full: usize,
     rung: usize,
     calm: u32,
 }
 
 impl Pace {
-    pub fn new(queued: Queued) -> Pace {
+    pub fn new(queued: Queued, full: usize) -> Pace {
         Pace {
             queued,
+            full,
             rung: 0,
             calm: 0,
         }
     }
 
-    /// The level for the chunk about to be compressed (which is counted as queued).
-    pub fn level(&mut self) -> i32 {
-        if self.queued.waiting() > 1 {
+    /// The level for the chunk of `bytes` about to be compressed (counted as queued).
+    pub fn level(&mut self, bytes: usize) -> i32 {
+        if self.queued.waiting().saturating_sub(bytes) >= self.full {
             self.rung = (self.rung + 1).min(LADDER.len() - 1);
             self.calm = 0;
         } else {
@@ -63,9 +67,9 @@ impl Pace {
         LADDER[self.rung]
     }
 
-    /// The chunk is compressed.
-    pub fn compressed(&self) {
-        self.queued.done();
+    /// The chunk of `bytes` is compressed.
+    pub fn compressed(&self, bytes: usize) {
+        self.queued.done(bytes);
     }
 }
 
@@ -73,35 +77,56 @@ impl Pace {
 mod tests {
     use super::*;
 
+    const FULL: usize = 100;
+
     #[test]
     fn speeds_up_when_behind_and_recovers_when_calm() {
         let q = Queued::default();
-        let mut p = Pace::new(q.clone());
+        let mut p = Pace::new(q.clone(), FULL);
         // Three chunks waiting: each level() call sees a backlog.
         for _ in 0..3 {
-            q.sent();
+            q.sent(FULL);
         }
-        assert_eq!(p.level(), LADDER[1]);
-        p.compressed();
-        assert_eq!(p.level(), LADDER[2]);
-        p.compressed();
+        assert_eq!(p.level(FULL), LADDER[1]);
+        p.compressed(FULL);
+        assert_eq!(p.level(FULL), LADDER[2]);
+        p.compressed(FULL);
         // Only the current chunk is queued: calm, back up one rung after CALM chunks.
         let mut levels = Vec::new();
         for _ in 0..CALM as usize * 2 {
-            levels.push(p.level());
-            p.compressed();
-            q.sent();
+            levels.push(p.level(FULL));
+            p.compressed(FULL);
+            q.sent(FULL);
         }
         assert_eq!(levels[CALM as usize - 2], LADDER[2]);
         assert_eq!(levels[CALM as usize - 1], LADDER[1]);
         assert_eq!(*levels.last().unwrap(), LADDER[0]);
         // Never past the fastest rung.
         for _ in 0..20 {
-            q.sent();
+            q.sent(FULL);
         }
         for _ in 0..10 {
-            p.level();
+            p.level(FULL);
         }
-        assert_eq!(p.level(), *LADDER.last().unwrap());
+        assert_eq!(p.level(FULL), *LADDER.last().unwrap());
+    }
+
+    #[test]
+    fn a_small_chunk_behind_the_current_one_is_no_backlog() {
+        let q = Queued::default();
+        let mut p = Pace::new(q.clone(), FULL);
+        // A part-full chunk of frames, then a keyframe's chunk, sent together, many times.
+        for _ in 0..20 {
+            q.sent(FULL / 2);
+            q.sent(FULL / 3);
+            assert_eq!(p.level(FULL / 2), LADDER[0]);
+            p.compressed(FULL / 2);
+            assert_eq!(p.level(FULL / 3), LADDER[0]);
+            p.compressed(FULL / 3);
+        }
+        // A full chunk waiting behind one is.
+        q.sent(FULL / 2);
+        q.sent(FULL);
+        assert_eq!(p.level(FULL / 2), LADDER[1]);
     }
 }

@@ -102,7 +102,7 @@ impl McapWriter {
         let (tx, rx) = sync_channel::<Job>(2);
         let (back, spare) = channel();
         let queued = Queued::default();
-        let pace = Pace::new(queued.clone());
+        let pace = Pace::new(queued.clone(), chunk_size);
         let worker = std::thread::Builder::new()
             .name("mcap-writer".into())
             .spawn(move || worker(file, rx, back, pace))
@@ -312,7 +312,7 @@ impl McapWriter {
         let len = std::mem::take(&mut self.used);
         let mixed = std::mem::take(&mut self.chunk_mixed);
         let frames = self.chunk_frames.take().filter(|_| !mixed);
-        self.queued.sent();
+        self.queued.sent(len);
         self.send(Job::Chunk {
             records,
             len,

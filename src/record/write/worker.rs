@@ -65,14 +65,14 @@ pub(super) fn worker(
                 frames,
             } => {
                 let records = &buffer[..len];
-                let next = pace.level();
+                let next = pace.level(records.len());
                 if next != level {
                     z.set_compression_level(next)
                         .map_err(|e| format!("zstd: {e}"))?;
                     level = next;
                 }
                 let data = z.compress(records).map_err(|e| format!("zstd: {e}"))?;
-                pace.compressed();
+                pace.compressed(records.len());
                 let mut b = Vec::with_capacity(data.len() + 64);
                 b.push(OP_CHUNK);
                 b.extend_from_slice(&u64::MAX.to_le_bytes());
