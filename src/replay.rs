@@ -11,12 +11,6 @@ pub use verify::{Mismatch, VerifyOptions, VerifyReport, verify, verify_with};
 
 use crate::run::Simulation;
 use crate::scene::Scene;
-use std::path::Path;
-
-/// Open a recording for replay (the TUI's entry point).
-pub fn open(path: &Path) -> Result<Recording, ReplayError> {
-    Ok(Recording::open_keeping_frames(path)?)
-}
 
 /// How replay builds simulations: the real engines, or a stand-in in tests.
 pub trait Engine: Sync {
