@@ -54,13 +54,17 @@ const CYAN: [u8; 3] = [40, 180, 220];
 const GREEN: [u8; 3] = [40, 160, 80];
 const PURPLE: [u8; 3] = [140, 70, 180];
 
-fn chain_series() -> Vec<Series> {
-    let s = |path, names, colors| Series {
+/// An empty series (shorthand for the tables below).
+fn s(path: &'static str, names: &'static [&'static str], colors: &'static [[u8; 3]]) -> Series {
+    Series {
         path,
         names,
         colors,
         values: Vec::new(),
-    };
+    }
+}
+
+fn chain_series() -> Vec<Series> {
     vec![
         s(CHAIN_ENERGY, &["E"], &[GREEN]),
         s(CHAIN_DRIFT, &["(E − E₀)/|E₀|"], &[PURPLE]),
@@ -70,12 +74,6 @@ fn chain_series() -> Vec<Series> {
 }
 
 fn gas_series() -> Vec<Series> {
-    let s = |path, names, colors| Series {
-        path,
-        names,
-        colors,
-        values: Vec::new(),
-    };
     vec![
         s(
             GAS_WALLS,

@@ -96,22 +96,15 @@ impl ChainRun {
 
     /// BCA speed over the simulation's fit window.
     pub fn bca_speed(&self) -> Option<f64> {
-        let (lo, hi) = self.fit_window();
+        let (lo, hi) = self.setup.observe.fit_window(self.setup.chain.grains);
         self.bca.speed(lo, hi)
-    }
-
-    fn fit_window(&self) -> (usize, usize) {
-        let n = self.setup.chain.grains;
-        let lo = self.setup.observe.fit_skip.min(n);
-        (lo, n.saturating_sub(self.setup.observe.fit_tail).max(lo))
     }
 }
 
 /// The BCA speed a chain scene predicts over its fit window (for studies).
 pub fn bca_speed(setup: &ChainSetup) -> Option<f64> {
-    let n = setup.chain.grains;
-    let lo = setup.observe.fit_skip.min(n);
-    Bca::of(setup).speed(lo, n.saturating_sub(setup.observe.fit_tail).max(lo))
+    let (lo, hi) = setup.observe.fit_window(setup.chain.grains);
+    Bca::of(setup).speed(lo, hi)
 }
 
 impl Simulation for ChainRun {

@@ -124,11 +124,10 @@ impl Replay {
         };
         let gaps = gaps(&*source);
         let bca = crate::run::engines::bca_speed(&loaded.scene);
-        let fit = loaded.scene.chain().map(|c| {
-            let n = c.chain.grains;
-            let lo = c.observe.fit_skip.min(n);
-            (lo, n.saturating_sub(c.observe.fit_tail).max(lo))
-        });
+        let fit = loaded
+            .scene
+            .chain()
+            .map(|c| c.observe.fit_window(c.chain.grains));
         let mut r = Replay {
             source,
             pos: 0,

@@ -159,4 +159,11 @@ impl ChainObserve {
             snapshots: vec![],
         }
     }
+
+    /// Grains [first, last) of N the pulse-speed fit uses: N minus `fit_skip` at the struck
+    /// end and `fit_tail` at the far end.
+    pub fn fit_window(&self, n: usize) -> (usize, usize) {
+        let first = self.fit_skip.min(n);
+        (first, n.saturating_sub(self.fit_tail).max(first))
+    }
 }

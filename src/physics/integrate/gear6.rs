@@ -26,28 +26,16 @@ use super::{BLOCK, Span, dispatch_simd};
 pub const FLUSH: f64 = 1e-150;
 pub const FLUSH_EVERY: u64 = 16;
 
-/// Zeroes the numerical dust in r3..r5 of grains lo..hi (AVX-512 where the CPU has it: the
-/// baseline build of this loop was 3% of a dense N = 1000 run).
-pub fn flush(r: &mut [AVec; 6], lo: usize, hi: usize) {
-    #[inline(always)]
-    fn body(r: &mut [AVec; 6], lo: usize, hi: usize) {
+dispatch_simd! {
+    /// Zeroes the numerical dust in r3..r5 of grains lo..hi (vectorised: the baseline build
+    /// of this loop was 3% of a dense N = 1000 run).
+    pub fn flush(r: &mut [AVec; 6], lo: usize, hi: usize) {
         for rn in &mut r[3..] {
             for x in &mut rn[lo..hi] {
                 *x = if x.abs() < FLUSH { 0.0 } else { *x };
             }
         }
     }
-    #[cfg(target_arch = "x86_64")]
-    #[target_feature(enable = "avx512f,avx512vl,avx512dq,avx2,fma")]
-    unsafe fn body_avx512(r: &mut [AVec; 6], lo: usize, hi: usize) {
-        body(r, lo, hi)
-    }
-    #[cfg(target_arch = "x86_64")]
-    if super::simd_allowed() && std::arch::is_x86_feature_detected!("avx512f") {
-        // SAFETY: the feature was detected on this CPU.
-        return unsafe { body_avx512(r, lo, hi) };
-    }
-    body(r, lo, hi)
 }
 
 /// α for the given α0.

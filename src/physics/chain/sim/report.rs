@@ -76,8 +76,7 @@ impl ChainSim {
     pub fn summary(&self) -> ChainSummary {
         let n = self.n;
         let arrival_times = self.tracker.arrivals();
-        let first = self.observe.fit_skip.min(n);
-        let last = n.saturating_sub(self.observe.fit_tail).max(first);
+        let (first, last) = self.observe.fit_window(n);
         let pts: Vec<(f64, f64)> = (first..last)
             .filter_map(|k| arrival_times[k].map(|t| (t, k as f64)))
             .collect();
