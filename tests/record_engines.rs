@@ -93,6 +93,66 @@ fn gas_tampered_file_fails_verify_at_that_event() {
     assert!(String::from_utf8_lossy(&out.stderr).contains("step 12345"));
 }
 
+/// `run --log-every K` records every K-th event (and says so), and verify checks exactly those.
+#[test]
+fn log_every_k_records_every_kth_gas_event_and_verifies() {
+    let dir = tempfile::tempdir().unwrap();
+    let path = dir.path().join("k.mcap");
+    let bin = env!("CARGO_BIN_EXE_grainline");
+    let run = std::process::Command::new(bin)
+        .args([
+            "run",
+            "gas-m-3-6",
+            "--headless",
+            "--json",
+            "--log-every",
+            "10",
+        ])
+        .args(["--set", "run.t_end=20", "--record"])
+        .arg(&path)
+        .output()
+        .unwrap();
+    assert!(
+        run.status.success(),
+        "{}",
+        String::from_utf8_lossy(&run.stderr)
+    );
+    let events = serde_json::from_slice::<serde_json::Value>(&run.stdout).unwrap()["events"]
+        .as_u64()
+        .unwrap();
+    let rec = Recording::open(&path).unwrap();
+    assert_eq!(rec.meta.every, 10);
+    assert_eq!(rec.frames.count, events / 10);
+    assert!(rec.frames().all(|f| f.unwrap().index() % 10 == 0));
+    let out = std::process::Command::new(bin)
+        .args(["verify", "--json"])
+        .arg(&path)
+        .output()
+        .unwrap();
+    assert_eq!(
+        out.status.code(),
+        Some(0),
+        "{}",
+        String::from_utf8_lossy(&out.stderr)
+    );
+    let v: serde_json::Value = serde_json::from_slice(&out.stdout).unwrap();
+    assert_eq!(v["frames_checked"].as_u64(), Some(events / 10), "{v}");
+    // K = 0 is refused with the accepted range.
+    let bad = std::process::Command::new(bin)
+        .args([
+            "run",
+            "gas-m-3-6",
+            "--headless",
+            "--log-every",
+            "0",
+            "--no-record",
+        ])
+        .output()
+        .unwrap();
+    assert_eq!(bad.status.code(), Some(2));
+    assert!(String::from_utf8_lossy(&bad.stderr).contains("--log-every"));
+}
+
 const CHAIN: &[&str] = &[
     "chain.grains=100",
     "run.t_end=5",

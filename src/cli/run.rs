@@ -33,12 +33,21 @@ pub struct RunArgs {
     /// Do not record.
     #[arg(long)]
     pub no_record: bool,
+    /// Record one frame every K steps (gas: events) instead of every one; keyframes, steers
+    /// and the end are kept. Same as `--set record.every=K`; the recording says K, and
+    /// `verify` checks the frames that are there.
+    #[arg(long, value_name = "K", value_parser = clap::value_parser!(u64).range(1..))]
+    pub log_every: Option<u64>,
     #[command(flatten)]
     pub rerun: super::rerun_args::RerunArgs,
 }
 
 pub fn main(args: &RunArgs) -> CliResult {
-    let loaded = scene::load(&args.scene, &args.sets).map_err(|e| Failure::Input(e.into()))?;
+    let mut sets = args.sets.clone();
+    if let Some(k) = args.log_every {
+        sets.push(format!("record.every={k}"));
+    }
+    let loaded = scene::load(&args.scene, &sets).map_err(|e| Failure::Input(e.into()))?;
     for w in &loaded.warnings {
         eprintln!("warning: {w}");
     }

@@ -28,6 +28,7 @@ pub fn main() -> CliResult {
         json: true,
         record: None,
         no_record: false,
+        log_every: None,
         rerun: Default::default(),
     })
 }
