@@ -17,7 +17,7 @@ const SMALL: &[&str] = &[
     "--set",
     "gas.length=20",
     "--set",
-    "run.t_end=50",
+    "run.t_end=100",
 ];
 
 fn sweep(out: &str, jobs: &str) -> String {

@@ -10,4 +10,4 @@
 #SBATCH --signal=B:TERM@120
 #SBATCH --output=OUT/slurm-%A_%a.log
 set -euo pipefail
-exec GRAINLINE sweep gas-m-3-6 --set run.t_end=50 --vary gas.grains+gas.length=10,20,30 --seeds 2 --base-seed 1 --out OUT --jobs "${SLURM_CPUS_PER_TASK:-1}" --task "$SLURM_ARRAY_TASK_ID"
+exec GRAINLINE sweep gas-m-3-6 --set run.t_end=100 --vary gas.grains+gas.length=10,20,30 --seeds 2 --base-seed 1 --out OUT --jobs "${SLURM_CPUS_PER_TASK:-1}" --task "$SLURM_ARRAY_TASK_ID"
