@@ -55,18 +55,7 @@ fn a_killed_run_reads_up_to_the_last_flush_and_verifies() {
         replay::verify_with(&rec, &MockEngine { steps: 3000 }, &VerifyOptions::default()).unwrap();
     assert_eq!((r.mismatch, r.frames_checked), (None, rec.frames.count));
     // The CLI says so too.
-    let out = Command::new(env!("CARGO_BIN_EXE_grainline"))
-        .arg("inspect")
-        .arg("--json")
-        .arg(&path)
-        .output()
-        .unwrap();
-    assert_eq!(
-        out.status.code(),
-        Some(0),
-        "{}",
-        String::from_utf8_lossy(&out.stderr)
-    );
+    let out = mock::grainline_ok(["inspect", "--json", path.to_str().unwrap()]);
     let v: serde_json::Value = serde_json::from_slice(&out.stdout).unwrap();
     assert_eq!(v["finished"], false);
     assert_eq!(v["steps"], rec.frames.last_index);

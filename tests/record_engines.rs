@@ -99,24 +99,19 @@ fn log_every_k_records_every_kth_gas_event_and_verifies() {
     let dir = tempfile::tempdir().unwrap();
     let path = dir.path().join("k.mcap");
     let bin = env!("CARGO_BIN_EXE_grainline");
-    let run = std::process::Command::new(bin)
-        .args([
-            "run",
-            "gas-m-3-6",
-            "--headless",
-            "--json",
-            "--log-every",
-            "10",
-        ])
-        .args(["--set", "run.t_end=20", "--record"])
-        .arg(&path)
-        .output()
-        .unwrap();
-    assert!(
-        run.status.success(),
-        "{}",
-        String::from_utf8_lossy(&run.stderr)
-    );
+    let p = path.to_str().unwrap();
+    let run = mock::grainline_ok([
+        "run",
+        "gas-m-3-6",
+        "--headless",
+        "--json",
+        "--log-every",
+        "10",
+        "--set",
+        "run.t_end=20",
+        "--record",
+        p,
+    ]);
     let events = serde_json::from_slice::<serde_json::Value>(&run.stdout).unwrap()["events"]
         .as_u64()
         .unwrap();
@@ -124,17 +119,7 @@ fn log_every_k_records_every_kth_gas_event_and_verifies() {
     assert_eq!(rec.meta.every, 10);
     assert_eq!(rec.frames.count, events / 10);
     assert!(rec.frames().all(|f| f.unwrap().index() % 10 == 0));
-    let out = std::process::Command::new(bin)
-        .args(["verify", "--json"])
-        .arg(&path)
-        .output()
-        .unwrap();
-    assert_eq!(
-        out.status.code(),
-        Some(0),
-        "{}",
-        String::from_utf8_lossy(&out.stderr)
-    );
+    let out = mock::grainline_ok(["verify", "--json", p]);
     let v: serde_json::Value = serde_json::from_slice(&out.stdout).unwrap();
     assert_eq!(v["frames_checked"].as_u64(), Some(events / 10), "{v}");
     // K = 0 is refused with the accepted range.

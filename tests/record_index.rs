@@ -21,20 +21,23 @@ fn grainline(args: &[&str], file: &Path) -> std::process::Output {
 
 /// A real gas recording of a few chunks, made by the binary.
 fn gas_recording(path: &Path) {
-    let out = Command::new(env!("CARGO_BIN_EXE_grainline"))
-        .args(["run", "gas-m-3-6", "--headless", "--json"])
-        .args(["--set", "gas.grains=50", "--set", "gas.length=50"])
-        .args(["--set", "run.collisions=40000"])
-        .args(["--set", "record.keyframe_every=15000", "--record"])
-        .arg(path)
-        .output()
-        .unwrap();
-    assert_eq!(
-        out.status.code(),
-        Some(0),
-        "{}",
-        String::from_utf8_lossy(&out.stderr)
-    );
+    let p = path.to_str().unwrap();
+    mock::grainline_ok([
+        "run",
+        "gas-m-3-6",
+        "--headless",
+        "--json",
+        "--set",
+        "gas.grains=50",
+        "--set",
+        "gas.length=50",
+        "--set",
+        "run.collisions=40000",
+        "--set",
+        "record.keyframe_every=15000",
+        "--record",
+        p,
+    ]);
 }
 
 /// The Data End record's CRC set to 0 ("not computed", which MCAP allows), so that only the

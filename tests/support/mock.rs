@@ -271,3 +271,20 @@ pub fn rewrite(src: &Path, dst: &Path, mut edit: impl FnMut(&mut Frame)) {
     }
     w.finish().unwrap();
 }
+
+/// Run the grainline binary with `args` and insist on exit 0 (its stderr in the message).
+pub fn grainline_ok<S: AsRef<std::ffi::OsStr>>(
+    args: impl IntoIterator<Item = S>,
+) -> std::process::Output {
+    let out = std::process::Command::new(env!("CARGO_BIN_EXE_grainline"))
+        .args(args)
+        .output()
+        .unwrap();
+    assert_eq!(
+        out.status.code(),
+        Some(0),
+        "{}",
+        String::from_utf8_lossy(&out.stderr)
+    );
+    out
+}
