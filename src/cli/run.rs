@@ -163,17 +163,22 @@ pub fn headless(mut ctl: Controller, scene: &Scene) -> Result<RunEnd, Failure> {
 }
 
 fn fraction(scene: &Scene, s: &Status) -> (f64, String) {
-    let rate = format!("{:.3e} steps/s", s.steps_per_s);
+    // The speed is known after the first quarter second of stepping; until then, none.
+    let rate = if s.steps_per_s > 0.0 {
+        format!(", {:.3e} steps/s", s.steps_per_s)
+    } else {
+        String::new()
+    };
     if let Some(c) = scene.run.collisions {
         let done = s
             .live
             .iter()
             .find(|(k, _)| *k == "collisions")
             .map_or(0.0, |x| x.1);
-        return (done / c as f64, format!("{done:.0}/{c} collisions, {rate}"));
+        return (done / c as f64, format!("{done:.0}/{c} collisions{rate}"));
     }
     let t_end = scene.run.t_end.unwrap_or(f64::INFINITY);
-    (s.t / t_end, format!("t = {:.4}/{t_end}, {rate}", s.t))
+    (s.t / t_end, format!("t = {:.4}/{t_end}{rate}", s.t))
 }
 
 /// Print the results and pick the exit status.
