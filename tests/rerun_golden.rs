@@ -60,12 +60,7 @@ fn chain_golden_full_and_decimated() {
     assert_eq!(report["pictures"], keyframes);
     let s = readback::summarize(&out).unwrap();
     assert!(s.application_ids.contains("grainline"));
-    for p in [
-        layout::CHAIN_ENERGY,
-        layout::CHAIN_DRIFT,
-        layout::CHAIN_PULSE_GRAIN,
-        layout::CHAIN_PULSE_VMAX,
-    ] {
+    for p in layout::series_paths("chain") {
         let e = &s.entities[p];
         assert_eq!(e.rows, frames, "{p}");
         assert_eq!(e.steps, Some((first as i64, last as i64)), "{p}");
@@ -107,7 +102,7 @@ fn gas_golden_full() {
     let report = export(&mcap, &out, &[]);
     assert_eq!(report["every"], 1);
     let s = readback::summarize(&out).unwrap();
-    for p in [layout::GAS_WALLS, layout::GAS_E_DIS] {
+    for p in layout::series_paths("gas") {
         assert_eq!(s.rows(p), frames, "{p}");
     }
     for p in [layout::GAS_GRAINS, layout::GAS_PHASE, layout::GAS_PROFILE] {

@@ -59,12 +59,7 @@ fn chain_run_saves_series_points_and_momenta() {
     let (s, steps, wall) = run(Fake::chain(64, 400_000), "chain", rate);
     assert_eq!(steps, 400_000);
     assert!(s.application_ids.contains("grainline"));
-    for p in [
-        layout::CHAIN_ENERGY,
-        layout::CHAIN_DRIFT,
-        layout::CHAIN_PULSE_GRAIN,
-        layout::CHAIN_PULSE_VMAX,
-    ] {
+    for p in layout::series_paths("chain") {
         check_series(&s, p, steps, wall, rate);
     }
     let rows = s.rows(layout::CHAIN_ENERGY);
@@ -104,7 +99,7 @@ fn chain_run_saves_series_points_and_momenta() {
 fn gas_run_saves_wall_energies_grains_and_profile() {
     let rate = 100.0;
     let (s, steps, wall) = run(Fake::gas(32, 300_000), "gas", rate);
-    for p in [layout::GAS_WALLS, layout::GAS_E_DIS] {
+    for p in layout::series_paths("gas") {
         check_series(&s, p, steps, wall, rate);
     }
     assert_eq!(s.rows(layout::GAS_WALLS), s.rows(layout::GAS_E_DIS));

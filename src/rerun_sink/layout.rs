@@ -64,6 +64,20 @@ fn s(path: &'static str, names: &'static [&'static str], colors: &'static [[u8; 
     }
 }
 
+/// The time series a run of `kind` streams, styled, empty.
+fn series_of(kind: &str) -> Vec<Series> {
+    match kind {
+        "chain" => chain_series(),
+        "gas" => gas_series(),
+        _ => Vec::new(),
+    }
+}
+
+/// Entity paths of the per-frame series a run of `kind` ("chain", "gas") streams.
+pub fn series_paths(kind: &str) -> Vec<&'static str> {
+    series_of(kind).iter().map(|s| s.path).collect()
+}
+
 fn chain_series() -> Vec<Series> {
     vec![
         s(CHAIN_ENERGY, &["E"], &[GREEN]),
@@ -129,11 +143,7 @@ impl Layout {
     /// The scene (static, so it shows on every timeline) and the series styles.
     pub fn start(&mut self, meta: &RunMeta) -> Result<()> {
         self.kind = meta.kind.clone();
-        self.series = match meta.kind.as_str() {
-            "chain" => chain_series(),
-            "gas" => gas_series(),
-            _ => Vec::new(),
-        };
+        self.series = series_of(&meta.kind);
         let doc = format!(
             "# {} ({} run, seed {}, grainline {})\n\n```toml\n{}```\n",
             meta.scene_name, meta.kind, meta.seed, meta.version, meta.scene_toml
