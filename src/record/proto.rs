@@ -58,26 +58,35 @@ impl<'a> Enc<'a> {
     }
 }
 
-/// Writes fields into a slice sized for a message's largest encoding: the per-frame path
-/// (no allocation, no growth checks). Overrunning the slice is a bug and panics.
-pub struct Put<'a> {
-    buf: &'a mut [u8],
+/// Writes a flat message into an array of its largest encoding (the per-frame path: no
+/// allocation, no growth checks). Fields written first sit at constant offsets, so once
+/// inlined their stores need no bounds checks: write the fixed-size fields first, then the
+/// varints. Overrunning the array is a bug and panics.
+pub struct Put<'a, const N: usize> {
+    buf: &'a mut [u8; N],
     pos: usize,
 }
 
-impl<'a> Put<'a> {
-    pub fn new(buf: &'a mut [u8]) -> Self {
+impl<'a, const N: usize> Put<'a, N> {
+    #[inline(always)]
+    pub fn new(buf: &'a mut [u8; N]) -> Self {
         Put { buf, pos: 0 }
     }
     /// Bytes written so far.
+    #[inline(always)]
     pub fn len(&self) -> usize {
         self.pos
     }
     pub fn is_empty(&self) -> bool {
         self.pos == 0
     }
-    #[inline]
+    #[inline(always)]
     fn varint_raw(&mut self, mut v: u64) {
+        if v < 0x80 {
+            self.buf[self.pos] = v as u8;
+            self.pos += 1;
+            return;
+        }
         while v >= 0x80 {
             self.buf[self.pos] = (v as u8) | 0x80;
             self.pos += 1;
@@ -86,18 +95,24 @@ impl<'a> Put<'a> {
         self.buf[self.pos] = v as u8;
         self.pos += 1;
     }
-    #[inline]
+    /// A field number below 16 (a one-byte tag).
+    #[inline(always)]
     pub fn uint(&mut self, field: u32, v: u64) {
-        self.varint_raw(((field as u64) << 3) | VARINT as u64);
+        debug_assert!(field < 16);
+        self.buf[self.pos] = ((field << 3) as u8) | VARINT;
+        self.pos += 1;
         self.varint_raw(v);
     }
-    #[inline]
+    /// A field number below 16 (a one-byte tag).
+    #[inline(always)]
     pub fn fixed64(&mut self, field: u32, v: u64) {
-        self.varint_raw(((field as u64) << 3) | FIXED64 as u64);
-        self.buf[self.pos..self.pos + 8].copy_from_slice(&v.to_le_bytes());
-        self.pos += 8;
+        debug_assert!(field < 16);
+        let p = self.pos;
+        self.buf[p] = ((field << 3) as u8) | FIXED64;
+        self.buf[p + 1..p + 9].copy_from_slice(&v.to_le_bytes());
+        self.pos = p + 9;
     }
-    #[inline]
+    #[inline(always)]
     pub fn double(&mut self, field: u32, v: f64) {
         self.fixed64(field, v.to_bits());
     }

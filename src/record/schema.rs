@@ -13,50 +13,58 @@ pub const PACKAGE: &str = "grainline";
 pub const CHAIN_MAX: usize = 2 * MAX_VARINT_FIELD + 4 * FIXED64_FIELD;
 /// The most bytes a `GasEvent` message takes.
 pub const GAS_MAX: usize = 3 * MAX_VARINT_FIELD + 7 * FIXED64_FIELD;
+/// The most bytes a frame message of either kind takes.
+pub const FRAME_MAX: usize = if CHAIN_MAX > GAS_MAX {
+    CHAIN_MAX
+} else {
+    GAS_MAX
+};
 
-/// A `ChainStep` into `out` (at least `CHAIN_MAX` bytes); returns the length.
-#[inline]
-pub fn put_chain(f: &ChainFrame, out: &mut [u8]) -> usize {
+/// A `ChainStep` into `out`; returns the length. Fixed-size fields first (see `Put`);
+/// protobuf readers take fields in any order.
+#[inline(always)]
+pub fn put_chain(f: &ChainFrame, out: &mut [u8; CHAIN_MAX]) -> usize {
     let mut e = Put::new(out);
-    e.uint(1, f.step);
     e.double(2, f.t);
     e.double(3, f.energy);
-    e.uint(4, f.pulse_grain as u64);
     e.double(5, f.max_velocity);
     e.fixed64(6, f.digest);
+    e.uint(1, f.step);
+    e.uint(4, f.pulse_grain as u64);
     e.len()
 }
 
-/// A `GasEvent` into `out` (at least `GAS_MAX` bytes); returns the length.
-#[inline]
-pub fn put_gas(f: &GasFrame, out: &mut [u8]) -> usize {
+/// A `GasEvent` into `out`; returns the length. Fixed-size fields first (see `Put`).
+#[inline(always)]
+pub fn put_gas(f: &GasFrame, out: &mut [u8; GAS_MAX]) -> usize {
     let mut e = Put::new(out);
-    e.uint(1, f.event);
     e.double(2, f.t);
-    e.uint(3, f.kind as u64);
-    e.uint(4, f.grain as u64);
     e.double(5, f.e_inj_left);
     e.double(6, f.e_abs_left);
     e.double(7, f.e_inj_right);
     e.double(8, f.e_abs_right);
     e.double(9, f.e_dis);
     e.fixed64(10, f.digest);
+    e.uint(1, f.event);
+    e.uint(3, f.kind as u64);
+    e.uint(4, f.grain as u64);
     e.len()
 }
 
-fn append(out: &mut Vec<u8>, max: usize, put: impl FnOnce(&mut [u8]) -> usize) {
+fn append<const N: usize>(out: &mut Vec<u8>, put: impl FnOnce(&mut [u8; N]) -> usize) {
     let start = out.len();
-    out.resize(start + max, 0);
-    let n = put(&mut out[start..]);
+    out.resize(start + N, 0);
+    let room: &mut [u8; N] = (&mut out[start..]).try_into().expect("N bytes were added");
+    let n = put(room);
     out.truncate(start + n);
 }
 
 pub fn encode_chain(f: &ChainFrame, out: &mut Vec<u8>) {
-    append(out, CHAIN_MAX, |b| put_chain(f, b))
+    append(out, |b| put_chain(f, b))
 }
 
 pub fn encode_gas(f: &GasFrame, out: &mut Vec<u8>) {
-    append(out, GAS_MAX, |b| put_gas(f, b))
+    append(out, |b| put_gas(f, b))
 }
 
 pub fn decode_chain(b: &[u8]) -> Result<ChainFrame, RecordError> {
@@ -70,13 +78,15 @@ pub fn decode_chain(b: &[u8]) -> Result<ChainFrame, RecordError> {
 #[inline]
 fn expect_chain(b: &[u8]) -> Option<ChainFrame> {
     let mut e = Expect::new(b);
+    let (t, energy, max_velocity, digest) =
+        (e.double(2)?, e.double(3)?, e.double(5)?, e.fixed64(6)?);
     let f = ChainFrame {
         step: e.uint(1)?,
-        t: e.double(2)?,
-        energy: e.double(3)?,
+        t,
+        energy,
         pulse_grain: u32::try_from(e.uint(4)?).ok()?,
-        max_velocity: e.double(5)?,
-        digest: e.fixed64(6)?,
+        max_velocity,
+        digest,
     };
     e.done().then_some(f)
 }
@@ -116,17 +126,21 @@ pub fn decode_gas(b: &[u8]) -> Result<GasFrame, RecordError> {
 #[inline]
 fn expect_gas(b: &[u8]) -> Option<GasFrame> {
     let mut e = Expect::new(b);
+    let t = e.double(2)?;
+    let (e_inj_left, e_abs_left) = (e.double(5)?, e.double(6)?);
+    let (e_inj_right, e_abs_right) = (e.double(7)?, e.double(8)?);
+    let (e_dis, digest) = (e.double(9)?, e.fixed64(10)?);
     let f = GasFrame {
         event: e.uint(1)?,
-        t: e.double(2)?,
+        t,
         kind: kind_from(e.uint(3)?).ok()?,
         grain: u32::try_from(e.uint(4)?).ok()?,
-        e_inj_left: e.double(5)?,
-        e_abs_left: e.double(6)?,
-        e_inj_right: e.double(7)?,
-        e_abs_right: e.double(8)?,
-        e_dis: e.double(9)?,
-        digest: e.fixed64(10)?,
+        e_inj_left,
+        e_abs_left,
+        e_inj_right,
+        e_abs_right,
+        e_dis,
+        digest,
     };
     e.done().then_some(f)
 }

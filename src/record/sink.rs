@@ -37,6 +37,7 @@ pub struct McapSink {
 }
 
 /// Simulated time as MCAP log time (nanoseconds), so plots and timelines show sim time.
+#[inline]
 pub fn log_time(t: f64) -> u64 {
     (t * 1e9) as u64
 }
@@ -186,30 +187,19 @@ impl Sink for McapSink {
             .writer
             .as_mut()
             .ok_or_else(|| SinkError("recording already finished".into()))?;
-        let id = self.ids.frame;
-        let mut seq = self.seq;
-        let mut result = Ok(());
-        for frame in frames {
-            result = match frame {
-                Frame::Chain(f) => {
-                    let at = (f.step, f.t);
-                    w.frame_with(id, seq, log_time(f.t), at, schema::CHAIN_MAX, |b| {
-                        schema::put_chain(f, b)
-                    })
+        let result = w.frames(
+            self.ids.frame,
+            self.seq,
+            frames,
+            |f| (f.index(), f.time(), log_time(f.time())),
+            |f, b: &mut [u8; schema::FRAME_MAX]| match f {
+                Frame::Chain(c) => {
+                    schema::put_chain(c, b.first_chunk_mut().expect("FRAME_MAX fits"))
                 }
-                Frame::Gas(f) => {
-                    let at = (f.event, f.t);
-                    w.frame_with(id, seq, log_time(f.t), at, schema::GAS_MAX, |b| {
-                        schema::put_gas(f, b)
-                    })
-                }
-            };
-            seq = seq.wrapping_add(1);
-            if result.is_err() {
-                break;
-            }
-        }
-        self.seq = seq;
+                Frame::Gas(g) => schema::put_gas(g, b.first_chunk_mut().expect("FRAME_MAX fits")),
+            },
+        );
+        self.seq = self.seq.wrapping_add(frames.len() as u32);
         self.last = (last.index(), last.time());
         result.map_err(|e| SinkError(format!("{}: {e}", self.path.display())))
     }

@@ -27,6 +27,17 @@ fn put_str(b: &mut Vec<u8>, s: &str) {
     b.extend_from_slice(s.as_bytes());
 }
 
+/// A Message record's header for `n` bytes of data (publish time = log time).
+#[inline(always)]
+fn put_head(head: &mut [u8; MESSAGE_HEAD], n: usize, channel: u16, sequence: u32, log_time: u64) {
+    head[0] = OP_MESSAGE;
+    head[1..9].copy_from_slice(&((MESSAGE_HEAD - 9 + n) as u64).to_le_bytes());
+    head[9..11].copy_from_slice(&channel.to_le_bytes());
+    head[11..15].copy_from_slice(&sequence.to_le_bytes());
+    head[15..23].copy_from_slice(&log_time.to_le_bytes());
+    head[23..31].copy_from_slice(&log_time.to_le_bytes());
+}
+
 fn record(op: u8, body: &[u8]) -> Vec<u8> {
     let mut r = Vec::with_capacity(body.len() + 9);
     r.push(op);
@@ -214,28 +225,60 @@ impl McapWriter {
         self.flush()
     }
 
-    /// Append frame `index` (time `t`), whose data `encode` writes in place into the open
-    /// chunk (the hot path: no allocation, no syscall). `encode` gets `max_len` bytes and
-    /// returns how many it used.
+    /// Append frames in order, sequence numbers running on from `sequence` (the hot path:
+    /// the chunk bookkeeping of `append` once per chunk, not per frame). `at(item)` gives
+    /// its (index, t, log time); `encode` writes its message data into the message's
+    /// largest encoding, `N` bytes, and returns how many it used.
     #[inline]
-    #[allow(clippy::too_many_arguments)]
-    pub fn frame_with(
+    pub fn frames<T, const N: usize>(
         &mut self,
         channel: u16,
         sequence: u32,
-        log_time: u64,
-        (index, t): (u64, f64),
-        max_len: usize,
-        encode: impl FnOnce(&mut [u8]) -> usize,
+        items: &[T],
+        at: impl Fn(&T) -> (u64, f64, u64),
+        encode: impl Fn(&T, &mut [u8; N]) -> usize,
     ) -> Result<(), RecordError> {
-        self.append(
-            channel,
-            sequence,
-            log_time,
-            Some((index, t)),
-            max_len,
-            encode,
-        )
+        const { assert!(MESSAGE_HEAD + N <= CHUNK_SLACK) };
+        let mut seq = sequence;
+        let mut added = 0;
+        for item in items {
+            let (index, t, log_time) = at(item);
+            let open = self.chunk_frames.as_mut().filter(|_| self.used > 0);
+            let Some(c) = open else {
+                // A new chunk (or one holding something else): the general path.
+                self.append(channel, seq, log_time, Some((index, t)), N, |b| {
+                    encode(item, b.try_into().expect("append passes exactly N bytes"))
+                })?;
+                seq = seq.wrapping_add(1);
+                continue;
+            };
+            c.push(index, t);
+            // `used` stays below the chunk size, and the buffer has CHUNK_SLACK beyond it.
+            let start = self.used;
+            let (head, data) =
+                self.chunk[start..start + MESSAGE_HEAD + N].split_at_mut(MESSAGE_HEAD);
+            let n = encode(item, data.try_into().expect("N bytes"));
+            put_head(
+                head.try_into().expect("MESSAGE_HEAD bytes"),
+                n,
+                channel,
+                seq,
+                log_time,
+            );
+            self.used = start + MESSAGE_HEAD + n;
+            if let Some(b) = self.chunk_bounds.as_mut() {
+                (b.0, b.1) = (b.0.min(log_time), b.1.max(log_time));
+            }
+            seq = seq.wrapping_add(1);
+            added += 1;
+            if self.used >= self.chunk_size {
+                self.flush()?;
+            }
+        }
+        if let Some(c) = self.counts.get_mut(channel as usize) {
+            *c += added;
+        }
+        Ok(())
     }
 
     #[inline]
@@ -262,13 +305,15 @@ impl McapWriter {
         }
         let start = self.used;
         let rec = self.room(need);
-        let n = encode(&mut rec[MESSAGE_HEAD..need]);
-        rec[0] = OP_MESSAGE;
-        rec[1..9].copy_from_slice(&((MESSAGE_HEAD - 9 + n) as u64).to_le_bytes());
-        rec[9..11].copy_from_slice(&channel.to_le_bytes());
-        rec[11..15].copy_from_slice(&sequence.to_le_bytes());
-        rec[15..23].copy_from_slice(&log_time.to_le_bytes());
-        rec[23..31].copy_from_slice(&log_time.to_le_bytes());
+        let (head, data) = rec.split_at_mut(MESSAGE_HEAD);
+        let n = encode(data);
+        put_head(
+            head.try_into().expect("split at MESSAGE_HEAD"),
+            n,
+            channel,
+            sequence,
+            log_time,
+        );
         self.used = start + MESSAGE_HEAD + n;
         if let Some(c) = self.counts.get_mut(channel as usize) {
             *c += 1;

@@ -2,11 +2,12 @@
 //! against the binary collision approximation in the summary.
 
 use super::frame::{ChainFrame, Frame, Live, Snapshot};
-use super::simulation::{Simulation, Steer, Unstable};
+use super::simulation::{Simulation, Steer, Unstable, keyframe_bytes};
 use crate::physics::bca;
 use crate::physics::chain::observe::speed_fit;
 use crate::physics::chain::{ChainSim, ChainState};
 use crate::scene::{ChainSetup, Scene};
+use std::cell::Cell;
 
 pub struct ChainRun {
     pub sim: ChainSim,
@@ -14,6 +15,7 @@ pub struct ChainRun {
     t_end: f64,
     digest: u64,
     bca: Bca,
+    keyframe_len: Cell<usize>,
 }
 
 /// The BCA's prediction for this chain, computed once.
@@ -72,6 +74,7 @@ impl ChainRun {
             t_end: scene.run.t_end.unwrap_or(f64::INFINITY),
             digest,
             bca: Bca::of(setup),
+            keyframe_len: Cell::new(0),
         }
     }
 
@@ -91,6 +94,7 @@ impl ChainRun {
             t_end: scene.run.t_end.unwrap_or(f64::INFINITY),
             digest: k.digest,
             bca: Bca::of(setup),
+            keyframe_len: Cell::new(0),
         })
     }
 
@@ -147,11 +151,11 @@ impl Simulation for ChainRun {
         self.sim.guard().map_err(|e| Unstable(e.to_string()))
     }
     fn keyframe(&self) -> Vec<u8> {
-        postcard::to_allocvec(&Keyframe {
+        let k = Keyframe {
             state: self.sim.state(),
             digest: self.digest,
-        })
-        .expect("chain state serialises")
+        };
+        keyframe_bytes(&k, &self.keyframe_len)
     }
     fn snapshot(&self) -> Snapshot {
         Snapshot {

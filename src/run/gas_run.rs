@@ -2,9 +2,10 @@
 //! and a chained digest (see `GasRun::step`).
 
 use super::frame::{Frame, GasEventKind, GasFrame, Live, Snapshot};
-use super::simulation::{Simulation, Steer, Unstable};
+use super::simulation::{Simulation, Steer, Unstable, keyframe_bytes};
 use crate::physics::gas::{EventKind, GasSim, GasState};
 use crate::scene::{GasSetup, Scene};
+use std::cell::Cell;
 
 pub struct GasRun {
     pub sim: GasSim,
@@ -13,6 +14,7 @@ pub struct GasRun {
     collisions: Option<u64>,
     digest: u64,
     idle: bool,
+    keyframe_len: Cell<usize>,
 }
 
 use super::frame::chain_digest as mix;
@@ -35,6 +37,7 @@ impl GasRun {
             collisions: scene.run.collisions,
             digest,
             idle: false,
+            keyframe_len: Cell::new(0),
         }
     }
 
@@ -49,6 +52,7 @@ impl GasRun {
             collisions: scene.run.collisions,
             digest: k.digest,
             idle: false,
+            keyframe_len: Cell::new(0),
         })
     }
 }
@@ -133,11 +137,11 @@ impl Simulation for GasRun {
         }
     }
     fn keyframe(&self) -> Vec<u8> {
-        postcard::to_allocvec(&Keyframe {
+        let k = Keyframe {
             state: self.sim.state(),
             digest: self.digest,
-        })
-        .expect("gas state serialises")
+        };
+        keyframe_bytes(&k, &self.keyframe_len)
     }
     fn snapshot(&self) -> Snapshot {
         let s = self.sim.summary();

@@ -58,3 +58,39 @@ pub trait Simulation: Send {
     /// Work per step in grain-steps (chain: grains; gas: 1), for throughput figures.
     fn grains(&self) -> usize;
 }
+
+/// A keyframe's bytes (postcard), written into a buffer sized like the last one so a big
+/// state is not copied again and again as the buffer grows.
+pub fn keyframe_bytes<T: serde::Serialize>(k: &T, last_len: &std::cell::Cell<usize>) -> Vec<u8> {
+    let out = postcard::serialize_with_flavor(k, Bytes(Vec::with_capacity(last_len.get())))
+        .expect("a state serialises into a growing buffer");
+    last_len.set(out.len());
+    out
+}
+
+/// postcard's output into a `Vec`, copying the short pieces (varints) byte by byte instead
+/// of through a `memcpy` call each: the same bytes as `postcard::to_allocvec`.
+struct Bytes(Vec<u8>);
+
+impl postcard::ser_flavors::Flavor for Bytes {
+    type Output = Vec<u8>;
+    #[inline]
+    fn try_extend(&mut self, data: &[u8]) -> postcard::Result<()> {
+        if data.len() <= 16 {
+            for &b in data {
+                self.0.push(b);
+            }
+        } else {
+            self.0.extend_from_slice(data);
+        }
+        Ok(())
+    }
+    #[inline]
+    fn try_push(&mut self, data: u8) -> postcard::Result<()> {
+        self.0.push(data);
+        Ok(())
+    }
+    fn finalize(self) -> postcard::Result<Vec<u8>> {
+        Ok(self.0)
+    }
+}

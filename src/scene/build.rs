@@ -10,6 +10,18 @@ mod gas;
 use chain::build_chain;
 use gas::build_gas;
 
+/// The keyframe stride when the scene gives none. A keyframe holds the whole state, so it
+/// costs about as much as ~2000 gas events of N = 1000 to write (and its size grows with N):
+/// the gas takes one every 100·N events (≥ 10 000), which keeps keyframes near 2 % of a
+/// recorded run's time and bytes, and a seek re-simulates at most 100 events per grain.
+/// A chain step already costs N grain updates: every 10 000 steps.
+pub fn default_keyframe_every(system: &System) -> u64 {
+    match system {
+        System::Chain(_) => 10_000,
+        System::Gas(g) => (100 * g.gas.grains as u64).max(10_000),
+    }
+}
+
 /// Things worth saying about a valid scene (physically dubious, not forbidden).
 pub type Warnings = Vec<String>;
 
@@ -243,13 +255,16 @@ pub fn build(flat: &Flat, default_name: &str) -> Result<(Scene, Warnings), Scene
         },
         seed: r.int("run.seed")?.unwrap_or(1) as u64,
     };
-    let record = RecordSettings {
-        every: r.int("record.every")?.unwrap_or(1) as u64,
-        keyframe_every: r.int("record.keyframe_every")?.unwrap_or(10_000) as u64,
-    };
     let system = match scope {
         Scope::Chain => System::Chain(build_chain(&r, &run, &mut warnings)?),
         _ => System::Gas(build_gas(&r, &run, &mut warnings)?),
+    };
+    let record = RecordSettings {
+        every: r.int("record.every")?.unwrap_or(1) as u64,
+        keyframe_every: match r.int("record.keyframe_every")? {
+            Some(k) => k as u64,
+            None => default_keyframe_every(&system),
+        },
     };
     Ok((
         Scene {

@@ -10,6 +10,20 @@ pub trait AsBits: Sized {
     type Repr: Serialize + DeserializeOwned;
     fn to_repr(&self) -> Self::Repr;
     fn from_repr(r: Self::Repr) -> Self;
+    /// Serialises exactly as `to_repr().serialize(s)` would, without building the copy
+    /// (keyframes of big states are written often).
+    fn serialize_bits<S: Serializer>(&self, s: S) -> Result<S::Ok, S::Error> {
+        self.to_repr().serialize(s)
+    }
+}
+
+/// Serialises a value through its bits.
+struct Bits<'a, T>(&'a T);
+
+impl<T: AsBits> Serialize for Bits<'_, T> {
+    fn serialize<S: Serializer>(&self, s: S) -> Result<S::Ok, S::Error> {
+        self.0.serialize_bits(s)
+    }
 }
 
 impl AsBits for f64 {
@@ -29,6 +43,9 @@ impl<T: AsBits> AsBits for Vec<T> {
     }
     fn from_repr(r: Self::Repr) -> Self {
         r.into_iter().map(T::from_repr).collect()
+    }
+    fn serialize_bits<S: Serializer>(&self, s: S) -> Result<S::Ok, S::Error> {
+        s.collect_seq(self.iter().map(Bits))
     }
 }
 
@@ -81,7 +98,7 @@ impl AsBits for Ledger {
 }
 
 pub fn serialize<T: AsBits, S: Serializer>(v: &T, s: S) -> Result<S::Ok, S::Error> {
-    v.to_repr().serialize(s)
+    v.serialize_bits(s)
 }
 
 pub fn deserialize<'de, T: AsBits, D: Deserializer<'de>>(d: D) -> Result<T, D::Error> {

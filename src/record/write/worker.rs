@@ -39,6 +39,8 @@ pub(super) fn worker(
     let mut level = pace::LADDER[0];
     let mut z = zstd::bulk::Compressor::new(level).map_err(|e| format!("zstd: {e}"))?;
     let mut out = &file;
+    // The chunk record being written (reused: no fresh pages per chunk).
+    let mut b: Vec<u8> = Vec::new();
     let mut put =
         |bytes: &[u8], pos: &mut u64, crc: Option<&mut crc32fast::Hasher>| -> Result<(), String> {
             out.write_all(bytes)
@@ -71,9 +73,8 @@ pub(super) fn worker(
                         .map_err(|e| format!("zstd: {e}"))?;
                     level = next;
                 }
-                let data = z.compress(records).map_err(|e| format!("zstd: {e}"))?;
-                pace.compressed(records.len());
-                let mut b = Vec::with_capacity(data.len() + 64);
+                // The chunk record in one reused buffer, compressed in place after its header.
+                b.clear();
                 b.push(OP_CHUNK);
                 b.extend_from_slice(&u64::MAX.to_le_bytes());
                 b.extend_from_slice(&start.to_le_bytes());
@@ -81,8 +82,16 @@ pub(super) fn worker(
                 b.extend_from_slice(&(records.len() as u64).to_le_bytes());
                 b.extend_from_slice(&crc32fast::hash(records).to_le_bytes());
                 put_str(&mut b, "zstd");
-                b.extend_from_slice(&(data.len() as u64).to_le_bytes());
-                b.extend_from_slice(&data);
+                b.extend_from_slice(&0u64.to_le_bytes());
+                let head = b.len();
+                b.reserve(zstd::zstd_safe::compress_bound(records.len()));
+                let mut into = std::io::Cursor::new(&mut b);
+                into.set_position(head as u64);
+                let n = z
+                    .compress_to_buffer(records, &mut into)
+                    .map_err(|e| format!("zstd: {e}"))?;
+                b[head - 8..head].copy_from_slice(&(n as u64).to_le_bytes());
+                pace.compressed(records.len());
                 let uncompressed = records.len() as u64;
                 // The buffer goes back for reuse; a finished writer simply drops it.
                 let _ = back.send(buffer);
@@ -103,7 +112,7 @@ pub(super) fn worker(
                     end,
                     offset,
                     length: b.len() as u64,
-                    compressed: data.len() as u64,
+                    compressed: n as u64,
                     uncompressed,
                 });
             }
