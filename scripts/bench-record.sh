@@ -5,7 +5,7 @@
 # (against the run without recording and against the recorded run), with its peak RSS.
 # Targets: chain N=1000 <= 10 %, gas N=1000 (every event recorded) <= 50 %; verify no slower
 # than the simulation (verify wall / run wall <= 1).
-# Usage: scripts/bench-record.sh [REPS]
+# Usage: scripts/bench-record.sh [REPS] [GAS_T_END]   (defaults 5 and 6000: ~5 million events)
 set -euo pipefail
 cd "$(dirname "$0")/.."
 REPS=${1:-5}
@@ -17,6 +17,10 @@ echo "load before: $(uptime)"
 median() { sort -g | awk '{a[NR]=$1} END {print a[int((NR+1)/2)]}'; }
 timed() { # file-prefix command...: appends wall and cpu seconds
   local p=$1; shift
+  # Each run writes a fresh file, and the page cache is flushed between runs (outside the
+  # timing): the kernel writes a recording back to disk ~30 s after the run, which would
+  # otherwise land on whichever later run is being timed.
+  sync
   /usr/bin/time -f "%e %U %S %M" -o "$OUT/t" "$@" > /dev/null 2> "$OUT/err" || { cat "$OUT/err" >&2; exit 1; }
   awk '{print $1}' "$OUT/t" >> "$p.wall"
   awk '{print $2 + $3}' "$OUT/t" >> "$p.cpu"
@@ -28,6 +32,7 @@ bench() { # name scene sets...
   rm -f "$OUT"/*.wall "$OUT"/*.cpu "$OUT"/*.rss
   for _ in $(seq "$REPS"); do
     timed "$OUT/off" "$BIN" run "$scene" "${sets[@]}" --headless --json --no-record
+    rm -f "$OUT/r.mcap"
     timed "$OUT/on" "$BIN" run "$scene" "${sets[@]}" --headless --json --record "$OUT/r.mcap"
     timed "$OUT/verify" "$BIN" verify "$OUT/r.mcap"
     timed "$OUT/straight" "$BIN" verify --straight "$OUT/r.mcap"
@@ -52,5 +57,5 @@ print(f"  verify {ver / on:.2f} x the recorded run; cpu {ver_cpu:.3f} s, peak rs
 PY
 }
 bench "chain N=1000" chain-sonic-b4 chain.grains=1000 run.t_end=1000
-bench "gas N=1000 every event" gas-m-3-6 run.t_end=2000
+bench "gas N=1000 every event" gas-m-3-6 run.t_end="${2:-6000}"
 echo "load after: $(uptime)"

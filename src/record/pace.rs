@@ -13,10 +13,15 @@ use std::sync::Arc;
 use std::sync::atomic::{AtomicUsize, Ordering};
 
 /// Fastest last. Level −1 is zstd's fast strategy without Huffman-coded literals; the
-/// negative levels skip ever more positions when searching for matches.
-pub const LADDER: [i32; 5] = [-1, -3, -5, -8, -12];
-/// Chunks in a row without a backlog before a rung back up.
-const CALM: u32 = 4;
+/// negative levels skip ever more positions when searching for matches. Past −12 the gain
+/// in speed is uneven on this stream (the skip interacts with the ~100-byte period of the
+/// frames): −32 compresses the gas events better than −24 or −50 and faster than −12.
+pub const LADDER: [i32; 6] = [-1, -3, -5, -8, -12, -32];
+/// Chunks in a row without a backlog before a rung back up. Slow to climb back: the
+/// writer's work slows the simulation thread even from the other core (the cores share
+/// caches and memory: a zstd process beside the gas engine slowed it by 20–30 % here), so a
+/// simulation that pushed the writer to a fast rung keeps it there rather than oscillating.
+const CALM: u32 = 32;
 
 /// Bytes of chunks sent to the writer and not yet compressed (shared by both threads).
 #[derive(Clone, Default)]
