@@ -75,10 +75,15 @@ pub fn main(args: &InspectArgs) -> CliResult {
         "  frames   {} (steps {}..={}, every {}), t = {} .. {}",
         f.count, f.first_index, f.last_index, m.every, f.t_first, f.t_last
     );
-    let kf: Vec<String> = rec.keyframes.iter().map(|k| k.index.to_string()).collect();
+    let mut kf: Vec<String> = rec.keyframes.iter().map(|k| k.index.to_string()).collect();
+    let shown = kf.len();
+    if shown > 12 {
+        // A long run's keyframes: the first and last few (all of them in --json).
+        kf.splice(6..shown - 6, ["…".to_string()]);
+    }
     println!(
         "  keyframes {} at steps [{}] (every {})",
-        kf.len(),
+        shown,
         kf.join(", "),
         m.keyframe_every
     );

@@ -6,8 +6,16 @@
 //! level walks a ladder of zstd's fast levels: one rung faster whenever a full chunk's worth
 //! of bytes is waiting behind the one being compressed, one rung back (better ratio) after a
 //! few chunks in a row found less. (Bytes, not chunks: a keyframe's small chunk of its own,
-//! sent right behind the frames before it, is not a backlog.) The frames in the file are the same at every level; only the
-//! file size and the compression time change (see scripts/bench-record.sh).
+//! sent right behind the frames before it, is not a backlog.)
+//!
+//! A backlog has two causes, and they want opposite answers. When compressing is what
+//! takes the writer's time, a faster level helps. When writing does (a long run that has
+//! filled the page cache waits on the disk: ~120 MB/s here, against the gas's ~500 MB/s of
+//! frames at −32), a faster level only makes more bytes for the same disk, and the idle CPU
+//! is better spent on the best ratio. So the writer reports how long each chunk took to
+//! compress and to write, and a backlog moves the level toward whichever side is short.
+//! The frames in the file are the same at every level; only the file size and the time
+//! change (see scripts/bench-record.sh).
 
 use std::sync::Arc;
 use std::sync::atomic::{AtomicUsize, Ordering};
@@ -45,6 +53,8 @@ pub struct Pace {
     full: usize,
     rung: usize,
     calm: u32,
+    /// Share of the writer's recent time spent writing (vs compressing), smoothed.
+    writing: f64,
 }
 
 impl Pace {
@@ -54,13 +64,19 @@ impl Pace {
             full,
             rung: 0,
             calm: 0,
+            writing: 0.0,
         }
     }
 
     /// The level for the chunk of `bytes` about to be compressed (counted as queued).
     pub fn level(&mut self, bytes: usize) -> i32 {
         if self.queued.waiting().saturating_sub(bytes) >= self.full {
-            self.rung = (self.rung + 1).min(LADDER.len() - 1);
+            self.rung = if self.writing > 0.5 {
+                // Waiting on the disk: fewer bytes, not faster compression.
+                self.rung.saturating_sub(1)
+            } else {
+                (self.rung + 1).min(LADDER.len() - 1)
+            };
             self.calm = 0;
         } else {
             self.calm += 1;
@@ -75,6 +91,14 @@ impl Pace {
     /// The chunk of `bytes` is compressed.
     pub fn compressed(&self, bytes: usize) {
         self.queued.done(bytes);
+    }
+
+    /// How long the last chunk took to compress and to write (seconds).
+    pub fn took(&mut self, compress: f64, write: f64) {
+        let total = compress + write;
+        if total > 0.0 {
+            self.writing = 0.75 * self.writing + 0.25 * (write / total);
+        }
     }
 }
 
@@ -114,6 +138,33 @@ mod tests {
             p.level(FULL);
         }
         assert_eq!(p.level(FULL), *LADDER.last().unwrap());
+    }
+
+    #[test]
+    fn a_backlog_behind_slow_writes_asks_for_fewer_bytes() {
+        let q = Queued::default();
+        let mut p = Pace::new(q.clone(), FULL);
+        for _ in 0..20 {
+            q.sent(FULL);
+        }
+        // Compression-bound: faster levels.
+        for _ in 0..3 {
+            p.took(0.9, 0.1);
+            p.level(FULL);
+            p.compressed(FULL);
+        }
+        assert_eq!(p.level(FULL), LADDER[4]);
+        p.compressed(FULL);
+        // Then the disk holds the writer up (compress 1 ms, write 9 ms per chunk): back
+        // toward the best ratio, down to the first rung and no further.
+        let mut levels = Vec::new();
+        for _ in 0..8 {
+            p.took(0.001, 0.009);
+            levels.push(p.level(FULL));
+            p.compressed(FULL);
+        }
+        assert!(levels.windows(2).all(|w| w[1] >= w[0]), "{levels:?}");
+        assert_eq!(*levels.last().unwrap(), LADDER[0]);
     }
 
     #[test]

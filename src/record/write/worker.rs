@@ -10,6 +10,7 @@ use std::fs::File;
 use std::io::Write;
 use std::os::unix::fs::FileExt;
 use std::sync::mpsc::{Receiver, Sender};
+use std::time::Instant;
 
 const OP_CHUNK_INDEX: u8 = 0x08;
 const OP_STATISTICS: u8 = 0x0B;
@@ -68,6 +69,7 @@ pub(super) fn worker(
             } => {
                 let records = &buffer[..len];
                 let next = pace.level(records.len());
+                let began = Instant::now();
                 if next != level {
                     z.set_compression_level(next)
                         .map_err(|e| format!("zstd: {e}"))?;
@@ -92,6 +94,7 @@ pub(super) fn worker(
                     .map_err(|e| format!("zstd: {e}"))?;
                 b[head - 8..head].copy_from_slice(&(n as u64).to_le_bytes());
                 pace.compressed(records.len());
+                let compressed = Instant::now();
                 let uncompressed = records.len() as u64;
                 // The buffer goes back for reuse; a finished writer simply drops it.
                 let _ = back.send(buffer);
@@ -101,6 +104,10 @@ pub(super) fn worker(
                 // Patch the real length in only once the whole chunk is in the file.
                 file.write_all_at(&len.to_le_bytes(), offset + 1)
                     .map_err(|e| format!("write failed: {e}"))?;
+                pace.took(
+                    compressed.duration_since(began).as_secs_f64(),
+                    compressed.elapsed().as_secs_f64(),
+                );
                 b[1..9].copy_from_slice(&len.to_le_bytes());
                 crc.update(&b);
                 if let Some(mut f) = frames {
