@@ -5,12 +5,18 @@
 # (against the run without recording and against the recorded run), with its peak RSS.
 # Targets: chain N=1000 <= 10 %, gas N=1000 (every event recorded) <= 50 %; verify no slower
 # than the simulation (verify wall / run wall <= 1).
-# Usage: scripts/bench-record.sh [REPS] [GAS_T_END]   (defaults 5 and 6000: ~5 million events)
+# Usage: [GRAINLINE_BIN=PATH] scripts/bench-record.sh [REPS] [GAS_T_END]
+#        (defaults 5 and 6000: ~5 million gas events)
 set -euo pipefail
 cd "$(dirname "$0")/.."
 REPS=${1:-5}
-nice -n 15 cargo build --release --quiet
-BIN=target/release/grainline
+# GRAINLINE_BIN=PATH times another build (an older one, to compare) instead of this tree's.
+if [ -n "${GRAINLINE_BIN:-}" ]; then
+  BIN=$GRAINLINE_BIN
+else
+  nice -n 15 cargo build --release --quiet
+  BIN=target/release/grainline
+fi
 OUT=$(mktemp -d)
 trap 'rm -rf "$OUT"' EXIT
 echo "load before: $(uptime)"
