@@ -234,12 +234,12 @@ impl<'a> Expect<'a> {
     pub fn new(buf: &'a [u8]) -> Self {
         Expect { buf, pos: 0 }
     }
-    #[inline]
+    #[inline(always)]
     fn tag(&mut self, field: u32, wire: u8) -> Option<()> {
         let want = ((field << 3) as u8) | wire;
         (field < 16 && *self.buf.get(self.pos)? == want).then(|| self.pos += 1)
     }
-    #[inline]
+    #[inline(always)]
     pub fn uint(&mut self, field: u32) -> Option<u64> {
         self.tag(field, VARINT)?;
         let mut v: u64 = 0;
@@ -253,14 +253,14 @@ impl<'a> Expect<'a> {
         }
         None
     }
-    #[inline]
+    #[inline(always)]
     pub fn fixed64(&mut self, field: u32) -> Option<u64> {
         self.tag(field, FIXED64)?;
         let b = self.buf.get(self.pos..self.pos + 8)?;
         self.pos += 8;
         Some(u64::from_le_bytes(b.try_into().ok()?))
     }
-    #[inline]
+    #[inline(always)]
     pub fn double(&mut self, field: u32) -> Option<f64> {
         self.fixed64(field).map(f64::from_bits)
     }

@@ -222,19 +222,23 @@ fn segment(
         }
         let frame = sim.step();
         seg.steps += 1;
-        if let Some(f) = next.filter(|f| f.index() == frame.index()) {
-            seg.frames += 1;
-            if let Some(m) = compare(&f, &frame) {
-                fail(&mut seg, m);
+        match &next {
+            Some(f) if f.index() == frame.index() => {
+                seg.frames += 1;
+                if let Some(m) = compare(f, &frame) {
+                    fail(&mut seg, m);
+                    return Ok(seg);
+                }
+                next = frames.next().transpose()?;
+            }
+            Some(f) if f.index() < frame.index() => {
+                fail(
+                    &mut seg,
+                    mismatch(f.index(), "index", f.index(), "never produced"),
+                );
                 return Ok(seg);
             }
-            next = frames.next().transpose()?;
-        } else if let Some(f) = next.filter(|f| f.index() < frame.index()) {
-            fail(
-                &mut seg,
-                mismatch(f.index(), "index", f.index(), "never produced"),
-            );
-            return Ok(seg);
+            _ => {}
         }
     }
 }
