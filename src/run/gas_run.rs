@@ -215,3 +215,37 @@ impl Simulation for GasRun {
         1
     }
 }
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::scene::{self, System};
+
+    #[test]
+    fn keyframes_are_the_bytes_postcard_writes_and_restore_the_run() {
+        let sets = ["gas.grains=200".to_string(), "run.t_end=50".to_string()];
+        let scene = scene::load("gas-m-3-6", &sets).expect("preset loads").scene;
+        let System::Gas(setup) = &scene.system else {
+            panic!("a gas preset")
+        };
+        let mut run = GasRun::new(&scene, setup);
+        for n in [0, 1, 5000] {
+            for _ in 0..n {
+                run.step();
+            }
+            // Twice: the second reuses the first one's buffer size.
+            for _ in 0..2 {
+                let plain = postcard::to_allocvec(&Keyframe {
+                    state: run.sim.state(),
+                    digest: run.digest,
+                })
+                .unwrap();
+                assert_eq!(run.keyframe(), plain, "after {} events", run.index());
+            }
+        }
+        let mut back = GasRun::restore(&scene, setup, &run.keyframe()).unwrap();
+        for _ in 0..100 {
+            assert_eq!(back.step(), run.step());
+        }
+    }
+}
