@@ -27,15 +27,26 @@ fn put_str(b: &mut Vec<u8>, s: &str) {
     b.extend_from_slice(s.as_bytes());
 }
 
-/// A Message record's header for `n` bytes of data (publish time = log time).
+/// One Message record into `rec` (its header, then the data `encode` writes into the rest
+/// and measures; publish time = log time); returns the record's length.
 #[inline(always)]
-fn put_head(head: &mut [u8; MESSAGE_HEAD], n: usize, channel: u16, sequence: u32, log_time: u64) {
+fn put_message(
+    rec: &mut [u8],
+    channel: u16,
+    sequence: u32,
+    log_time: u64,
+    encode: impl FnOnce(&mut [u8]) -> usize,
+) -> usize {
+    let (head, data) = rec.split_at_mut(MESSAGE_HEAD);
+    let n = encode(data);
+    let head: &mut [u8; MESSAGE_HEAD] = head.try_into().expect("split at MESSAGE_HEAD");
     head[0] = OP_MESSAGE;
     head[1..9].copy_from_slice(&((MESSAGE_HEAD - 9 + n) as u64).to_le_bytes());
     head[9..11].copy_from_slice(&channel.to_le_bytes());
     head[11..15].copy_from_slice(&sequence.to_le_bytes());
     head[15..23].copy_from_slice(&log_time.to_le_bytes());
     head[23..31].copy_from_slice(&log_time.to_le_bytes());
+    MESSAGE_HEAD + n
 }
 
 fn record(op: u8, body: &[u8]) -> Vec<u8> {
@@ -255,17 +266,10 @@ impl McapWriter {
             c.push(index, t);
             // `used` stays below the chunk size, and the buffer has CHUNK_SLACK beyond it.
             let start = self.used;
-            let (head, data) =
-                self.chunk[start..start + MESSAGE_HEAD + N].split_at_mut(MESSAGE_HEAD);
-            let n = encode(item, data.try_into().expect("N bytes"));
-            put_head(
-                head.try_into().expect("MESSAGE_HEAD bytes"),
-                n,
-                channel,
-                seq,
-                log_time,
-            );
-            self.used = start + MESSAGE_HEAD + n;
+            let rec = &mut self.chunk[start..start + MESSAGE_HEAD + N];
+            self.used += put_message(rec, channel, seq, log_time, |d| {
+                encode(item, d.try_into().expect("N bytes"))
+            });
             if let Some(b) = self.chunk_bounds.as_mut() {
                 (b.0, b.1) = (b.0.min(log_time), b.1.max(log_time));
             }
@@ -303,18 +307,8 @@ impl McapWriter {
             self.defs = defs;
             self.chunk_mixed = true;
         }
-        let start = self.used;
         let rec = self.room(need);
-        let (head, data) = rec.split_at_mut(MESSAGE_HEAD);
-        let n = encode(data);
-        put_head(
-            head.try_into().expect("split at MESSAGE_HEAD"),
-            n,
-            channel,
-            sequence,
-            log_time,
-        );
-        self.used = start + MESSAGE_HEAD + n;
+        self.used += put_message(rec, channel, sequence, log_time, encode);
         if let Some(c) = self.counts.get_mut(channel as usize) {
             *c += 1;
         }
