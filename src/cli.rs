@@ -12,6 +12,7 @@ pub mod reproduce;
 pub mod rerun_args;
 pub mod run;
 pub mod scenes;
+pub mod signals;
 pub mod sweep;
 pub mod tui;
 pub mod tui_default;

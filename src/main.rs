@@ -31,9 +31,15 @@ fn main() {
         Some(Command::Reproduce(a)) => cli::reproduce::main(a),
         None => cli::tui_default::main(),
     };
-    if let Err(f) = result {
-        let (cli::Failure::Input(e) | cli::Failure::Check(e)) = &f;
+    if let Err(f) = &result {
+        let (cli::Failure::Input(e) | cli::Failure::Check(e)) = f;
         eprintln!("grainline: {e:#}");
+    }
+    // A command stopped by SIGINT / SIGTERM has finished what it writes: 130 / 143.
+    if let Some(code) = cli::signals::exit_code() {
+        std::process::exit(code);
+    }
+    if let Err(f) = result {
         std::process::exit(f.code());
     }
 }

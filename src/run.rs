@@ -13,3 +13,17 @@ pub use controller::{Command, Controller, SinkRole, Status};
 pub use frame::{ChainFrame, Frame, GasEventKind, GasFrame, Live, Snapshot};
 pub use simulation::{Simulation, Steer, Unstable};
 pub use sink::{EndReason, MemorySink, RunEnd, RunMeta, Sink, SinkError};
+
+/// Process-wide "stop now" (set by the command line's SIGINT / SIGTERM handlers): every
+/// controller and study loop polls it, next to its own stop flag.
+static INTERRUPT: std::sync::atomic::AtomicBool = std::sync::atomic::AtomicBool::new(false);
+
+pub fn interrupt_flag() -> &'static std::sync::atomic::AtomicBool {
+    &INTERRUPT
+}
+
+/// Has the process been asked to stop?
+#[inline]
+pub fn interrupted() -> bool {
+    INTERRUPT.load(std::sync::atomic::Ordering::Relaxed)
+}

@@ -75,7 +75,7 @@ fn sigterm_finishes_the_file(scene: &str, sets: &[&str]) {
     signal(&child, "-TERM");
     let out = finish(child);
     let stderr = String::from_utf8_lossy(&out.stderr);
-    assert_eq!(out.status.code(), Some(0), "{stderr}");
+    assert_eq!(out.status.code(), Some(143), "128 + SIGTERM: {stderr}");
     let v: serde_json::Value = serde_json::from_slice(&out.stdout).unwrap();
     assert_eq!(v["end"], "interrupted", "{v}");
 

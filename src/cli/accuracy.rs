@@ -27,6 +27,8 @@ pub struct AccuracyArgs {
 pub fn main(args: &AccuracyArgs) -> CliResult {
     let loaded =
         crate::scene::load(&args.scene, &args.sets).map_err(|e| Failure::Input(e.into()))?;
+    super::signals::install_process()
+        .map_err(|e| anyhow::anyhow!("cannot install signal handlers: {e}"))?;
     let progress = std::cell::RefCell::new(Progress::new("accuracy"));
     let report =
         |i: usize, n: usize, what: &str| progress.borrow_mut().update(i as f64 / n as f64, what);
@@ -36,6 +38,10 @@ pub fn main(args: &AccuracyArgs) -> CliResult {
     }
     .map_err(|e| Failure::Input(e.into()))?;
     progress.borrow_mut().done();
+    if super::signals::stopping() {
+        eprintln!("interrupted: the study is incomplete; nothing written");
+        return Ok(());
+    }
     if let Some(p) = &args.plot {
         std::fs::write(p, accuracy::plot(&study).to_svg())
             .map_err(|e| anyhow::anyhow!("cannot write {}: {e}", p.display()))?;

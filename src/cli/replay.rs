@@ -17,9 +17,10 @@ pub struct ReplayArgs {
     /// One JSON object on stdout.
     #[arg(long)]
     pub json: bool,
-    /// The step to reconstruct (default: the last one recorded).
-    #[arg(long, value_name = "STEP")]
-    pub at: Option<u64>,
+    /// The step (gas: event) to reconstruct, or `t=TIME` for the first frame at or after a
+    /// simulated time (default: the last step recorded).
+    #[arg(long, value_name = "STEP|t=TIME")]
+    pub at: Option<String>,
 }
 
 pub fn main(args: &ReplayArgs) -> CliResult {
@@ -32,7 +33,23 @@ pub fn main(args: &ReplayArgs) -> CliResult {
     }
     let rec = Recording::open(&args.file).map_err(|e| Failure::Input(e.into()))?;
     let input = |e: ReplayError| Failure::Input(e.into());
-    let step = args.at.unwrap_or_else(|| replay::seek::last_step(&rec));
+    let last = replay::seek::last_step(&rec);
+    let step = match args
+        .at
+        .as_deref()
+        .map(replay::seek::parse_target)
+        .transpose()
+    {
+        Err(e) => return Err(Failure::Input(anyhow::anyhow!("--at {e}"))),
+        Ok(None) => last,
+        Ok(Some(replay::seek::Target::Step(k))) => k,
+        Ok(Some(replay::seek::Target::Time(t))) => first_at(&rec, t)?,
+    };
+    if step > last {
+        return Err(Failure::Input(anyhow::anyhow!(
+            "--at {step}: the recording holds steps 0..={last}"
+        )));
+    }
     // Reach step - 1, then take one step, so the re-simulated frame can be compared.
     let (sim, frame) = if step == 0 {
         (replay::seek_with(&rec, &Engines, 0).map_err(input)?, None)
@@ -100,4 +117,23 @@ pub fn main(args: &ReplayArgs) -> CliResult {
         ))),
         _ => Ok(()),
     }
+}
+
+/// The index of the first recorded frame at or after simulated time `t`.
+fn first_at(rec: &Recording, t: f64) -> Result<u64, Failure> {
+    let mut last_t = None;
+    for f in rec.frames() {
+        let f = f.map_err(|e| Failure::Input(e.into()))?;
+        if f.time() >= t {
+            return Ok(f.index());
+        }
+        last_t = Some(f.time());
+    }
+    Err(Failure::Input(anyhow::anyhow!(
+        "--at t={t}: {}",
+        match last_t {
+            Some(l) => format!("the last recorded frame is at t = {l}"),
+            None => "the recording holds no frames".into(),
+        }
+    )))
 }

@@ -19,6 +19,8 @@ pub struct ReproduceArgs {
 }
 
 pub fn main(args: &ReproduceArgs) -> CliResult {
+    super::signals::install_process()
+        .map_err(|e| anyhow::anyhow!("cannot install signal handlers: {e}"))?;
     let opts = Options {
         quick: args.quick,
         out: args
@@ -34,6 +36,13 @@ pub fn main(args: &ReproduceArgs) -> CliResult {
     );
     let progress = |msg: &str| eprintln!("reproduce: {msg}");
     let out = thesis::run(&opts, &progress).map_err(|e| Failure::Check(anyhow::anyhow!(e)))?;
+    if super::signals::stopping() {
+        eprintln!(
+            "interrupted: the report in {} is incomplete (rerun to redo it)",
+            opts.out.display()
+        );
+        return Ok(());
+    }
     for v in &out.verdicts {
         println!("{:<14} {:<18} {}", v.figure, v.status.as_str(), v.claim);
     }

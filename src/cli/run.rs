@@ -123,15 +123,10 @@ pub fn meta_for(scene: &Scene) -> RunMeta {
 }
 
 /// Ctrl-C and SIGTERM set the stop flag (the run then finishes its files); a second one
-/// while stopping exits at once.
+/// while stopping exits at once; the process ends with 130 / 143 (`signals`).
 pub fn install_signals(stop: &Arc<AtomicBool>) -> Result<(), Failure> {
-    use signal_hook::consts::{SIGINT, SIGTERM};
-    for sig in [SIGINT, SIGTERM] {
-        signal_hook::flag::register_conditional_shutdown(sig, 130, Arc::clone(stop))
-            .and_then(|_| signal_hook::flag::register(sig, Arc::clone(stop)))
-            .map_err(|e| Failure::Input(anyhow::anyhow!("cannot install signal handlers: {e}")))?;
-    }
-    Ok(())
+    super::signals::install(stop)
+        .map_err(|e| Failure::Input(anyhow::anyhow!("cannot install signal handlers: {e}")))
 }
 
 /// Run on a worker thread while this thread reports progress.

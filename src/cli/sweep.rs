@@ -75,7 +75,9 @@ pub fn main(args: &SweepArgs) -> CliResult {
         seeds: args.seeds,
         base_seed: args.base_seed,
     };
-    sweep::check(&plan).map_err(|e| Failure::Input(e.into()))?;
+    let stop = Arc::new(AtomicBool::new(false));
+    super::run::install_signals(&stop)?;
+    sweep::check(&plan, &stop).map_err(|e| Failure::Input(e.into()))?;
     let stem: String = scene
         .rsplit('/')
         .next()
@@ -110,8 +112,6 @@ pub fn main(args: &SweepArgs) -> CliResult {
             n_points - 1
         )));
     }
-    let stop = Arc::new(AtomicBool::new(false));
-    super::run::install_signals(&stop)?;
     let jobs = args
         .jobs
         .unwrap_or_else(|| std::thread::available_parallelism().map_or(1, |n| n.get()));
@@ -130,7 +130,7 @@ pub fn main(args: &SweepArgs) -> CliResult {
             "interrupted: finished runs are kept in {}; run the same command again to resume",
             out.display()
         );
-        return Err(Failure::Check(anyhow::anyhow!("sweep interrupted")));
+        return Ok(());
     }
     eprintln!("{ran} runs done in {}", out.display());
     if args.task.is_some() {

@@ -158,7 +158,28 @@ impl GasSim {
 
     /// One event (event engine) or one time step (soft engine).
     pub fn step(&mut self) -> Event {
-        each!(mut self, e => e.step())
+        self.step_before(f64::INFINITY)
+    }
+
+    /// One event that never passes `t_end`: where the next event lies beyond it, the clock
+    /// is brought to `t_end` instead (one `Step`, the last free flight cut there). The soft
+    /// engine's steps land on n·dt and stop at the last one not past `t_end` (`reached`).
+    pub fn step_before(&mut self, t_end: f64) -> Event {
+        match &mut self.engine {
+            Engine::Elastic(e) => e.step(t_end),
+            Engine::M(e) => e.step(t_end),
+            Engine::D(e) => e.step(t_end),
+            Engine::Soft(e) => e.step(),
+        }
+    }
+
+    /// Has the clock reached `t_end`? The soft engine's clock is n·dt: it has reached `t_end`
+    /// when one more step would pass it (so a run ends at or within one step before it).
+    pub fn reached(&self, t_end: f64) -> bool {
+        match &self.engine {
+            Engine::Soft(e) => e.next_passes(t_end),
+            _ => self.time() >= t_end,
+        }
     }
 
     /// Up to `max` steps, exactly as that many `step` calls would go, stopping before a step
@@ -171,7 +192,7 @@ impl GasSim {
             Engine::D(e) => e.advance(max, t_end, collisions),
             Engine::Soft(e) => {
                 let mut k = 0;
-                while k < max && e.c.time < t_end && e.c.collisions < collisions {
+                while k < max && !e.next_passes(t_end) && e.c.collisions < collisions {
                     e.step();
                     k += 1;
                 }

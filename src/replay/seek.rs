@@ -17,6 +17,32 @@ pub fn last_step(rec: &Recording) -> u64 {
     rec.frames.last_index.max(kf).max(end)
 }
 
+/// Where a replay goes: a step (gas: event) number, or the first frame at or after a time.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub enum Target {
+    Step(u64),
+    Time(f64),
+}
+
+/// "1234" = step/event 1234; "t=12.5" or "12.5s" = the frame at that simulated time.
+pub fn parse_target(text: &str) -> Result<Target, String> {
+    let s = text.trim();
+    let time = s
+        .strip_prefix("t=")
+        .or_else(|| s.strip_suffix('s'))
+        .map(str::trim);
+    match time {
+        Some(t) => match t.parse::<f64>() {
+            Ok(t) if t.is_finite() => Ok(Target::Time(t)),
+            _ => Err(format!("`{s}`: expected a time like t=12.5")),
+        },
+        None => s
+            .parse()
+            .map(Target::Step)
+            .map_err(|_| format!("`{s}`: expected a step number, or t=TIME")),
+    }
+}
+
 pub fn seek_with(
     rec: &Recording,
     engine: &dyn Engine,

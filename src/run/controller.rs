@@ -130,7 +130,7 @@ impl Controller {
         let mut pending: Vec<Frame> = Vec::with_capacity(FRAME_BATCH);
         let mut reason = None;
         while reason.is_none() {
-            if self.stop.load(Ordering::Relaxed) {
+            if self.stop.load(Ordering::Relaxed) || super::interrupted() {
                 reason = Some(EndReason::Interrupted);
                 break;
             }

@@ -62,7 +62,7 @@ impl Simulation for GasRun {
     /// cumulative energies: the event times depend on every position and velocity, so any
     /// difference in the trajectory changes every later digest. Keyframes carry the full state.
     fn step(&mut self) -> Frame {
-        let ev = self.sim.step();
+        let ev = self.sim.step_before(self.t_end.unwrap_or(f64::INFINITY));
         let (kind, grain) = match ev.kind {
             EventKind::Collision { left } => (GasEventKind::Collision, left as u32),
             EventKind::WallLeft => (GasEventKind::WallLeft, 0),
@@ -121,7 +121,7 @@ impl Simulation for GasRun {
     }
     fn finished(&self) -> bool {
         self.idle
-            || self.t_end.is_some_and(|t| self.sim.time() >= t)
+            || self.t_end.is_some_and(|t| self.sim.reached(t))
             || self.collisions.is_some_and(|c| self.sim.collisions() >= c)
     }
     fn guard(&self) -> Result<(), Unstable> {

@@ -42,9 +42,12 @@ pub fn task_path(dir: &Path, point: usize, seed: u64) -> PathBuf {
     dir.join("tasks").join(format!("p{point:05}-s{seed}.json"))
 }
 
-/// Validate every point before anything runs.
-pub fn check(plan: &Plan) -> Result<(), SweepError> {
+/// Validate every point before anything runs (returns early once `stop` is set).
+pub fn check(plan: &Plan, stop: &AtomicBool) -> Result<(), SweepError> {
     for (i, p) in plan.points().iter().enumerate() {
+        if stop.load(Ordering::Relaxed) {
+            return Ok(());
+        }
         let mut sets = plan.sets.clone();
         sets.extend(p.iter().cloned());
         scene::load(&plan.scene, &sets).map_err(|e| SweepError::Scene {
@@ -169,11 +172,21 @@ pub fn run(
 ) -> Result<usize, SweepError> {
     let all: Vec<usize> = (0..plan.points().len()).collect();
     let pts = points.unwrap_or(&all);
-    let mut todo: Vec<(usize, u64)> = pts
+    // Which tasks have no result yet: one file look-up each, so a huge plan takes a while;
+    // a stop is honoured here too (nothing has run, nothing is lost).
+    let mut todo: Vec<(usize, u64)> = Vec::new();
+    for (i, (p, s)) in pts
         .iter()
         .flat_map(|&p| (0..plan.seeds).map(move |s| (p, s)))
-        .filter(|&(p, s)| !task_path(dir, p, plan.seed(s)).exists())
-        .collect();
+        .enumerate()
+    {
+        if i % 1024 == 0 && stop.load(Ordering::Relaxed) {
+            return Ok(0);
+        }
+        if !task_path(dir, p, plan.seed(s)).exists() {
+            todo.push((p, s));
+        }
+    }
     let costs: Vec<f64> = plan
         .points()
         .iter()

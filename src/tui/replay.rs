@@ -174,22 +174,14 @@ impl Replay {
 
     /// "1234" = the frame at step/event 1234; "t=12.5" or "12.5s" = the frame at that time.
     pub fn jump(&mut self, text: &str) -> Result<(), String> {
-        let s = text.trim();
-        let time = s
-            .strip_prefix("t=")
-            .or_else(|| s.strip_suffix('s'))
-            .map(str::trim);
         let n = self.source.len();
-        let target = if let Some(t) = time {
-            let t: f64 = t
-                .parse()
-                .map_err(|_| format!("`{s}`: expected a time like t=12.5"))?;
-            partition(n, |i| self.source.frame(i).time() < t)
-        } else {
-            let k: u64 = s
-                .parse()
-                .map_err(|_| format!("`{s}`: expected a step number, or t=TIME"))?;
-            partition(n, |i| self.source.frame(i).index() < k)
+        let target = match crate::replay::seek::parse_target(text)? {
+            crate::replay::seek::Target::Time(t) => {
+                partition(n, |i| self.source.frame(i).time() < t)
+            }
+            crate::replay::seek::Target::Step(k) => {
+                partition(n, |i| self.source.frame(i).index() < k)
+            }
         };
         self.playing = false;
         self.seek(target);

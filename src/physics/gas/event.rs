@@ -163,30 +163,54 @@ impl<M: CollisionMap> EventEngine<M> {
         self.g.iter().map(|a| a.v).collect()
     }
 
-    pub fn step(&mut self) -> Event {
-        let Some(top) = self.heap.peek() else {
-            return Event {
+    /// One event, or, where the next one lies past `t_end` (or none is left), the clock
+    /// brought to `t_end` instead: the run never passes `t_end`, its last free flight is cut
+    /// there. Nothing left and no finite `t_end`: `Idle`.
+    pub fn step(&mut self, t_end: f64) -> Event {
+        match self.heap.peek() {
+            Some(top) if top.key <= t_end => {
+                self.sample_until(top.key);
+                self.process(top.id as usize, top.key)
+            }
+            _ if t_end.is_finite() && self.c.time < t_end => self.stop_at(t_end),
+            _ => Event {
                 kind: EventKind::Idle,
                 time: self.c.time,
-            };
-        };
-        self.sample_until(top.key);
-        self.process(top.id as usize, top.key)
+            },
+        }
     }
 
-    /// Exactly what up to `max` calls of `step` do, stopping before an event once the clock
-    /// has reached `t_end` or the count `collisions`: (events processed, idle). The loop of a
-    /// run that needs no per-event frames (sweeps, ensembles).
+    /// The clock (and every sample up to it) at `t_end` with no event: counted as one step,
+    /// so the last frame of a run has its own index.
+    #[cold]
+    fn stop_at(&mut self, t_end: f64) -> Event {
+        self.sample_until(t_end);
+        self.c.time = t_end;
+        self.c.events += 1;
+        Event {
+            kind: EventKind::Step,
+            time: t_end,
+        }
+    }
+
+    /// Exactly what up to `max` calls of `step` do, stopping once the clock has reached
+    /// `t_end` or the count `collisions`: (events processed, idle). The loop of a run that
+    /// needs no per-event frames (sweeps, ensembles).
     pub fn advance(&mut self, max: u64, t_end: f64, collisions: u64) -> (u64, bool) {
         let mut k = 0;
         while k < max && self.c.time < t_end && self.c.collisions < collisions {
-            let Some(top) = self.heap.peek() else {
-                return (k, true);
-            };
-            if top.key >= self.c.obs.next_sample {
-                self.sample_until(top.key);
+            match self.heap.peek() {
+                Some(top) if top.key <= t_end => {
+                    if top.key >= self.c.obs.next_sample {
+                        self.sample_until(top.key);
+                    }
+                    self.process(top.id as usize, top.key);
+                }
+                _ if t_end.is_finite() => {
+                    self.stop_at(t_end);
+                }
+                _ => return (k, true),
             }
-            self.process(top.id as usize, top.key);
             k += 1;
         }
         (k, false)

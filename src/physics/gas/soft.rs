@@ -299,11 +299,15 @@ impl SoftEngine {
         }
         let c_stop = collisions.unwrap_or(u64::MAX);
         let t_stop = t_end.unwrap_or(f64::INFINITY);
-        while self.c.collisions < c_stop
-            && (self.s.steps + 1) as f64 * self.dt <= t_stop * (1.0 + 1e-12)
-        {
+        while self.c.collisions < c_stop && !self.next_passes(t_stop) {
             self.step();
         }
+    }
+
+    /// Would one more step take the clock (n·dt) past `t_end`? A relative 1e-12 slack lets
+    /// t_end = n·dt itself be reached despite rounding in t_end/dt.
+    pub fn next_passes(&self, t_end: f64) -> bool {
+        (self.s.steps + 1) as f64 * self.dt > t_end * (1.0 + 1e-12)
     }
 
     pub fn digest(&self, d: &mut bits::Digest) {

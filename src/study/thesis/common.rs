@@ -286,6 +286,9 @@ pub fn drive(scene: &Scene, sample_dt: Option<f64>) -> Result<Driven, String> {
         steps += 1;
         if steps.is_multiple_of(4096) {
             sim.guard().map_err(|e| e.to_string())?;
+            if crate::run::interrupted() {
+                return Err("interrupted".into());
+            }
         }
     }
     sim.guard().map_err(|e| e.to_string())?;
