@@ -2,6 +2,8 @@
 //! back. The sink survives Ctrl-C, SIGTERM and panics; the reader survives SIGKILLed,
 //! truncated and corrupted files with an error instead of a panic.
 
+pub mod create;
+pub mod estimate;
 pub mod index;
 pub mod load;
 pub mod pace;
@@ -15,7 +17,8 @@ pub mod write;
 pub use reader::{ChannelInfo, FrameSpan, KeyframeEntry, RecordedEnd, Recording, SteerEntry};
 pub use scan::Tail;
 pub use schema::SCHEMA_VERSION;
-pub use sink::McapSink;
+pub use create::Target;
+pub use sink::{McapSink, RecordingHealth};
 
 use crate::run::RunMeta;
 use std::path::{Path, PathBuf};
@@ -79,35 +82,33 @@ fn utc_stamp(secs: u64) -> String {
     )
 }
 
-/// Create the file (and its folder) for a recording of the run described by `meta`.
+/// Create the file (exclusively: never over an existing one) for a recording of the run
+/// described by `meta`.
 pub fn open_sink(path: &Path, meta: &RunMeta) -> Result<McapSink, RecordError> {
     McapSink::create(path, meta)
 }
 
-/// What `grainline run --record FILE | --no-record` asks for: `None` = don't record,
-/// otherwise the open sink and its path (the default path when no file was given).
-pub fn sink_for(
-    record: Option<&Path>,
-    no_record: bool,
-    meta: &RunMeta,
-) -> Result<Option<(McapSink, PathBuf)>, RecordError> {
-    if no_record {
-        return Ok(None);
-    }
-    let path = record
-        .map(Path::to_path_buf)
-        .unwrap_or_else(|| default_path(&meta.scene_name));
-    Ok(Some((open_sink(&path, meta)?, path)))
+/// The sink for a recording `target` asks for (the one way every caller creates one);
+/// its path is `sink.path()`.
+pub fn sink_for(target: &Target, meta: &RunMeta) -> Result<McapSink, RecordError> {
+    McapSink::open(create::create(target, &meta.scene_name)?, meta)
 }
+
+/// Prefix of a recording sink's errors: the TUI shows them in red, the run fails.
+pub const RECORDING_FAILED: &str = "recording failed";
 
 #[derive(Debug, thiserror::Error)]
 pub enum RecordError {
-    #[error("cannot {action} {path}: {source}")]
+    /// The OS error is part of the message (not a `source`), so a chain of causes printed
+    /// with `{:#}` does not repeat it.
+    #[error("cannot {action} {path}: {error}")]
     Io {
         action: &'static str,
         path: String,
-        source: std::io::Error,
+        error: std::io::Error,
     },
+    #[error("refusing to record to {path}: {why}")]
+    Refused { path: String, why: String },
     #[error("damaged recording: {0}")]
     Corrupt(String),
     #[error("truncated recording: {what} at byte {offset}")]

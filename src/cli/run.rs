@@ -3,6 +3,7 @@
 
 use super::progress::Progress;
 use super::{CliResult, Failure};
+use crate::record::{RecordingHealth, Target};
 use crate::run::{self, Controller, EndReason, RunEnd, RunMeta, Status};
 use crate::scene::{self, Scene};
 use std::io::IsTerminal;
@@ -27,9 +28,14 @@ pub struct RunArgs {
     /// One JSON object on stdout (progress stays on stderr).
     #[arg(long)]
     pub json: bool,
-    /// Record every step to this MCAP file (default: sessions/runs/<scene>-<time>.mcap).
+    /// Record every step to this MCAP file, which must not exist (default: a new
+    /// sessions/runs/<scene>-<time>[-n].mcap).
     #[arg(long, value_name = "FILE.mcap", conflicts_with = "no_record")]
     pub record: Option<std::path::PathBuf>,
+    /// With --record: replace an earlier recording at FILE (only a recording; it is
+    /// replaced once the new run has started).
+    #[arg(long, requires = "record")]
+    pub force: bool,
     /// Do not record.
     #[arg(long)]
     pub no_record: bool,
@@ -61,28 +67,40 @@ pub fn main(args: &RunArgs) -> CliResult {
         && std::io::stdin().is_terminal();
     // Bad --rerun flags are input errors before anything starts, TUI or not.
     args.rerun.target().map_err(|e| Failure::Input(e.into()))?;
+    let target = Target {
+        path: args.record.clone(),
+        force: args.force,
+        scene_file: Some(std::path::PathBuf::from(&args.scene)).filter(|p| p.is_file()),
+    };
     if interactive {
         let notices = crate::tui::Notices::default();
+        let healths = Healths::default();
         let sinks = super::rerun_args::with_stream(
-            recording_factory(args.record.clone(), args.no_record),
+            recording_factory(target, args.no_record, healths.clone()),
             args.rerun.clone(),
             notices.clone(),
         );
         let ends = super::tui::live(loaded, sinks, notices, &super::tui::TuiOptions::default())?;
+        let healths = healths.lock().expect("healths lock").clone();
         return match ends.last() {
-            Some(end) => report(end, false, None),
-            None => Ok(()),
+            Some(end) => report(end, false, healths.last()).and(recordings_failed(&healths)),
+            None => recordings_failed(&healths),
         };
     }
     let sim = run::engines::build(&loaded.scene).map_err(|e| Failure::Input(e.into()))?;
     let meta = meta_for(&loaded.scene);
     let mut ctl = Controller::new(sim, meta.clone());
-    let recording = crate::record::sink_for(args.record.as_deref(), args.no_record, &meta)
-        .map_err(|e| Failure::Input(e.into()))?;
-    let path = recording.map(|(sink, path)| {
+    let health = if args.no_record {
+        None
+    } else {
+        let sink = crate::record::sink_for(&target, &meta).map_err(|e| Failure::Input(e.into()))?;
+        if let Some(w) = crate::record::estimate::space_warning(&loaded.scene, sink.path()) {
+            eprintln!("warning: {w}");
+        }
+        let health = sink.health();
         ctl.add_sink(Box::new(sink), run::SinkRole::Recording);
-        path
-    });
+        Some(health)
+    };
     let warn = &mut |w: String| eprintln!("warning: {w}");
     if let Some(sink) = super::rerun_args::sink_for(&args.rerun, &meta, 0, warn)
         .map_err(|e| Failure::Input(e.into()))?
@@ -91,30 +109,50 @@ pub fn main(args: &RunArgs) -> CliResult {
     }
     install_signals(&ctl.stop)?;
     let end = headless(ctl, &loaded.scene)?;
-    if let Some(p) = &path {
-        eprintln!("recording: {}", p.display());
+    if let Some(h) = &health {
+        eprintln!("recording: {}", h.path.display());
     }
-    report(&end, args.json, path.as_deref())
+    report(&end, args.json, health.as_ref())
 }
 
-/// Recording sinks for runs started from the TUI: one MCAP file per run (the first run may
-/// use the `--record FILE` path; restarts get default paths).
-pub fn recording_factory(first: Option<std::path::PathBuf>, off: bool) -> crate::tui::SinkFactory {
-    let mut first = first;
+/// The recordings of the runs started from one TUI, for the exit status.
+pub type Healths = Arc<Mutex<Vec<RecordingHealth>>>;
+
+/// Recording sinks for runs started from the TUI: one MCAP file per run (the first run uses
+/// `first`, i.e. `--record FILE [--force]`; restarts get new default paths), each noted in
+/// `healths`.
+pub fn recording_factory(first: Target, off: bool, healths: Healths) -> crate::tui::SinkFactory {
+    let mut next = first;
     Box::new(move |loaded: &scene::Loaded| {
         if off {
             return Ok(Vec::new());
         }
         let meta = meta_for(&loaded.scene);
-        match crate::record::sink_for(first.take().as_deref(), false, &meta) {
-            Ok(Some((sink, _))) => Ok(vec![(
-                Box::new(sink) as Box<dyn run::Sink>,
-                run::SinkRole::Recording,
-            )]),
-            Ok(None) => Ok(Vec::new()),
-            Err(e) => Err(e.to_string()),
-        }
+        let restart = Target {
+            scene_file: next.scene_file.clone(),
+            ..Target::default()
+        };
+        let target = std::mem::replace(&mut next, restart);
+        let sink = crate::record::sink_for(&target, &meta).map_err(|e| e.to_string())?;
+        healths.lock().expect("healths lock").push(sink.health());
+        Ok(vec![(
+            Box::new(sink) as Box<dyn run::Sink>,
+            run::SinkRole::Recording,
+        )])
     })
+}
+
+/// Exit 1 if any recording of the TUI's runs failed (each said on stderr).
+fn recordings_failed(healths: &[RecordingHealth]) -> CliResult {
+    let failed: Vec<String> = healths.iter().filter_map(|h| h.error()).collect();
+    match failed.as_slice() {
+        [] => Ok(()),
+        [one] => Err(Failure::Check(anyhow::anyhow!("{one}"))),
+        [first, ..] => Err(Failure::Check(anyhow::anyhow!(
+            "{} recordings failed; the first: {first}",
+            failed.len()
+        ))),
+    }
 }
 
 /// What every recording of this scene carries.
@@ -181,12 +219,13 @@ fn fraction(scene: &Scene, s: &Status) -> (f64, String) {
     (s.t / t_end, format!("t = {:.4}/{t_end}{rate}", s.t))
 }
 
-/// Print the results and pick the exit status.
-pub fn report(end: &RunEnd, json: bool, recording: Option<&std::path::Path>) -> CliResult {
+/// Print the results and pick the exit status: 1 if the run was unstable or its recording
+/// failed (a batch job must not take a lost recording for a good one).
+pub fn report(end: &RunEnd, json: bool, recording: Option<&RecordingHealth>) -> CliResult {
     let mut out = end.summary.clone();
     if let Some(obj) = out.as_object_mut() {
-        if let Some(p) = recording {
-            obj.insert("recording".into(), p.display().to_string().into());
+        if let Some(h) = recording {
+            obj.insert("recording".into(), h.json());
         }
         obj.insert(
             "end".into(),
@@ -215,6 +254,20 @@ pub fn report(end: &RunEnd, json: bool, recording: Option<&std::path::Path>) -> 
         );
     } else {
         print_table(&out);
+    }
+    if let Some((h, e)) = recording.and_then(|h| Some((h, h.error()?))) {
+        let kept = if h.finished() {
+            format!("it is finished with the {} frames written before", h.frames())
+        } else {
+            format!(
+                "it is readable up to its last whole chunk ({} frames)",
+                h.frames()
+            )
+        };
+        if let EndReason::Unstable(msg) = &end.reason {
+            eprintln!("grainline: run stopped, unstable: {msg}");
+        }
+        return Err(Failure::Check(anyhow::anyhow!("{e}; {kept}")));
     }
     match &end.reason {
         EndReason::Unstable(msg) => Err(Failure::Check(anyhow::anyhow!(

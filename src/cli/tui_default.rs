@@ -8,7 +8,7 @@ use std::io::IsTerminal;
 pub fn main() -> CliResult {
     if std::io::stdout().is_terminal() && std::io::stdin().is_terminal() {
         let hooks = Hooks {
-            sinks: run::recording_factory(None, false),
+            sinks: run::recording_factory(Default::default(), false, Default::default()),
             open_recording: Some(Box::new(|path: &str| {
                 super::mcap_source::McapSource::open(std::path::Path::new(path))
                     .map(|s| Box::new(s) as Box<dyn crate::tui::FrameSource>)
@@ -27,6 +27,7 @@ pub fn main() -> CliResult {
         headless: true,
         json: true,
         record: None,
+        force: false,
         no_record: false,
         log_every: None,
         rerun: Default::default(),

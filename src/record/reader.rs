@@ -123,10 +123,10 @@ enum Source {
 }
 
 fn io_error(path: &Path) -> impl FnOnce(std::io::Error) -> RecordError + '_ {
-    move |source| RecordError::Io {
+    move |error| RecordError::Io {
         action: "read",
         path: path.display().to_string(),
-        source,
+        error,
     }
 }
 

@@ -2,17 +2,21 @@
 //! (≈1 s) so a SIGKILL loses at most the open chunk; every other message (scene, keyframe,
 //! steer, end) in a chunk of its own, so chunks of frames can be indexed and skipped; and
 //! finished on drop if the run never reached `finish` (a panic), with the end reason
-//! `aborted`.
+//! `aborted`. A failed write is kept in its `RecordingHealth`, which the command line reads
+//! after the run (the run then fails) and every later call answers.
 
 use super::schema::{self, MessageDef};
-use super::write::McapWriter;
+use super::create::{Created, Pending, Target};
+use super::write::{McapWriter, Shared};
 use super::{
-    METADATA_NAME, RecordError, TOPIC_END, TOPIC_KEYFRAME, TOPIC_SCENE, TOPIC_STEER, frame_topic,
+    METADATA_NAME, RECORDING_FAILED, RecordError, TOPIC_END, TOPIC_KEYFRAME, TOPIC_SCENE,
+    TOPIC_STEER, frame_topic,
 };
 use crate::run::{EndReason, Frame, RunEnd, RunMeta, Sink, SinkError, Steer};
 use std::collections::BTreeMap;
-use std::fs::File;
 use std::path::{Path, PathBuf};
+use std::sync::atomic::Ordering;
+use std::sync::{Arc, Mutex};
 
 /// Uncompressed bytes per chunk: small enough that the open chunk a SIGKILL loses is
 /// short, large enough for zstd to find the repetition between frames.
@@ -27,8 +31,62 @@ struct Ids {
     end: u16,
 }
 
+/// How a recording went, readable from outside the run (the sink itself belongs to the
+/// controller): the first error, and how many frames the file holds whole.
+#[derive(Clone, Debug)]
+pub struct RecordingHealth {
+    pub path: PathBuf,
+    shared: Arc<Shared>,
+    error: Arc<Mutex<Option<String>>>,
+}
+
+impl RecordingHealth {
+    /// The first thing that went wrong (`None` = the recording is fine so far).
+    pub fn error(&self) -> Option<String> {
+        self.error
+            .lock()
+            .unwrap_or_else(|p| p.into_inner())
+            .clone()
+            .or_else(|| self.shared.error())
+    }
+
+    /// Frames whole in the file (all of them once the recording is finished).
+    pub fn frames(&self) -> u64 {
+        self.shared.frames.load(Ordering::Relaxed)
+    }
+
+    /// The file was closed with its summary and footer (after a failure: what it holds).
+    pub fn finished(&self) -> bool {
+        self.shared.finished.load(Ordering::Relaxed)
+    }
+
+    /// `{"path", "ok", "frames"}` plus `"error"` when it failed: the run's JSON.
+    pub fn json(&self) -> serde_json::Value {
+        let mut v = serde_json::json!({
+            "path": self.path.display().to_string(),
+            "ok": true,
+            "frames": self.frames(),
+        });
+        if let Some(e) = self.error() {
+            v["ok"] = false.into();
+            v["error"] = e.into();
+        }
+        v
+    }
+
+    fn note(&self, e: &str) {
+        self.error
+            .lock()
+            .unwrap_or_else(|p| p.into_inner())
+            .get_or_insert_with(|| e.to_string());
+    }
+}
+
 pub struct McapSink {
     path: PathBuf,
+    /// `--force` onto an earlier recording: renamed over it once the run has started.
+    pending: Option<Pending>,
+    health: RecordingHealth,
     writer: Option<McapWriter>,
     ids: Ids,
     seq: u32,
@@ -43,20 +101,34 @@ pub fn log_time(t: f64) -> u64 {
 }
 
 impl McapSink {
+    /// A recording at `path`, which must not exist yet (its folder is made).
     pub fn create(path: &Path, meta: &RunMeta) -> Result<Self, RecordError> {
-        if let Some(dir) = path.parent().filter(|d| !d.as_os_str().is_empty()) {
-            std::fs::create_dir_all(dir).map_err(|source| RecordError::Io {
-                action: "create folder",
-                path: dir.display().to_string(),
-                source,
-            })?;
+        let target = Target {
+            path: Some(path.to_path_buf()),
+            ..Target::default()
+        };
+        McapSink::open(super::create::create(&target, &meta.scene_name)?, meta)
+    }
+
+    /// A recording into a file `create::create` made.
+    pub fn open(created: Created, meta: &RunMeta) -> Result<Self, RecordError> {
+        let Created {
+            file,
+            path,
+            pending,
+        } = created;
+        let w = McapWriter::create(file, &format!("grainline {}", meta.version), CHUNK_SIZE);
+        let mut w = match w {
+            Ok(w) => w,
+            Err(e) => {
+                pending.map(Pending::abandon);
+                return Err(e);
+            }
+        };
+        if let Err(e) = w.metadata(METADATA_NAME, &metadata_map(meta)) {
+            pending.map(Pending::abandon);
+            return Err(e);
         }
-        let file = File::create(path).map_err(|source| RecordError::Io {
-            action: "create",
-            path: path.display().to_string(),
-            source,
-        })?;
-        let mut w = McapWriter::create(file, &format!("grainline {}", meta.version), CHUNK_SIZE)?;
         w.metadata(METADATA_NAME, &metadata_map(meta))?;
         let descriptor = schema::descriptor_set();
         let mut channel = |def: &MessageDef, topic: &str| -> u16 {
@@ -78,8 +150,15 @@ impl McapSink {
             scene: channel(&schema::SCENE, TOPIC_SCENE),
             end: channel(&schema::RUN_END, TOPIC_END),
         };
+        let health = RecordingHealth {
+            path: path.clone(),
+            shared: w.shared(),
+            error: Arc::default(),
+        };
         Ok(McapSink {
-            path: path.to_path_buf(),
+            path,
+            pending,
+            health,
             writer: Some(w),
             ids,
             seq: 0,
@@ -91,6 +170,22 @@ impl McapSink {
         &self.path
     }
 
+    /// A handle on how this recording goes, for after the run.
+    pub fn health(&self) -> RecordingHealth {
+        self.health.clone()
+    }
+
+    /// The one shape of every error this sink reports (kept in its health).
+    fn failed(&self, e: RecordError) -> SinkError {
+        let e = match e {
+            RecordError::Write(s) => s,
+            e => e.to_string(),
+        };
+        let msg = format!("{RECORDING_FAILED}: {}: {e}", self.path.display());
+        self.health.note(&msg);
+        SinkError(msg)
+    }
+
     fn write(&mut self, channel: u16, t: f64, data: &[u8]) -> Result<(), SinkError> {
         let w = self
             .writer
@@ -98,8 +193,8 @@ impl McapSink {
             .ok_or_else(|| SinkError("recording already finished".into()))?;
         let seq = self.seq;
         self.seq = self.seq.wrapping_add(1);
-        w.message_alone(channel, seq, log_time(t), data)
-            .map_err(|e| SinkError(format!("{}: {e}", self.path.display())))
+        let r = w.message_alone(channel, seq, log_time(t), data);
+        r.map_err(|e| self.failed(e))
     }
 
     fn write_scene(&mut self, meta: &RunMeta) -> Result<(), SinkError> {
@@ -138,8 +233,8 @@ impl McapSink {
 
     fn close(&mut self) -> Result<(), SinkError> {
         if let Some(mut w) = self.writer.take() {
-            w.finish()
-                .map_err(|e| SinkError(format!("{}: {e}", self.path.display())))?;
+            let r = w.finish();
+            r.map_err(|e| self.failed(e))?;
         }
         Ok(())
     }
@@ -163,15 +258,27 @@ fn metadata_map(meta: &RunMeta) -> BTreeMap<String, String> {
 
 impl Sink for McapSink {
     fn start(&mut self, meta: &RunMeta, first: Option<&[u8]>) -> Result<(), SinkError> {
-        self.write_scene(meta)?;
-        if let Some(state) = first {
-            self.write(
-                self.ids.keyframe,
-                0.0,
-                &schema::encode_keyframe(0, 0.0, state),
-            )?;
+        let started = self.write_scene(meta).and_then(|()| {
+            if let Some(state) = first {
+                self.write(
+                    self.ids.keyframe,
+                    0.0,
+                    &schema::encode_keyframe(0, 0.0, state),
+                )?;
+            }
+            self.tick()
+        });
+        // The new run has started cleanly: only now does it replace the old recording.
+        if let Some(p) = self.pending.take() {
+            match started {
+                Ok(()) => p.commit(&self.path).map_err(|e| self.failed(e))?,
+                Err(e) => {
+                    p.abandon();
+                    return Err(e);
+                }
+            }
         }
-        self.tick()
+        started
     }
 
     fn frame(&mut self, frame: &Frame) -> Result<(), SinkError> {
@@ -201,7 +308,7 @@ impl Sink for McapSink {
         );
         self.seq = self.seq.wrapping_add(frames.len() as u32);
         self.last = (last.index(), last.time());
-        result.map_err(|e| SinkError(format!("{}: {e}", self.path.display())))
+        result.map_err(|e| self.failed(e))
     }
 
     fn keyframe(&mut self, index: u64, t: f64, state: &[u8]) -> Result<(), SinkError> {
@@ -217,12 +324,11 @@ impl Sink for McapSink {
     }
 
     fn tick(&mut self) -> Result<(), SinkError> {
-        match self.writer.as_mut() {
-            Some(w) => w
-                .sync()
-                .map_err(|e| SinkError(format!("{}: {e}", self.path.display()))),
+        let r = match self.writer.as_mut() {
+            Some(w) => w.sync(),
             None => Ok(()),
-        }
+        };
+        r.map_err(|e| self.failed(e))
     }
 
     fn finish(&mut self, end: &RunEnd) -> Result<(), SinkError> {
@@ -235,14 +341,29 @@ impl Sink for McapSink {
             EndReason::Unstable(s) => ("unstable", s.clone()),
         };
         let summary = serde_json::to_string(&end.summary).unwrap_or_else(|_| "null".into());
-        self.write_end(reason, &detail, end.index, end.t, end.wall_s, &summary)?;
-        self.close()
+        // After a failed write (already reported) there is no end message; the file is
+        // still closed with what it holds.
+        if self.health.error().is_some() {
+            let _ = self.close();
+            return Ok(());
+        }
+        let ended = self.write_end(reason, &detail, end.index, end.t, end.wall_s, &summary);
+        let closed = self.close();
+        ended.and(closed)
     }
 }
 
 impl Drop for McapSink {
     /// A run that panicked (or a sink dropped unfinished) still leaves a finished file.
     fn drop(&mut self) {
+        // Never started: the old recording stays, the temporary file goes.
+        if let Some(p) = self.pending.take() {
+            if let Some(mut w) = self.writer.take() {
+                let _ = w.finish();
+            }
+            p.abandon();
+            return;
+        }
         if self.writer.is_none() {
             return;
         }

@@ -13,7 +13,9 @@ use super::pace::{Pace, Queued};
 use super::scan::{MAGIC, OP_CHANNEL, OP_HEADER, OP_MESSAGE, OP_METADATA, OP_SCHEMA};
 use std::collections::BTreeMap;
 use std::fs::File;
+use std::sync::atomic::{AtomicBool, AtomicU64, Ordering};
 use std::sync::mpsc::{Receiver, SyncSender, channel, sync_channel};
+use std::sync::{Arc, Mutex};
 use std::thread::JoinHandle;
 use worker::worker;
 
@@ -71,6 +73,34 @@ fn metadata_record(name: &str, map: &BTreeMap<String, String>) -> Vec<u8> {
     record(OP_METADATA, &b)
 }
 
+/// What the writer thread tells the simulation side without a message: its first failed
+/// write, and how many frames are whole in the file.
+#[derive(Debug, Default)]
+pub struct Shared {
+    failed: AtomicBool,
+    error: Mutex<Option<String>>,
+    /// Frames in chunks that reached the file whole.
+    pub frames: AtomicU64,
+    /// The file got its summary and footer (also after a failed write: what it holds).
+    pub finished: AtomicBool,
+}
+
+impl Shared {
+    fn fail(&self, e: &str) {
+        let mut err = self.error.lock().unwrap_or_else(|p| p.into_inner());
+        err.get_or_insert_with(|| e.to_string());
+        self.failed.store(true, Ordering::Release);
+    }
+
+    /// The first write that failed, if any.
+    pub fn error(&self) -> Option<String> {
+        if !self.failed.load(Ordering::Acquire) {
+            return None;
+        }
+        self.error.lock().unwrap_or_else(|p| p.into_inner()).clone()
+    }
+}
+
 enum Job {
     /// Raw records written outside chunks (header, metadata).
     Raw(Vec<u8>, Option<String>),
@@ -82,13 +112,14 @@ enum Job {
         end: u64,
         /// Set when the chunk holds only frames: goes into the index.
         frames: Option<FrameChunk>,
+        /// Messages per channel id so far, this chunk included (the statistics of a file
+        /// cut short by a failed write).
+        counts: Vec<u64>,
     },
     /// Answer once every earlier job is in the file.
     Sync(SyncSender<()>),
     Finish {
         summary_records: Vec<u8>,
-        counts: BTreeMap<u16, u64>,
-        bounds: (u64, u64),
         schemas: u16,
         channels: u32,
     },
@@ -117,6 +148,7 @@ pub struct McapWriter {
     channels: u32,
     chunk_size: usize,
     queued: Queued,
+    shared: Arc<Shared>,
 }
 
 impl McapWriter {
@@ -125,9 +157,11 @@ impl McapWriter {
         let (back, spare) = channel();
         let queued = Queued::default();
         let pace = Pace::new(queued.clone(), chunk_size);
+        let shared = Arc::new(Shared::default());
+        let for_worker = Arc::clone(&shared);
         let worker = std::thread::Builder::new()
             .name("mcap-writer".into())
-            .spawn(move || worker(file, rx, back, pace))
+            .spawn(move || worker(file, rx, back, pace, for_worker))
             .map_err(|e| RecordError::Write(format!("cannot start the writer thread: {e}")))?;
         let mut w = McapWriter {
             tx: Some(tx),
@@ -145,6 +179,7 @@ impl McapWriter {
             channels: 0,
             chunk_size,
             queued,
+            shared,
         };
         let mut h = Vec::new();
         put_str(&mut h, "");
@@ -155,7 +190,20 @@ impl McapWriter {
         Ok(w)
     }
 
+    /// The writer thread's view: its first failed write, frames whole in the file.
+    pub fn shared(&self) -> Arc<Shared> {
+        Arc::clone(&self.shared)
+    }
+
     fn send(&mut self, job: Job) -> Result<(), RecordError> {
+        // A failed write is reported at the next hand-over (once per chunk, not per frame).
+        if let Some(e) = self.shared.error() {
+            return Err(RecordError::Write(e));
+        }
+        self.send_anyway(job)
+    }
+
+    fn send_anyway(&mut self, job: Job) -> Result<(), RecordError> {
         let sent = self
             .tx
             .as_ref()
@@ -276,6 +324,10 @@ impl McapWriter {
             seq = seq.wrapping_add(1);
             added += 1;
             if self.used >= self.chunk_size {
+                // The flushed chunk's statistics include these frames.
+                if let Some(c) = self.counts.get_mut(channel as usize) {
+                    *c += std::mem::take(&mut added);
+                }
                 self.flush()?;
             }
         }
@@ -352,12 +404,14 @@ impl McapWriter {
         let mixed = std::mem::take(&mut self.chunk_mixed);
         let frames = self.chunk_frames.take().filter(|_| !mixed);
         self.queued.sent(len);
+        let counts = self.counts.clone();
         self.send(Job::Chunk {
             records,
             len,
             start,
             end,
             frames,
+            counts,
         })
     }
 
@@ -367,13 +421,25 @@ impl McapWriter {
         let (tx, rx) = sync_channel(1);
         self.send(Job::Sync(tx))?;
         rx.recv()
-            .map_err(|_| RecordError::Write("the writer thread stopped".into()))
+            .map_err(|_| RecordError::Write("the writer thread stopped".into()))?;
+        match self.shared.error() {
+            Some(e) => Err(RecordError::Write(e)),
+            None => Ok(()),
+        }
     }
 
     /// Write the last chunk, the summary and the footer; wait for the file to be complete.
+    /// After a failed write the file is still finished with what reached it, and the
+    /// failure is the answer.
     pub fn finish(&mut self) -> Result<(), RecordError> {
         if self.tx.is_none() {
-            return Ok(());
+            return match self.shared.error() {
+                Some(e) => Err(RecordError::Write(e)),
+                None => Ok(()),
+            };
+        }
+        if self.shared.error().is_some() {
+            return self.end();
         }
         if self.bounds.is_none() && self.chunk_bounds.is_none() {
             // No message at all: still put the definitions in the data section.
@@ -382,21 +448,22 @@ impl McapWriter {
             self.used = defs.len();
             self.chunk_bounds = Some((0, 0));
         }
-        self.flush()?;
-        let counts = std::mem::take(&mut self.counts)
-            .into_iter()
-            .enumerate()
-            .skip(1)
-            .map(|(id, n)| (id as u16, n))
-            .collect();
+        if let Err(e) = self.flush() {
+            // The last chunk did not make it: finish with what did.
+            let _ = self.end();
+            return Err(e);
+        }
+        self.end()
+    }
+
+    /// Hand over the summary and wait for the writer thread to close the file.
+    fn end(&mut self) -> Result<(), RecordError> {
         let job = Job::Finish {
             summary_records: self.defs.clone(),
-            counts,
-            bounds: self.bounds.unwrap_or((0, 0)),
             schemas: self.schemas,
             channels: self.channels,
         };
-        self.send(job)?;
+        self.send_anyway(job)?;
         self.tx = None;
         match self.worker.take().map(|h| h.join()) {
             Some(Ok(Err(e))) => Err(RecordError::Write(e)),

@@ -154,7 +154,9 @@ impl App {
             .as_ref()
             .and_then(|r| r.state.status.sink_errors.last())
         {
-            return Line::styled(e.clone(), t.warn());
+            // A recording that stopped is data lost: red, not the yellow of a warning.
+            let failed = e.contains(crate::record::RECORDING_FAILED);
+            return Line::styled(e.clone(), if failed { t.bad() } else { t.warn() });
         }
         help::hints(keys, t)
     }

@@ -120,7 +120,7 @@ fn chunk_frames(
                 .map_err(|e| RecordError::Io {
                     action: "read",
                     path: rec.path.display().to_string(),
-                    source: e,
+                    error: e,
                 })?;
             &scratch.compressed[..]
         }
