@@ -99,7 +99,7 @@ else
 fi
 for i in $(seq "$REPS"); do
     for mode in "${MODES[@]}"; do
-        r=$(run_one "$KEY" "$mode" "$KIND" "${SETS[@]}" --record "$TMP/run.mcap")
+        r=$(run_one "$KEY" "$mode" "$KIND" "${SETS[@]}" --record "$TMP/run.mcap" --force)
         echo "$mode $r" >>"$TMP/results"
         echo "rep $i $mode: $r" >&2
     done

@@ -38,8 +38,7 @@ pub struct Cli {
     pub fps: Option<f64>,
 }
 
-pub const EXIT_CODES: &str =
-    "Exit codes: 0 success, 1 a failed check (verify mismatch, instability), 2 bad input.";
+pub const EXIT_CODES: &str = "Exit codes: 0 success, 1 a failed check (verify mismatch, instability, a recording that could not be written), 2 bad input.";
 
 #[derive(Debug, Subcommand)]
 pub enum Command {
