@@ -49,6 +49,22 @@ done
 echo "(ratio = C time / grainline time: > 1 means grainline is faster; cpu = process CPU time,"
 echo " which a loaded machine inflates less than wall time; load: $(cut -d' ' -f1-3 /proc/loadavg))"
 
+# What users run: `grainline run` (headless, progress lines on, recording off and every step
+# recorded) next to the harness and the C peer, same problem, timed from outside, interleaved.
+GL=target/release/grainline
+cargo build --release --quiet
+if [ -z "${SKIP_COMMANDS:-}" ]; then
+  if [ -n "${QUICK:-}" ]; then T=200; else T=1000; fi
+  REC="$OUT/cmd.mcap"
+  RUN="run chain --headless --json --set chain.grains=1000 --set integrator.dt=0.001 --set run.t_end=$T"
+  echo "command path: N=1000 B=1e-5 dt=1e-3 t_end=$T ($(( T * 1000 )) steps)"
+  python3 scripts/bench_commands.py "$REPS" "C peer" "$(( T * 1000 ))" \
+    "C peer|||$C 1000 0 --tend $T --dt 1e-3 --c0 20" \
+    "harness (active region)|||$BIN gear6 1000 --tend $T --dt 1e-3 --active 1" \
+    "grainline run --no-record|||$GL $RUN --no-record" \
+    "grainline run, every step recorded|||sh -c 'rm -f $REC; exec $GL $RUN --record $REC'"
+fi
+
 # Cost of the energy/finiteness guard at its default cadence (every 1000 steps) against no
 # guard until the end: Gear6, N=1000, active region off.
 if [ -z "${SKIP_GUARD:-}" ]; then
@@ -66,6 +82,13 @@ fi
 if [ -z "${SKIP_CROSS:-}" ]; then
   echo "N=${CROSS_N:-1000000} crossing (grainline gear6, active region on, dt 1e-2 after 2 time units at 1e-3):"
   "$BIN" gear6 "${CROSS_N:-1000000}" --cross --dt 1e-2 --active 1 --impact-until 2 --impact-dt 1e-3
+  # The same crossing as a user runs it (the README's numbers quote these two).
+  N=${CROSS_N:-1000000}
+  CRUN="run chain --headless --json --set chain.grains=$N --set integrator.dt=0.01 --set run.t_end=$(( N * 5 / 4 ))"
+  echo "the crossing through grainline run (N=$N, dt 1e-2, t_end 1.25 N): recording off, then --log-every 100"
+  python3 scripts/bench_commands.py 1 "no record" "$(( N * 125 ))" \
+    "no record|||$GL $CRUN --no-record" \
+    "--log-every 100|||sh -c 'rm -f $OUT/cross.mcap; exec $GL $CRUN --log-every 100 --record $OUT/cross.mcap'"
 fi
 
 # Time to a pulse speed accurate to 1e-6 relative (sonic vacuum B=1e-5, N=200 by default):

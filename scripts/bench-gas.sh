@@ -16,6 +16,22 @@ gcc -O3 -march=native -ffp-contract=off -o "$OUT/gas_event" "$PEERS/gas_event.c"
 cargo build --release --bench gas -q 2>/dev/null || cargo bench --bench gas --no-run -q
 BENCH=$(ls -t target/release/deps/gas-* | grep -v '\.d$' | head -1)
 
+# What users run, timed from outside next to the C peer and the harness (same problem, same
+# collision count): `grainline run` headless with progress lines, every event recorded.
+cargo build --release --quiet
+GL=target/release/grainline
+if [ -z "${SKIP_COMMANDS:-}" ]; then
+  for N in 1000 100000; do
+    RUN="run gas-m-3-6 --headless --json --set gas.grains=$N --set gas.length=$N --set run.collisions=$COLL"
+    echo "command path: N=$N, $COLL collisions (model M, γ = 1e-4, walls 3 | 6, T0 = 1)"
+    python3 scripts/bench_commands.py "$REPEATS" "C peer" "$COLL" \
+      "C peer|||$OUT/gas_event $N $COLL --seed 1" \
+      "harness|||$BENCH $N $COLL 1" \
+      "grainline run --no-record|||$GL $RUN --no-record" \
+      "grainline run, every event recorded|||sh -c 'rm -f $OUT/g.mcap; exec $GL $RUN --record $OUT/g.mcap'"
+  done
+fi
+
 for N in 1000 100000; do
   for r in $(seq "$REPEATS"); do "$OUT/gas_event" "$N" "$COLL" --seed "$r" >> "$OUT/c_$N.jsonl"; done
   "$BENCH" "$N" "$COLL" "$REPEATS" >> "$OUT/rs_$N.jsonl"

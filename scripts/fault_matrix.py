@@ -218,11 +218,15 @@ def disk_full(tmp):
         tried += 1
         panics += r.panicked
         v = r.json() or {}
-        rec = v.get("recording") or {}
+        rec = v.get("recording")
+        rec = rec if isinstance(rec, dict) else {}
         said = rec.get("ok") is False and bool(rec.get("error"))
         readable = t == "/dev/full" or gl(["inspect", t]).code in (0, 1)
         lost += not readable
-        clean += r.code not in (0, None) and said and readable
+        # /dev/full is refused up front (an existing file that is not a recording); the
+        # tmpfs fills up mid-run: the run must fail, say so in its JSON and keep the file.
+        clean += (r.code == 2 and "/dev/full" in r.err) if t == "/dev/full" else \
+            (r.code not in (0, None) and said and readable)
     if mounted:
         subprocess.call(["umount", mnt])
     row("disk full (/dev/full" + (", 2 MB tmpfs)" if mounted else "; no tmpfs: not root)"),
