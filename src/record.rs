@@ -14,10 +14,10 @@ pub mod schema;
 pub mod sink;
 pub mod write;
 
+pub use create::Target;
 pub use reader::{ChannelInfo, FrameSpan, KeyframeEntry, RecordedEnd, Recording, SteerEntry};
 pub use scan::Tail;
 pub use schema::SCHEMA_VERSION;
-pub use create::Target;
 pub use sink::{McapSink, RecordingHealth};
 
 use crate::run::RunMeta;

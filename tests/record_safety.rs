@@ -105,7 +105,9 @@ fn runs_started_at_once_get_distinct_default_files_that_all_verify() {
 fn record_onto_an_existing_file_is_refused_and_leaves_it_alone() {
     let dir = tempfile::tempdir().unwrap();
     let path = dir.path().join("r.mcap");
-    let first = chain_run(dir.path(), &["--record", "r.mcap"]).output().unwrap();
+    let first = chain_run(dir.path(), &["--record", "r.mcap"])
+        .output()
+        .unwrap();
     assert_eq!(first.status.code(), Some(0), "{}", stderr(&first));
     let before = std::fs::read(&path).unwrap();
     let again = chain_run(dir.path(), &["--record", "r.mcap", "--set", "run.seed=7"])
@@ -122,7 +124,9 @@ fn record_onto_an_existing_file_is_refused_and_leaves_it_alone() {
 fn force_replaces_an_earlier_recording_and_the_new_one_verifies() {
     let dir = tempfile::tempdir().unwrap();
     let path = dir.path().join("r.mcap");
-    let first = chain_run(dir.path(), &["--record", "r.mcap"]).output().unwrap();
+    let first = chain_run(dir.path(), &["--record", "r.mcap"])
+        .output()
+        .unwrap();
     assert_eq!(first.status.code(), Some(0), "{}", stderr(&first));
     let before = std::fs::read(&path).unwrap();
     let out = chain_run(
@@ -152,8 +156,14 @@ fn the_scene_file_is_never_a_target_even_with_force() {
     for target in ["s.toml", "./s.toml", "link.mcap"] {
         for force in [false, true] {
             let mut c = Command::new(BIN);
-            c.current_dir(dir.path())
-                .args(["run", "s.toml", "--headless", "--json", "--record", target]);
+            c.current_dir(dir.path()).args([
+                "run",
+                "s.toml",
+                "--headless",
+                "--json",
+                "--record",
+                target,
+            ]);
             if force {
                 c.arg("--force");
             }
@@ -206,7 +216,11 @@ fn force_never_takes_over_a_recording_still_being_written() {
         .output()
         .unwrap();
     assert_eq!(out.status.code(), Some(2));
-    assert!(stderr(&out).contains("another run is writing it"), "{}", stderr(&out));
+    assert!(
+        stderr(&out).contains("another run is writing it"),
+        "{}",
+        stderr(&out)
+    );
     assert_eq!(std::fs::read(&path).unwrap(), before);
     no_partials(dir.path());
     drop(sink);
@@ -261,7 +275,10 @@ fn a_recording_that_cannot_be_written_fails_the_run_and_keeps_what_it_wrote() {
     let rec = &v["recording"];
     assert_eq!(rec["ok"], false, "{rec}");
     let error = rec["error"].as_str().unwrap();
-    assert!(error.contains("g.mcap") && error.contains("os error"), "{error}");
+    assert!(
+        error.contains("g.mcap") && error.contains("os error"),
+        "{error}"
+    );
     assert!(stderr(&out).contains(error), "said on stderr too");
     assert!(
         !stderr(&out).contains("(os error 27): File too large"),

@@ -447,3 +447,29 @@ fn no_color_means_no_colour_anywhere() {
         }
     }
 }
+
+#[test]
+fn a_failed_recording_shows_red_in_the_footer_a_stream_warning_yellow() {
+    let footer_colour = |error: &str| {
+        let mut state = chain_state();
+        state.status.sink_errors = vec![error.to_string()];
+        let mut app = live_app(state);
+        app.theme = Theme { color: true };
+        let mut term = Terminal::new(TestBackend::new(100, 24)).unwrap();
+        term.draw(|f| f.render_widget(&app, f.area())).unwrap();
+        let buf = term.backend().buffer().clone();
+        let row: String = (0..100).map(|x| buf[(x, 23)].symbol()).collect();
+        assert!(row.contains(&error[..20]), "footer: {row}");
+        buf[(2, 23)].fg
+    };
+    assert_eq!(
+        footer_colour(
+            "sink stopped: recording failed: r.mcap: write failed: No space left on device (os error 28)"
+        ),
+        Color::Red
+    );
+    assert_eq!(
+        footer_colour("sink stopped: the rerun viewer went away"),
+        Color::Yellow
+    );
+}

@@ -76,7 +76,7 @@ pub fn main(args: &RunArgs) -> CliResult {
         let notices = crate::tui::Notices::default();
         let healths = Healths::default();
         let sinks = super::rerun_args::with_stream(
-            recording_factory(target, args.no_record, healths.clone()),
+            recording_factory(target, args.no_record, healths.clone(), notices.clone()),
             args.rerun.clone(),
             notices.clone(),
         );
@@ -120,8 +120,13 @@ pub type Healths = Arc<Mutex<Vec<RecordingHealth>>>;
 
 /// Recording sinks for runs started from the TUI: one MCAP file per run (the first run uses
 /// `first`, i.e. `--record FILE [--force]`; restarts get new default paths), each noted in
-/// `healths`.
-pub fn recording_factory(first: Target, off: bool, healths: Healths) -> crate::tui::SinkFactory {
+/// `healths`; a recording that may not fit its disk leaves a warning in `notices`.
+pub fn recording_factory(
+    first: Target,
+    off: bool,
+    healths: Healths,
+    notices: crate::tui::Notices,
+) -> crate::tui::SinkFactory {
     let mut next = first;
     Box::new(move |loaded: &scene::Loaded| {
         if off {
@@ -134,6 +139,9 @@ pub fn recording_factory(first: Target, off: bool, healths: Healths) -> crate::t
         };
         let target = std::mem::replace(&mut next, restart);
         let sink = crate::record::sink_for(&target, &meta).map_err(|e| e.to_string())?;
+        if let Some(w) = crate::record::estimate::space_warning(&loaded.scene, sink.path()) {
+            notices.lock().unwrap_or_else(|e| e.into_inner()).push(w);
+        }
         healths.lock().expect("healths lock").push(sink.health());
         Ok(vec![(
             Box::new(sink) as Box<dyn run::Sink>,
@@ -257,7 +265,10 @@ pub fn report(end: &RunEnd, json: bool, recording: Option<&RecordingHealth>) -> 
     }
     if let Some((h, e)) = recording.and_then(|h| Some((h, h.error()?))) {
         let kept = if h.finished() {
-            format!("it is finished with the {} frames written before", h.frames())
+            format!(
+                "it is finished with the {} frames written before",
+                h.frames()
+            )
         } else {
             format!(
                 "it is readable up to its last whole chunk ({} frames)",

@@ -7,8 +7,15 @@ use std::io::IsTerminal;
 
 pub fn main() -> CliResult {
     if std::io::stdout().is_terminal() && std::io::stdin().is_terminal() {
+        let notices = crate::tui::Notices::default();
         let hooks = Hooks {
-            sinks: run::recording_factory(Default::default(), false, Default::default()),
+            sinks: run::recording_factory(
+                Default::default(),
+                false,
+                Default::default(),
+                notices.clone(),
+            ),
+            notices,
             open_recording: Some(Box::new(|path: &str| {
                 super::mcap_source::McapSource::open(std::path::Path::new(path))
                     .map(|s| Box::new(s) as Box<dyn crate::tui::FrameSource>)

@@ -69,7 +69,10 @@ pub fn free_bytes(path: &Path) -> Option<u64> {
     if dir.as_os_str().is_empty() {
         dir = Path::new(".");
     }
-    let dir = dir.ancestors().find(|d| d.exists()).unwrap_or(Path::new("."));
+    let dir = dir
+        .ancestors()
+        .find(|d| d.exists())
+        .unwrap_or(Path::new("."));
     let c = std::ffi::CString::new(dir.as_os_str().as_encoded_bytes()).ok()?;
     // SAFETY: statvfs fills the zeroed struct for a NUL-terminated path.
     let mut st: libc::statvfs = unsafe { std::mem::zeroed() };
@@ -125,9 +128,10 @@ mod tests {
         let e = recording_size(&s).unwrap();
         assert!((e.frames - 100.0 / dt).abs() < 1e-6 * e.frames);
         assert!((e.bytes - e.frames * CHAIN_BYTES_PER_STEP).abs() < 1.0);
-        let every = crate::scene::load("chain", &["run.t_end=100".into(), "record.every=10".into()])
-            .unwrap()
-            .scene;
+        let every =
+            crate::scene::load("chain", &["run.t_end=100".into(), "record.every=10".into()])
+                .unwrap()
+                .scene;
         assert!((recording_size(&every).unwrap().frames - e.frames / 10.0).abs() < 1.0);
     }
 

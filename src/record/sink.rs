@@ -5,8 +5,8 @@
 //! `aborted`. A failed write is kept in its `RecordingHealth`, which the command line reads
 //! after the run (the run then fails) and every later call answers.
 
-use super::schema::{self, MessageDef};
 use super::create::{Created, Pending, Target};
+use super::schema::{self, MessageDef};
 use super::write::{McapWriter, Shared};
 use super::{
     METADATA_NAME, RECORDING_FAILED, RecordError, TOPIC_END, TOPIC_KEYFRAME, TOPIC_SCENE,
@@ -129,7 +129,6 @@ impl McapSink {
             pending.map(Pending::abandon);
             return Err(e);
         }
-        w.metadata(METADATA_NAME, &metadata_map(meta))?;
         let descriptor = schema::descriptor_set();
         let mut channel = |def: &MessageDef, topic: &str| -> u16 {
             let sid = w.schema(&schema::full_name(def), "protobuf", &descriptor);

@@ -5,101 +5,22 @@
 //! A chunk goes to disk as one write with a placeholder length that is patched afterwards,
 //! so a SIGKILL leaves either whole chunks or a marked, ignorable open one.
 
+mod records;
+mod shared;
 mod worker;
 
 use super::RecordError;
 use super::index::FrameChunk;
 use super::pace::{Pace, Queued};
-use super::scan::{MAGIC, OP_CHANNEL, OP_HEADER, OP_MESSAGE, OP_METADATA, OP_SCHEMA};
+use super::scan::{MAGIC, OP_CHANNEL, OP_HEADER, OP_SCHEMA};
+use records::{CHUNK_SLACK, MESSAGE_HEAD, metadata_record, put_message, put_str, record};
+pub use shared::Shared;
 use std::collections::BTreeMap;
 use std::fs::File;
-use std::sync::atomic::{AtomicBool, AtomicU64, Ordering};
+use std::sync::Arc;
 use std::sync::mpsc::{Receiver, SyncSender, channel, sync_channel};
-use std::sync::{Arc, Mutex};
 use std::thread::JoinHandle;
 use worker::worker;
-
-/// Bytes before a message's data: opcode, record length, channel, sequence, log and publish time.
-const MESSAGE_HEAD: usize = 1 + 8 + 2 + 4 + 8 + 8;
-/// Room past the chunk size so the message that crosses it still fits the buffer.
-const CHUNK_SLACK: usize = 4096;
-
-fn put_str(b: &mut Vec<u8>, s: &str) {
-    b.extend_from_slice(&(s.len() as u32).to_le_bytes());
-    b.extend_from_slice(s.as_bytes());
-}
-
-/// One Message record into `rec` (its header, then the data `encode` writes into the rest
-/// and measures; publish time = log time); returns the record's length.
-#[inline(always)]
-fn put_message(
-    rec: &mut [u8],
-    channel: u16,
-    sequence: u32,
-    log_time: u64,
-    encode: impl FnOnce(&mut [u8]) -> usize,
-) -> usize {
-    let (head, data) = rec.split_at_mut(MESSAGE_HEAD);
-    let n = encode(data);
-    let head: &mut [u8; MESSAGE_HEAD] = head.try_into().expect("split at MESSAGE_HEAD");
-    head[0] = OP_MESSAGE;
-    head[1..9].copy_from_slice(&((MESSAGE_HEAD - 9 + n) as u64).to_le_bytes());
-    head[9..11].copy_from_slice(&channel.to_le_bytes());
-    head[11..15].copy_from_slice(&sequence.to_le_bytes());
-    head[15..23].copy_from_slice(&log_time.to_le_bytes());
-    head[23..31].copy_from_slice(&log_time.to_le_bytes());
-    MESSAGE_HEAD + n
-}
-
-fn record(op: u8, body: &[u8]) -> Vec<u8> {
-    let mut r = Vec::with_capacity(body.len() + 9);
-    r.push(op);
-    r.extend_from_slice(&(body.len() as u64).to_le_bytes());
-    r.extend_from_slice(body);
-    r
-}
-
-/// A Metadata record.
-fn metadata_record(name: &str, map: &BTreeMap<String, String>) -> Vec<u8> {
-    let mut b = Vec::new();
-    put_str(&mut b, name);
-    let mut m = Vec::new();
-    for (k, v) in map {
-        put_str(&mut m, k);
-        put_str(&mut m, v);
-    }
-    b.extend_from_slice(&(m.len() as u32).to_le_bytes());
-    b.extend(m);
-    record(OP_METADATA, &b)
-}
-
-/// What the writer thread tells the simulation side without a message: its first failed
-/// write, and how many frames are whole in the file.
-#[derive(Debug, Default)]
-pub struct Shared {
-    failed: AtomicBool,
-    error: Mutex<Option<String>>,
-    /// Frames in chunks that reached the file whole.
-    pub frames: AtomicU64,
-    /// The file got its summary and footer (also after a failed write: what it holds).
-    pub finished: AtomicBool,
-}
-
-impl Shared {
-    fn fail(&self, e: &str) {
-        let mut err = self.error.lock().unwrap_or_else(|p| p.into_inner());
-        err.get_or_insert_with(|| e.to_string());
-        self.failed.store(true, Ordering::Release);
-    }
-
-    /// The first write that failed, if any.
-    pub fn error(&self) -> Option<String> {
-        if !self.failed.load(Ordering::Acquire) {
-            return None;
-        }
-        self.error.lock().unwrap_or_else(|p| p.into_inner()).clone()
-    }
-}
 
 enum Job {
     /// Raw records written outside chunks (header, metadata).
