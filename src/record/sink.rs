@@ -121,12 +121,12 @@ impl McapSink {
         let mut w = match w {
             Ok(w) => w,
             Err(e) => {
-                pending.map(Pending::abandon);
+                pending.into_iter().for_each(Pending::abandon);
                 return Err(e);
             }
         };
         if let Err(e) = w.metadata(METADATA_NAME, &metadata_map(meta)) {
-            pending.map(Pending::abandon);
+            pending.into_iter().for_each(Pending::abandon);
             return Err(e);
         }
         let descriptor = schema::descriptor_set();
