@@ -7,6 +7,7 @@ pub mod export;
 pub mod inspect;
 pub mod mcap_source;
 pub mod progress;
+pub mod recover;
 pub mod replay;
 pub mod reproduce;
 pub mod rerun_args;
@@ -59,6 +60,8 @@ pub enum Command {
     Inspect(inspect::InspectArgs),
     /// Re-simulate a recording and compare every frame bit for bit (exit 1 on a mismatch).
     Verify(verify::VerifyArgs),
+    /// A clean, finished copy of everything a damaged, cut or killed recording still holds.
+    Recover(recover::RecoverArgs),
     /// Play a recording back (TUI), or `--headless --at STEP` to print the state at a step.
     Replay(replay::ReplayArgs),
     /// Every figure of the thesis' results chapter (SVG + CSV) and REPORT.md with verdicts.
@@ -90,3 +93,19 @@ impl<E: Into<anyhow::Error>> From<E> for Failure {
 }
 
 pub type CliResult = Result<(), Failure>;
+
+/// An error and its causes in one line, each cause once: errors that already print their
+/// source (`cannot read F: No such file…`) are not followed by it again.
+pub fn error_text(e: &anyhow::Error) -> String {
+    let mut text = String::new();
+    for cause in e.chain() {
+        let c = cause.to_string();
+        if !text.contains(&c) {
+            if !text.is_empty() {
+                text.push_str(": ");
+            }
+            text.push_str(&c);
+        }
+    }
+    text
+}

@@ -12,6 +12,7 @@ fn main() {
             Command::Inspect(_)
                 | Command::Verify(_)
                 | Command::Replay(_)
+                | Command::Recover(_)
                 | Command::Scenes(_)
                 | Command::Bca(_)
         )
@@ -28,12 +29,13 @@ fn main() {
         Some(Command::Inspect(a)) => cli::inspect::main(a),
         Some(Command::Verify(a)) => cli::verify::main(a),
         Some(Command::Replay(a)) => cli::replay::main(a),
+        Some(Command::Recover(a)) => cli::recover::main(a),
         Some(Command::Reproduce(a)) => cli::reproduce::main(a),
         None => cli::tui_default::main(),
     };
     if let Err(f) = result {
         let (cli::Failure::Input(e) | cli::Failure::Check(e)) = &f;
-        eprintln!("grainline: {e:#}");
+        eprintln!("grainline: {}", cli::error_text(e));
         std::process::exit(f.code());
     }
 }

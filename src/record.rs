@@ -1,17 +1,20 @@
 //! Recordings: every frame of a run to an MCAP file (protobuf channels, zstd chunks) and
-//! back. The sink survives Ctrl-C, SIGTERM and panics; the reader survives SIGKILLed,
-//! truncated and corrupted files with an error instead of a panic.
+//! back. The sink survives Ctrl-C, SIGTERM and panics; the reader keeps what is intact of
+//! SIGKILLed, truncated and corrupted files and reports what it could not read.
 
+pub mod damage;
 pub mod index;
 pub mod load;
 pub mod pace;
 pub mod proto;
 pub mod reader;
+pub mod salvage;
 pub mod scan;
 pub mod schema;
 pub mod sink;
 pub mod write;
 
+pub use damage::{Damage, Held};
 pub use reader::{ChannelInfo, FrameSpan, KeyframeEntry, RecordedEnd, Recording, SteerEntry};
 pub use scan::Tail;
 pub use schema::SCHEMA_VERSION;
@@ -132,12 +135,6 @@ impl RecordError {
     }
     pub fn decode(s: impl Into<String>) -> Self {
         RecordError::Decode(s.into())
-    }
-}
-
-impl From<mcap::McapError> for RecordError {
-    fn from(e: mcap::McapError) -> Self {
-        RecordError::Write(e.to_string())
     }
 }
 

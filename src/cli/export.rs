@@ -104,7 +104,7 @@ mod source {
     use std::path::Path;
 
     pub fn open(path: &Path) -> Result<Recording, Failure> {
-        Recording::open(path).map_err(|e| {
+        let rec = Recording::open(path).map_err(|e| {
             let name = path.display().to_string();
             let msg = e.to_string();
             Failure::Input(if msg.contains(&name) {
@@ -112,7 +112,9 @@ mod source {
             } else {
                 anyhow::anyhow!("{name}: {msg}")
             })
-        })
+        })?;
+        crate::cli::inspect::warn_damage(&rec);
+        Ok(rec)
     }
 
     pub fn end_of(rec: &Recording) -> Option<RunEnd> {

@@ -1,7 +1,7 @@
 //! `grainline inspect FILE.mcap`: what a recording holds, and whether it was finished.
 
 use super::{CliResult, Failure};
-use crate::record::Recording;
+use crate::record::{Recording, Tail};
 use serde_json::json;
 use std::path::PathBuf;
 
@@ -22,6 +22,7 @@ pub struct InspectArgs {
 
 pub fn main(args: &InspectArgs) -> CliResult {
     let rec = Recording::open_checked(&args.file).map_err(|e| Failure::Input(e.into()))?;
+    warn_damage(&rec);
     let mut v = describe(&rec);
     let mut at = Vec::new();
     for &step in &args.frames {
@@ -65,11 +66,16 @@ pub fn main(args: &InspectArgs) -> CliResult {
         ),
         (None, true) => "finished (no end record)".into(),
         (_, false) => format!(
-            "UNFINISHED ({:?}): readable up to step {}",
-            rec.tail, rec.frames.last_index
+            "unfinished: {}; readable up to step {}",
+            unfinished(rec.tail),
+            rec.frames.last_index
         ),
     };
     println!("  state    {state}");
+    for d in rec.damage() {
+        let label = if d.lost { "damaged" } else { "note" };
+        println!("  {label:<8} {}", d.describe());
+    }
     let f = &rec.frames;
     println!(
         "  frames   {} (steps {}..={}, every {}), t = {} .. {}",
@@ -113,6 +119,39 @@ pub fn main(args: &InspectArgs) -> CliResult {
     Ok(())
 }
 
+/// Why a file has no footer, in words.
+pub fn unfinished(tail: Tail) -> &'static str {
+    match tail {
+        Tail::Finished => "finished",
+        Tail::Cut => {
+            "the file stops after its last whole record, without the summary and footer a \
+             finished run writes (the run was killed, or the file was cut)"
+        }
+        Tail::OpenChunk => {
+            "the file stops inside a chunk the writer never closed (the run was killed \
+             while writing it)"
+        }
+    }
+}
+
+/// Warn on stderr about what a damaged recording lost (the command goes on with the rest).
+pub fn warn_damage(rec: &Recording) {
+    let lost: Vec<_> = rec.damage().iter().filter(|d| d.lost).collect();
+    if lost.is_empty() {
+        return;
+    }
+    eprintln!(
+        "warning: {} is damaged: {} part{} skipped, the rest is read (`grainline recover` \
+         writes a clean copy of it)",
+        rec.path.display(),
+        lost.len(),
+        if lost.len() == 1 { "" } else { "s" }
+    );
+    for d in lost {
+        eprintln!("  skipped  {}", d.describe());
+    }
+}
+
 fn per_frame(rec: &Recording) -> f64 {
     if rec.frames.count == 0 {
         0.0
@@ -128,6 +167,8 @@ pub fn describe(rec: &Recording) -> serde_json::Value {
         "path": rec.path.display().to_string(),
         "finished": rec.finished(),
         "tail": rec.tail,
+        "damaged": rec.lost_anything(),
+        "damage": rec.damage(),
         "end": rec.end,
         "scene_name": m.scene_name,
         "kind": m.kind,

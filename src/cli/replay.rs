@@ -31,6 +31,7 @@ pub fn main(args: &ReplayArgs) -> CliResult {
         return super::tui::replay(Box::new(source), &super::tui::TuiOptions::default());
     }
     let rec = Recording::open(&args.file).map_err(|e| Failure::Input(e.into()))?;
+    super::inspect::warn_damage(&rec);
     let input = |e: ReplayError| Failure::Input(e.into());
     let step = args.at.unwrap_or_else(|| replay::seek::last_step(&rec));
     // Reach step - 1, then take one step, so the re-simulated frame can be compared.

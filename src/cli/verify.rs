@@ -22,15 +22,19 @@ pub struct VerifyArgs {
 
 pub fn main(args: &VerifyArgs) -> CliResult {
     let rec = Recording::open(&args.file).map_err(|e| Failure::Input(e.into()))?;
+    super::inspect::warn_damage(&rec);
     let opts = VerifyOptions {
         straight: args.straight,
         jobs: args.jobs.filter(|n| *n > 0),
     };
     let report = replay::verify(&rec, &opts).map_err(|e| Failure::Input(e.into()))?;
+    let unchecked = unchecked(&rec, report.last_step);
     let steps_per_s = report.steps_simulated as f64 / report.wall_s.max(1e-9);
     if args.json {
         let mut v = serde_json::to_value(&report).expect("report serialises");
-        v["ok"] = report.mismatch.is_none().into();
+        v["ok"] = (report.mismatch.is_none() && unchecked.is_empty()).into();
+        v["damage"] = serde_json::to_value(rec.damage()).expect("damage serialises");
+        v["unchecked"] = serde_json::to_value(&unchecked).expect("ranges serialise");
         v["steps_per_s"] = steps_per_s.into();
         v["path"] = rec.path.display().to_string().into();
         println!(
@@ -38,10 +42,10 @@ pub fn main(args: &VerifyArgs) -> CliResult {
             serde_json::to_string_pretty(&v).expect("json values serialise")
         );
     } else if report.mismatch.is_none() {
-        let note = if rec.finished() {
-            ""
-        } else {
-            " (unfinished file: checked what it holds)"
+        let note = match (rec.lost_anything(), rec.finished()) {
+            (true, _) => " (a damaged file: checked every frame that could be read)",
+            (false, true) => "",
+            (false, false) => " (unfinished file: checked what it holds)",
         };
         println!(
             "ok: {} frames and {} keyframes match the re-simulation up to step {}{note}; {:.2} s, {} segments",
@@ -53,6 +57,11 @@ pub fn main(args: &VerifyArgs) -> CliResult {
         );
     }
     match &report.mismatch {
+        None if rec.lost_anything() => Err(Failure::Check(anyhow::anyhow!(
+            "the recording is damaged: {} could not be checked (every other frame matches; \
+             `grainline recover` writes a clean copy of the rest)",
+            describe_unchecked(&rec, &unchecked)
+        ))),
         None => Ok(()),
         Some(m) => Err(Failure::Check(anyhow::anyhow!(
             "mismatch at step {}: {} recorded {}, re-simulated {} ({} frames matched before it)",
@@ -63,4 +72,41 @@ pub fn main(args: &VerifyArgs) -> CliResult {
             report.frames_checked.saturating_sub(1)
         ))),
     }
+}
+
+/// The step ranges a damaged file could not give frames for, merged.
+fn unchecked(rec: &Recording, last_step: u64) -> Vec<(u64, u64)> {
+    let mut r: Vec<(u64, u64)> = rec
+        .damage()
+        .iter()
+        .filter_map(|d| d.frames.map(|h| h.range(last_step)))
+        .collect();
+    r.sort_unstable();
+    let mut out: Vec<(u64, u64)> = Vec::with_capacity(r.len());
+    for (a, b) in r {
+        match out.last_mut() {
+            Some(l) if a <= l.1.saturating_add(1) => l.1 = l.1.max(b),
+            _ => out.push((a, b)),
+        }
+    }
+    out
+}
+
+fn describe_unchecked(rec: &Recording, ranges: &[(u64, u64)]) -> String {
+    let mut parts: Vec<String> = ranges
+        .iter()
+        .map(|(a, b)| format!("steps {a}..={b}"))
+        .collect();
+    let other = rec
+        .damage()
+        .iter()
+        .filter(|d| d.lost && d.frames.is_none())
+        .count();
+    if other > 0 {
+        parts.push(format!(
+            "{other} damaged part{} that held no frames (keyframes, steers, the end?)",
+            if other == 1 { "" } else { "s" }
+        ));
+    }
+    parts.join(", ")
 }

@@ -1,19 +1,24 @@
 //! Reading a recording back: the run's facts, keyframes, steers and end record in memory,
 //! frames streamed chunk by chunk in order. A finished file with a frame index opens without
 //! inflating its frame chunks (verify then inflates each once, in its parallel segments,
-//! and a damaged one fails there with exit 2); any other file, and every `open_checked`,
-//! gets the checking pass, which decodes everything up front (its chunks decompressed in
-//! parallel) and can keep the decoded frames when they fit a memory budget.
+//! and a chunk that disagrees with the index fails there); any other file, and every
+//! `open_checked`, gets the checking pass, which decodes everything up front (its chunks
+//! decompressed in parallel) and can keep the decoded frames when they fit a memory budget.
+//! A file either refuses (a CRC, a cut, a foreign layout) is read tolerantly instead: what
+//! is intact is kept, what is not is listed in `damage()` with the frames it held.
 
 mod frames;
 mod indexed;
 mod messages;
 mod pass;
+mod salvage;
 
 pub use frames::Frames;
 
+use super::damage::Damage;
 use super::index::{self, FrameChunk};
 use super::load::{self, BlockCrcs};
+use super::salvage as walk;
 use super::scan::{self, Tail};
 use super::schema::SCHEMA_VERSION;
 use super::{RecordError, frame_topic};
@@ -93,6 +98,10 @@ pub struct Recording {
     pub bytes: u64,
     /// Opened through the frame index (frame chunks not yet inflated, checked as read).
     pub indexed: bool,
+    /// What a damaged file lost (see `damage()`); empty for a clean one.
+    damage: Vec<Damage>,
+    /// The `grainline` metadata record's pairs, when the file has it.
+    pub metadata: Option<Vec<(String, String)>>,
     /// The file's bytes; after a sparse load, without the frame chunks' bodies.
     data: Vec<u8>,
     /// Where the frame chunks' bodies are read from after a sparse load.
@@ -112,6 +121,14 @@ enum Mode {
     Checked,
     /// The checking pass, keeping the decoded frames.
     Keep,
+}
+
+/// What reading the records found, before the run's facts are taken from it.
+struct Parts {
+    pass: pass::Pass,
+    chunks: Vec<ChunkSpan>,
+    cached: Option<Vec<Vec<Frame>>>,
+    damage: Vec<Damage>,
 }
 
 /// Where the bytes of a file's data section come from, for its CRC.
@@ -179,36 +196,34 @@ impl Recording {
         path: &Path,
         mode: Mode,
     ) -> Result<Recording, RecordError> {
-        let (recs, tail) = scan::top_level_with(&data, &|end| match &source {
+        let prefix_crc = |end: usize| match &source {
             Source::Memory(crcs) => Ok(crcs.prefix(&data, end)),
             Source::File(f) => load::file_crc(f, end).map_err(io_error(path)),
-        })?;
+        };
         let sparse = matches!(source, Source::File(_));
-        let index = (mode == Mode::Indexed && tail == Tail::Finished)
-            .then(|| find_index(&recs))
-            .transpose()?
-            .flatten();
-        let (mut pass, chunks, cached) = match &index {
-            Some(map) => {
-                let (pass, chunks) = indexed::open(&recs, map)?;
-                (pass, chunks, None)
-            }
-            None if sparse => {
-                return Err(RecordError::Format("no frame index after all".into()));
-            }
-            None => {
-                let (pass, chunks, cached) = pass::check_all(&recs, mode == Mode::Keep)?;
-                if let Some(map) = pass.index.as_deref().filter(|_| tail == Tail::Finished) {
-                    let listed = index::decode(map)?;
-                    if !listed.iter().eq(chunks.iter().map(|c| &c.frames)) {
-                        return Err(RecordError::corrupt(
-                            "the frame index does not match the chunks of frames in the file",
-                        ));
-                    }
-                }
-                (pass, chunks, cached)
+        let (parts, tail, indexed) = match Self::strict(&data, &prefix_crc, sparse, mode) {
+            Ok(p) => p,
+            // A sparse load is only for clean files: the caller reads this one whole.
+            Err(e) if sparse => return Err(e),
+            Err(e @ RecordError::Io { .. }) => return Err(e),
+            Err(_) => {
+                // Keep what is intact: the tolerant walk and read, which report the rest.
+                let scanned = walk::scan(&data, &prefix_crc)?;
+                let tail = scanned.tail;
+                (
+                    self::salvage::read_all(scanned, mode == Mode::Keep)?,
+                    tail,
+                    false,
+                )
             }
         };
+        let Parts {
+            mut pass,
+            chunks,
+            cached,
+            damage,
+        } = parts;
+        let metadata = pass.metadata.clone();
         let (meta, schema_version) = match pass.scene.take() {
             Some(s) => s,
             None => messages::meta_from_metadata(pass.metadata.as_deref())?,
@@ -225,7 +240,7 @@ impl Recording {
             .filter(|(_, (t, _))| t == topic)
             .map(|(id, _)| *id)
             .collect();
-        if index.is_some() && pass.frames.count > 0 {
+        if indexed && pass.frames.count > 0 {
             // The frames were counted from the index, not message by message.
             let info = pass
                 .infos
@@ -247,7 +262,9 @@ impl Recording {
             channels: pass.infos,
             frames: pass.frames,
             bytes: data.len() as u64,
-            indexed: index.is_some(),
+            indexed,
+            damage,
+            metadata,
             data,
             file: match source {
                 Source::File(f) => Some(f),
@@ -257,6 +274,60 @@ impl Recording {
             cached,
             frame_channels,
         })
+    }
+
+    /// The strict read: every CRC must hold and every record decode; the first problem
+    /// is an error (the caller then reads tolerantly).
+    fn strict(
+        data: &[u8],
+        prefix_crc: &dyn Fn(usize) -> Result<u32, RecordError>,
+        sparse: bool,
+        mode: Mode,
+    ) -> Result<(Parts, Tail, bool), RecordError> {
+        let (recs, tail) = scan::top_level_with(data, prefix_crc)?;
+        let index = (mode == Mode::Indexed && tail == Tail::Finished)
+            .then(|| find_index(&recs))
+            .transpose()?
+            .flatten();
+        let (pass, chunks, cached) = match &index {
+            Some(map) => {
+                let (pass, chunks) = indexed::open(&recs, map)?;
+                (pass, chunks, None)
+            }
+            None if sparse => {
+                return Err(RecordError::Format("no frame index after all".into()));
+            }
+            None => {
+                let (pass, chunks, cached) = pass::check_all(&recs, mode == Mode::Keep)?;
+                if let Some(map) = pass.index.as_deref().filter(|_| tail == Tail::Finished) {
+                    let listed = index::decode(map)?;
+                    if !listed.iter().eq(chunks.iter().map(|c| &c.frames)) {
+                        return Err(RecordError::corrupt(
+                            "the frame index does not match the chunks of frames in the file",
+                        ));
+                    }
+                }
+                (pass, chunks, cached)
+            }
+        };
+        let parts = Parts {
+            pass,
+            chunks,
+            cached,
+            damage: Vec::new(),
+        };
+        Ok((parts, tail, index.is_some()))
+    }
+
+    /// Parts of the file that could not be read, or that were damaged (empty for a clean
+    /// file).
+    pub fn damage(&self) -> &[Damage] {
+        &self.damage
+    }
+
+    /// Did reading skip anything the writer wrote (frames, keyframes, ...)?
+    pub fn lost_anything(&self) -> bool {
+        self.damage.iter().any(|d| d.lost)
     }
 
     /// Did the writer finish the file (footer written)? False after a SIGKILL.

@@ -232,9 +232,23 @@ pub fn inflate_chunk(
                 RecordError::corrupt(format!("chunk at byte {offset} does not decompress: {e}"))
             })?;
         }
+        "lz4" => {
+            // The LZ4 frame format (what MCAP's lz4 means), bounded to the size it claims.
+            use std::io::Read;
+            out.reserve(size as usize);
+            lz4_flex::frame::FrameDecoder::new(data)
+                .take(size + 1)
+                .read_to_end(out)
+                .map_err(|e| {
+                    RecordError::corrupt(format!(
+                        "chunk at byte {offset} does not decompress (lz4): {e}"
+                    ))
+                })?;
+        }
         other => {
             return Err(RecordError::corrupt(format!(
-                "chunk at byte {offset} uses unsupported compression `{other}`"
+                "chunk at byte {offset} uses unsupported compression `{other}` (zstd, lz4 \
+                 or none are read)"
             )));
         }
     }

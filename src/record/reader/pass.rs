@@ -123,7 +123,76 @@ impl FrameSpan {
     }
 }
 
+/// What a chunk may change in a `Pass`, to undo it when the chunk turns out unreadable
+/// part-way (the tolerant read skips such a chunk whole).
+pub(super) struct Savepoint {
+    schemas: HashMap<u16, (String, String)>,
+    channels: HashMap<u16, (String, usize)>,
+    infos: Vec<u64>,
+    scene: Option<(RunMeta, u32)>,
+    metadata: Option<Vec<(String, String)>>,
+    index: Option<Vec<(String, String)>>,
+    keyframes: usize,
+    steers: usize,
+    end: Option<RecordedEnd>,
+    frames: FrameSpan,
+    order: u64,
+    keep: Option<usize>,
+}
+
 impl Pass {
+    /// A pass for the tolerant read (keeping decoded frames or not).
+    pub fn keeping(keep: bool) -> Self {
+        Pass {
+            keep: keep.then(Vec::new),
+            ..Pass::default()
+        }
+    }
+
+    /// The frames of the chunk just read (its offset still to be set), and the decoded
+    /// frames kept for the cache.
+    pub fn take_chunk(&mut self) -> (Option<FrameChunk>, Vec<Frame>) {
+        let kept = self.keep.as_mut().map(std::mem::take).unwrap_or_default();
+        (self.chunk.take(), kept)
+    }
+
+    /// Stop keeping decoded frames (they no longer fit the budget).
+    pub fn stop_keeping(&mut self) {
+        self.keep = None;
+    }
+
+    pub fn savepoint(&self) -> Savepoint {
+        Savepoint {
+            schemas: self.schemas.clone(),
+            channels: self.channels.clone(),
+            infos: self.infos.iter().map(|c| c.messages).collect(),
+            scene: self.scene.clone(),
+            metadata: self.metadata.clone(),
+            index: self.index.clone(),
+            keyframes: self.keyframes.len(),
+            steers: self.steers.len(),
+            end: self.end.clone(),
+            frames: self.frames,
+            order: self.order,
+            keep: self.keep.as_ref().map(Vec::len),
+        }
+    }
+
+    pub fn rollback(&mut self, s: Savepoint) {
+        self.infos.truncate(s.infos.len());
+        for (c, n) in self.infos.iter_mut().zip(s.infos) {
+            c.messages = n;
+        }
+        (self.schemas, self.channels) = (s.schemas, s.channels);
+        (self.scene, self.metadata, self.index, self.end) = (s.scene, s.metadata, s.index, s.end);
+        self.keyframes.truncate(s.keyframes);
+        self.steers.truncate(s.steers);
+        (self.frames, self.order, self.chunk) = (s.frames, s.order, None);
+        if let (Some(k), Some(n)) = (&mut self.keep, s.keep) {
+            k.truncate(n);
+        }
+    }
+
     /// A pass for the indexed open: frames are only allowed in the listed chunks.
     pub fn frames_listed() -> Self {
         Pass {
