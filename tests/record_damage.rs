@@ -1,5 +1,6 @@
 //! Files a crash leaves behind: killed mid-run (readable up to the last flush), a panic
-//! (finished as `aborted`), truncated or with a flipped byte (exit 2, never a panic).
+//! (finished as `aborted`), truncated or with a flipped byte (what is intact is read, the
+//! rest reported, never a panic), and what the reader commands say about them.
 
 #[path = "support/mock.rs"]
 mod mock;
@@ -118,71 +119,96 @@ fn no_panic(
 }
 
 #[test]
-fn every_single_byte_flip_is_an_error_never_a_panic() {
+fn every_single_byte_flip_is_noticed_never_a_panic() {
     let dir = tempfile::tempdir().unwrap();
     let path = dir.path().join("flip.mcap");
-    record(&path, "gas", 600, 1, 200);
-    let good = std::fs::read(&path).unwrap();
+    let good = record(&path, "gas", 600, 1, 200);
+    let bytes = std::fs::read(&path).unwrap();
     let mut seed = 7;
     for _ in 0..1500 {
-        let mut b = good.clone();
+        let mut b = bytes.clone();
         let at = lcg(&mut seed) as usize % b.len();
         b[at] ^= 1 << (lcg(&mut seed) % 8);
         // Through the frame index and with the checking pass.
         for read in [Recording::from_bytes, Recording::from_bytes_checked] {
-            let r = no_panic(b.clone(), read);
-            assert!(
-                r.is_err(),
-                "flip at byte {at} of {} went unnoticed",
-                good.len()
-            );
-            assert!(
-                !r.unwrap_err().contains("panicked"),
-                "flip at byte {at} panicked"
-            );
+            match no_panic(b.clone(), read) {
+                // What is intact is read, and the damage is reported, never passed over.
+                Ok(rec) => {
+                    assert!(
+                        !rec.damage().is_empty(),
+                        "flip at byte {at} of {} went unnoticed",
+                        bytes.len()
+                    );
+                    assert!(rec.frames.count <= good.frames.count, "flip at {at}");
+                }
+                Err(e) => assert!(!e.contains("panicked"), "flip at byte {at} panicked"),
+            }
         }
     }
 }
 
+/// Where each chunk of frames ends in `bytes` and how many frames it holds.
+fn chunk_ends(rec: &Recording, bytes: &[u8]) -> Vec<(usize, u64)> {
+    rec.frame_chunks()
+        .iter()
+        .map(|c| {
+            let o = c.offset as usize;
+            let len = u64::from_le_bytes(bytes[o + 1..o + 9].try_into().unwrap()) as usize;
+            (o + 9 + len, c.count)
+        })
+        .collect()
+}
+
 #[test]
-fn truncation_anywhere_inside_a_record_is_an_error() {
+fn a_cut_anywhere_reads_every_whole_chunk_before_it() {
     let dir = tempfile::tempdir().unwrap();
     let path = dir.path().join("cut.mcap");
-    record(&path, "chain", 3000, 1, 500);
-    let good = std::fs::read(&path).unwrap();
+    let good = record(&path, "chain", 30000, 1, 5000);
+    let bytes = std::fs::read(&path).unwrap();
+    let ends = chunk_ends(&good, &bytes);
+    assert!(ends.len() >= 3, "{ends:?}");
     let mut seed = 11;
     for _ in 0..300 {
-        let cut = 1 + lcg(&mut seed) as usize % (good.len() - 1);
-        let r = no_panic_open(good[..cut].to_vec());
-        // A cut exactly between two records before the data end reads as a killed run.
-        if let Ok(rec) = &r {
-            assert!(!rec.finished(), "cut at {cut} looks finished");
-            continue;
+        let cut = 1 + lcg(&mut seed) as usize % (bytes.len() - 1);
+        let whole: u64 = ends.iter().filter(|e| e.0 <= cut).map(|e| e.1).sum();
+        match no_panic_open(bytes[..cut].to_vec()) {
+            Ok(rec) => {
+                assert!(!rec.finished(), "cut at {cut} looks finished");
+                assert_eq!(rec.frames.count, whole, "cut at {cut}");
+                let read = rec.frames().map(Result::unwrap).count() as u64;
+                assert_eq!(read, whole, "cut at {cut}");
+            }
+            // Only before the scene is in the file.
+            Err(e) => assert!(whole == 0 && !e.contains("panicked"), "cut at {cut}: {e}"),
         }
-        assert!(!r.unwrap_err().contains("panicked"));
     }
 }
 
 #[test]
-fn every_reader_command_exits_2_on_ten_truncations() {
+fn every_reader_command_reads_what_is_left_of_a_truncated_file() {
     let dir = tempfile::tempdir().unwrap();
     let path = dir.path().join("whole.mcap");
-    record(&path, "chain", 4000, 1, 1000);
+    mock::gas_recording(&path);
     let good = std::fs::read(&path).unwrap();
     let mut seed = 3;
     let mut tried = 0;
     while tried < 10 {
         let cut = 8 + lcg(&mut seed) as usize % (good.len() - 8);
-        if Recording::from_bytes(good[..cut].to_vec(), &path).is_ok() {
-            continue; // a record boundary: a valid unfinished file, not a truncation
-        }
+        let last = match Recording::from_bytes(good[..cut].to_vec(), &path) {
+            Ok(rec) if rec.lost_anything() => grainline::replay::seek::last_step(&rec),
+            _ => continue, // a record boundary (a valid unfinished file), or before the scene
+        };
         tried += 1;
         let bad = dir.path().join(format!("cut-{cut}.mcap"));
         std::fs::write(&bad, &good[..cut]).unwrap();
-        for args in [
-            &["inspect", "--json"][..],
-            &["verify"],
-            &["replay", "--headless", "--json", "--at", "10"],
+        for (args, code) in [
+            (&["inspect", "--json"][..], 0),
+            (&["verify"], 1),
+            // Replay reaches any step up to the last one the file still holds.
+            (
+                &["replay", "--headless", "--json", "--at", "10"],
+                if last >= 10 { 0 } else { 2 },
+            ),
         ] {
             let out = Command::new(env!("CARGO_BIN_EXE_grainline"))
                 .args(args)
@@ -192,15 +218,79 @@ fn every_reader_command_exits_2_on_ten_truncations() {
             let err = String::from_utf8_lossy(&out.stderr);
             assert_eq!(
                 out.status.code(),
-                Some(2),
+                Some(code),
                 "{args:?} on a cut at {cut}: {err}"
             );
             assert!(
-                err.contains("recording") && !err.contains("panicked"),
+                err.contains("is damaged") && err.contains("byte "),
                 "{args:?}: {err}"
             );
+            assert!(!err.contains("panicked"), "{args:?}: {err}");
         }
     }
+}
+
+proptest::proptest! {
+    #![proptest_config(proptest::prelude::ProptestConfig {
+        cases: 64,
+        failure_persistence: None,
+        ..proptest::prelude::ProptestConfig::default()
+    })]
+
+    /// Random flips, cuts and insertions: the reader never panics, and what it reads is
+    /// a part of the original (never more frames, never a frame that was not there).
+    #[test]
+    fn the_reader_survives_mutated_files(
+        edits in proptest::collection::vec((0u8..3, proptest::prelude::any::<u32>(), proptest::prelude::any::<u8>()), 1..6)
+    ) {
+        let (bytes, frames) = small_recording();
+        let mut b = bytes.clone();
+        for (kind, at, v) in edits {
+            let at = at as usize % b.len();
+            match kind {
+                0 => b[at] ^= v | 1,
+                1 => b.truncate(at.max(1)),
+                _ => b.insert(at, v),
+            }
+        }
+        for read in [Recording::from_bytes, Recording::from_bytes_checked] {
+            if let Ok(rec) = no_panic(b.clone(), read) {
+                proptest::prop_assert!(rec.frames.count <= frames.len() as u64);
+                let read = std::panic::catch_unwind(|| {
+                    rec.frames().filter_map(Result::ok).collect::<Vec<_>>()
+                });
+                proptest::prop_assert!(read.is_ok(), "streaming frames panicked");
+                for f in read.unwrap() {
+                    proptest::prop_assert_eq!(Some(&f), frames.get((f.index() as usize).wrapping_sub(1)));
+                }
+            }
+        }
+    }
+}
+
+/// A small recording (a few chunks) and its frames, made once.
+fn small_recording() -> (Vec<u8>, Vec<grainline::run::Frame>) {
+    static ONCE: std::sync::OnceLock<(Vec<u8>, Vec<grainline::run::Frame>)> =
+        std::sync::OnceLock::new();
+    ONCE.get_or_init(|| {
+        let dir = tempfile::tempdir().unwrap();
+        let path = dir.path().join("small.mcap");
+        let rec = record(&path, "chain", 12000, 1, 4000);
+        let frames = rec.frames().map(Result::unwrap).collect();
+        (std::fs::read(&path).unwrap(), frames)
+    })
+    .clone()
+}
+
+#[test]
+fn inspect_says_in_words_why_a_file_is_unfinished() {
+    let dir = tempfile::tempdir().unwrap();
+    let path = dir.path().join("killed.mcap");
+    killed_run(&path, 3000, 1500);
+    let out = mock::grainline_ok(["inspect", path.to_str().unwrap()]);
+    let s = String::from_utf8_lossy(&out.stdout);
+    assert!(!s.contains("UNFINISHED") && !s.contains("Cut)"), "{s}");
+    assert!(s.contains("unfinished: the file stops"), "{s}");
 }
 
 #[test]

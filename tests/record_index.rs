@@ -1,7 +1,7 @@
 //! The frame index of a finished recording: opening through it learns what the checking
 //! pass learns; files without one (killed runs, older files) get the checking pass; damage
-//! in a frame chunk it let through unread, or an index that lies, is an error (exit 2) once
-//! the chunk is read, never a mismatch or a panic.
+//! in a frame chunk it let through unread, or an index that lies, is an error once the chunk
+//! is streamed, never a mismatch or a panic, and the commands then read the file tolerantly.
 
 #[path = "support/mock.rs"]
 mod mock;
@@ -91,7 +91,7 @@ fn files_without_an_index_get_the_checking_pass() {
 }
 
 #[test]
-fn a_damaged_frame_chunk_is_an_error_when_verify_reaches_it() {
+fn a_damaged_frame_chunk_is_found_when_verify_reaches_it() {
     let dir = tempfile::tempdir().unwrap();
     let path = dir.path().join("gas.mcap");
     gas_recording(&path);
@@ -121,14 +121,23 @@ fn a_damaged_frame_chunk_is_an_error_when_verify_reaches_it() {
             .contains(&format!("chunk at byte {}", victim.offset)),
         "{err}"
     );
-    for args in [&["verify"][..], &["verify", "--straight"], &["inspect"]] {
+    // The commands read the file again tolerantly and skip the chunk, naming its frames.
+    for (args, code) in [
+        (&["verify"][..], 1),
+        (&["verify", "--straight"], 1),
+        (&["inspect"], 0),
+    ] {
         let out = grainline(args, &bad);
         let stderr = String::from_utf8_lossy(&out.stderr);
-        assert_eq!(out.status.code(), Some(2), "{args:?}: {stderr}");
+        assert_eq!(out.status.code(), Some(code), "{args:?}: {stderr}");
         assert!(
-            stderr.contains("damaged recording") && stderr.contains("chunk at byte"),
+            stderr.contains("is damaged") && stderr.contains(&format!("byte {}", victim.offset)),
             "{args:?}: {stderr}"
         );
+        if code == 1 {
+            let range = format!("steps {}..={}", victim.first, victim.last);
+            assert!(stderr.contains(&range), "{args:?}: {stderr}");
+        }
     }
 }
 
@@ -156,12 +165,21 @@ fn an_index_that_disagrees_with_its_chunk_is_an_error() {
     let rec = Recording::open(&bad).unwrap();
     let err = rec.frames().find_map(Result::err).expect("an error");
     assert!(err.to_string().contains("indexed with"), "{err}");
-    let err = Recording::open_checked(&bad).unwrap_err();
-    assert!(err.to_string().contains("frame index"), "{err}");
+    // Read whole, the lying index is not used (and said so); nothing is lost.
+    let rec = Recording::open_checked(&bad).unwrap();
+    assert!(!rec.lost_anything(), "{:?}", rec.damage());
+    assert!(
+        rec.damage()
+            .iter()
+            .any(|d| d.what.contains("grainline.index")),
+        "{:?}",
+        rec.damage()
+    );
+    assert_eq!(rec.frames().filter(Result::is_err).count(), 0);
 }
 
 #[test]
-fn a_damaged_frame_chunk_fails_the_data_crc_when_opening_from_disk() {
+fn a_damaged_frame_chunk_fails_the_data_crc_and_is_skipped() {
     let dir = tempfile::tempdir().unwrap();
     let path = dir.path().join("gas.mcap");
     gas_recording(&path);
@@ -171,10 +189,18 @@ fn a_damaged_frame_chunk_fails_the_data_crc_when_opening_from_disk() {
     bytes[victim.offset as usize + 300] ^= 0x04;
     let bad = dir.path().join("bad.mcap");
     std::fs::write(&bad, &bytes).unwrap();
-    let err = Recording::open(&bad).unwrap_err();
-    assert!(err.to_string().contains("crc mismatch"), "{err}");
+    // The data CRC fails, so the file is read tolerantly: the chunk is found and skipped.
+    let rec = Recording::open(&bad).unwrap();
+    assert!(!rec.indexed);
+    let lost: Vec<u64> = rec
+        .damage()
+        .iter()
+        .filter(|d| d.lost)
+        .map(|d| d.offset)
+        .collect();
+    assert_eq!(lost, [victim.offset]);
     let out = grainline(&["verify"], &bad);
     let stderr = String::from_utf8_lossy(&out.stderr);
-    assert_eq!(out.status.code(), Some(2), "{stderr}");
+    assert_eq!(out.status.code(), Some(1), "{stderr}");
     assert!(stderr.contains("damaged"), "{stderr}");
 }

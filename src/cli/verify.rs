@@ -2,7 +2,7 @@
 
 use super::{CliResult, Failure};
 use crate::record::Recording;
-use crate::replay::{self, VerifyOptions};
+use crate::replay::{self, ReplayError, VerifyOptions};
 use std::path::PathBuf;
 
 #[derive(Debug, clap::Args)]
@@ -21,18 +21,27 @@ pub struct VerifyArgs {
 }
 
 pub fn main(args: &VerifyArgs) -> CliResult {
-    let rec = Recording::open(&args.file).map_err(|e| Failure::Input(e.into()))?;
-    super::inspect::warn_damage(&rec);
+    let mut rec = Recording::open(&args.file).map_err(|e| Failure::Input(e.into()))?;
     let opts = VerifyOptions {
         straight: args.straight,
         jobs: args.jobs.filter(|n| *n > 0),
     };
-    let report = replay::verify(&rec, &opts).map_err(|e| Failure::Input(e.into()))?;
-    let unchecked = unchecked(&rec, report.last_step);
+    let report = match replay::verify(&rec, &opts) {
+        Err(ReplayError::Record(_)) if rec.indexed => {
+            // A chunk the frame index let through unread is damaged (a file without a
+            // data-section CRC): read the file tolerantly, which skips it, and check again.
+            rec = Recording::open_checked(&args.file).map_err(|e| Failure::Input(e.into()))?;
+            replay::verify(&rec, &opts)
+        }
+        r => r,
+    }
+    .map_err(|e| Failure::Input(e.into()))?;
+    super::inspect::warn_damage(&rec);
+    let unchecked = unchecked(&rec);
     let steps_per_s = report.steps_simulated as f64 / report.wall_s.max(1e-9);
     if args.json {
         let mut v = serde_json::to_value(&report).expect("report serialises");
-        v["ok"] = (report.mismatch.is_none() && unchecked.is_empty()).into();
+        v["ok"] = (report.mismatch.is_none() && !rec.lost_anything()).into();
         v["damage"] = serde_json::to_value(rec.damage()).expect("damage serialises");
         v["unchecked"] = serde_json::to_value(&unchecked).expect("ranges serialise");
         v["steps_per_s"] = steps_per_s.into();
@@ -74,28 +83,34 @@ pub fn main(args: &VerifyArgs) -> CliResult {
     }
 }
 
-/// The step ranges a damaged file could not give frames for, merged.
-fn unchecked(rec: &Recording, last_step: u64) -> Vec<(u64, u64)> {
-    let mut r: Vec<(u64, u64)> = rec
+/// The step ranges a damaged file could not give frames for, merged (`None`: to the end).
+fn unchecked(rec: &Recording) -> Vec<(u64, Option<u64>)> {
+    let mut r: Vec<(u64, Option<u64>)> = rec
         .damage()
         .iter()
-        .filter_map(|d| d.frames.map(|h| h.range(last_step)))
+        .filter_map(|d| d.frames.map(|h| h.range()))
         .collect();
     r.sort_unstable();
-    let mut out: Vec<(u64, u64)> = Vec::with_capacity(r.len());
+    let mut out: Vec<(u64, Option<u64>)> = Vec::with_capacity(r.len());
     for (a, b) in r {
-        match out.last_mut() {
-            Some(l) if a <= l.1.saturating_add(1) => l.1 = l.1.max(b),
-            _ => out.push((a, b)),
+        if let Some(last) = out.last_mut()
+            && last.1.is_none_or(|l| a <= l.saturating_add(1))
+        {
+            last.1 = last.1.zip(b).map(|(l, b)| l.max(b));
+            continue;
         }
+        out.push((a, b));
     }
     out
 }
 
-fn describe_unchecked(rec: &Recording, ranges: &[(u64, u64)]) -> String {
+fn describe_unchecked(rec: &Recording, ranges: &[(u64, Option<u64>)]) -> String {
     let mut parts: Vec<String> = ranges
         .iter()
-        .map(|(a, b)| format!("steps {a}..={b}"))
+        .map(|(a, b)| match b {
+            Some(b) => format!("steps {a}..={b}"),
+            None => format!("the steps from {a} on"),
+        })
         .collect();
     let other = rec
         .damage()

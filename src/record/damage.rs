@@ -82,8 +82,8 @@ impl Held {
         }
     }
 
-    /// The steps it covers, `last_step` standing in for an open end.
-    pub fn range(&self, last_step: u64) -> (u64, u64) {
-        (self.first, self.last.unwrap_or(last_step.max(self.first)))
+    /// The steps it covers (`None`: to the end of the run).
+    pub fn range(&self) -> (u64, Option<u64>) {
+        (self.first, self.last)
     }
 }

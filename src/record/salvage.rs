@@ -155,7 +155,7 @@ pub fn scan<'a>(
                     s.damage.push(Damage::lost(
                         pos,
                         next - pos,
-                        format!("unreadable bytes (a damaged record, opcode 0x{op:02x})"),
+                        format!("unreadable bytes ({} that does not parse)", op_name(op)),
                     ));
                     pos = next;
                     continue;
@@ -163,8 +163,8 @@ pub fn scan<'a>(
                 None => {
                     let what = match claims {
                         Some(n) if n > (left - 9) as u64 => format!(
-                            "the file is cut inside a record (opcode 0x{op:02x}, {} of its {n} \
-                             bytes are there)",
+                            "the file is cut inside {} ({} of its {n} bytes are there)",
+                            op_name(op),
                             left - 9
                         ),
                         Some(_) => "unreadable bytes up to the end of the file".to_string(),
@@ -203,6 +203,8 @@ pub fn scan<'a>(
                 }
                 let tail = &file[next..];
                 if tail.len() < 8 || &tail[..8] != MAGIC {
+                    // Cut (or damaged) in its last bytes: not a file the writer finished.
+                    s.tail = Tail::Cut;
                     s.damage.push(Damage::note(
                         next,
                         tail.len(),
@@ -245,4 +247,16 @@ fn summary_damaged<'a>(file: &[u8], pos: usize, mut s: Scanned<'a>) -> Scanned<'
     ));
     s.tail = if finished { Tail::Finished } else { Tail::Cut };
     s
+}
+
+/// A record kind in words.
+fn op_name(op: u8) -> String {
+    match op {
+        OP_CHUNK => "a chunk".into(),
+        OP_METADATA => "a metadata record".into(),
+        OP_MESSAGE => "a message".into(),
+        OP_SCHEMA | OP_CHANNEL => "a schema or channel record".into(),
+        OP_DATA_END => "the data end record".into(),
+        _ => format!("a record (opcode 0x{op:02x})"),
+    }
 }

@@ -236,7 +236,39 @@ pub fn record(path: &Path, kind: &str, steps: u64, every: u64, keyframe_every: u
         SinkRole::Recording,
     );
     c.run(None, None);
-    Recording::open(path).expect("recording opens")
+    let rec = Recording::open(path).expect("recording opens");
+    independent_read(&rec);
+    rec
+}
+
+/// Read the file of `rec` with the `mcap` crate (an independent reader: its own parser, its
+/// own CRC checks) and insist it finds the same messages on every channel, and the same
+/// frames, as ours.
+pub fn independent_read(rec: &Recording) {
+    use grainline::record::schema;
+    let data = std::fs::read(&rec.path).unwrap();
+    let mut counts = std::collections::BTreeMap::<String, u64>::new();
+    let mut frames = Vec::new();
+    for m in mcap::MessageStream::new(&data).expect("the mcap crate reads the file") {
+        let m = m.expect("the mcap crate reads every message");
+        let topic = m.channel.topic.clone();
+        if topic == "/chain/step" || topic == "/gas/event" {
+            frames.push(schema::decode_frame(&rec.meta.kind, &m.data).unwrap());
+        }
+        *counts.entry(topic).or_default() += 1;
+    }
+    let ours: std::collections::BTreeMap<String, u64> = rec
+        .channels
+        .iter()
+        .filter(|c| c.messages > 0)
+        .map(|c| (c.topic.clone(), c.messages))
+        .collect();
+    assert_eq!(counts, ours, "messages per channel: the mcap crate vs ours");
+    let read: Vec<Frame> = rec.frames().map(Result::unwrap).collect();
+    assert!(
+        read == frames,
+        "the frames the mcap crate reads differ from ours"
+    );
 }
 
 /// Copy a finished recording message by message (read with the `mcap` crate, not ours),
@@ -287,4 +319,25 @@ pub fn grainline_ok<S: AsRef<std::ffi::OsStr>>(
         String::from_utf8_lossy(&out.stderr)
     );
     out
+}
+
+/// A real gas recording of several chunks of frames, made by the binary.
+pub fn gas_recording(path: &Path) {
+    let p = path.to_str().unwrap();
+    grainline_ok([
+        "run",
+        "gas-m-3-6",
+        "--headless",
+        "--json",
+        "--set",
+        "gas.grains=50",
+        "--set",
+        "gas.length=50",
+        "--set",
+        "run.collisions=40000",
+        "--set",
+        "record.keyframe_every=15000",
+        "--record",
+        p,
+    ]);
 }
