@@ -32,6 +32,7 @@ pub fn main(args: &ReplayArgs) -> CliResult {
         return super::tui::replay(Box::new(source), &super::tui::TuiOptions::default());
     }
     let rec = Recording::open(&args.file).map_err(|e| Failure::Input(e.into()))?;
+    super::inspect::warn_damage(&rec);
     let input = |e: ReplayError| Failure::Input(e.into());
     let last = replay::seek::last_step(&rec);
     let step = match args
