@@ -41,6 +41,16 @@ fn golden_chain_recording_verifies() {
     golden("chain-small.mcap", "chain", 3000);
 }
 
+/// A recording of schema 1 (chain time summed step by step, stop at t ≥ t_end: the
+/// committed file from before schema 2) still verifies: replay uses that clock for it.
+#[test]
+fn golden_chain_recording_of_schema_1_still_verifies() {
+    let path = Path::new(env!("CARGO_MANIFEST_DIR")).join("tests/golden/chain-small-v1.mcap");
+    let rec = Recording::open(&path).unwrap();
+    assert_eq!(rec.schema_version, 1);
+    golden("chain-small-v1.mcap", "chain", 3000);
+}
+
 #[test]
 fn golden_gas_recording_verifies() {
     golden("gas-small.mcap", "gas", 2000);

@@ -84,7 +84,8 @@ fn the_indexed_open_learns_what_the_checking_pass_learns() {
 #[test]
 fn files_without_an_index_get_the_checking_pass() {
     let golden = Path::new(env!("CARGO_MANIFEST_DIR")).join("tests/golden");
-    for name in ["chain-small.mcap", "gas-small.mcap"] {
+    // Written before the frame-chunk index existed (chain-small.mcap is newer: indexed).
+    for name in ["chain-small-v1.mcap", "gas-small.mcap"] {
         let rec = Recording::open(&golden.join(name)).unwrap();
         assert!(rec.finished() && !rec.indexed, "{name}");
     }

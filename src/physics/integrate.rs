@@ -27,6 +27,10 @@ pub trait Contacts: Send + Sync + 'static {
     fn energy(&self, u: &[f64], j0: usize) -> f64;
     /// Potential of the end (wall) contact.
     fn end_energy(&self, u_last: f64) -> f64;
+    /// Potential of contact `j` at relative displacement `r = u_j − u_{j+1}`: the term
+    /// [`Contacts::energy`] sums for it, bit for bit (so a caller can sum it in the same
+    /// order inside another loop and get the same total).
+    fn potential(&self, j: usize, r: f64) -> f64;
     /// True when an open contact exerts exactly zero force (no preload): grains that lost
     /// every contact then fly freely, which the active-region logic exploits.
     fn free_when_open(&self) -> bool;

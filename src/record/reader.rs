@@ -272,7 +272,14 @@ impl Recording {
             &self.meta.scene_name,
             &[],
         )
-        .map(|l| l.scene)
+        .map(|l| {
+            let mut scene = l.scene;
+            // Schema 1 chains summed their time steps (see `SCHEMA_VERSION`): replay them so.
+            if let crate::scene::System::Chain(c) = &mut scene.system {
+                c.integrator.summed_time = self.schema_version < 2;
+            }
+            scene
+        })
         .map_err(|e| RecordError::Format(format!("the recorded scene does not load: {e}")))
     }
 

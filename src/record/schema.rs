@@ -5,8 +5,10 @@ use super::RecordError;
 use super::proto::{Dec, Enc, Expect, FIXED64_FIELD, MAX_VARINT_FIELD, Put};
 use crate::run::{ChainFrame, Frame, GasEventKind, GasFrame, Steer};
 
-/// Bumped when a message layout changes incompatibly.
-pub const SCHEMA_VERSION: u32 = 1;
+/// Bumped when a message layout or the meaning of the recorded numbers changes. 2: a chain's
+/// fixed-step time is n·dt and its run stops at round(t_end/dt) steps (schema 1 summed the
+/// steps and stopped at t ≥ t_end; `Recording::scene` replays those files that way).
+pub const SCHEMA_VERSION: u32 = 2;
 pub const PACKAGE: &str = "grainline";
 
 /// The most bytes a `ChainStep` message takes.

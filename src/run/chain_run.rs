@@ -15,6 +15,8 @@ pub struct ChainRun {
     t_end: f64,
     digest: u64,
     bca: Bca,
+    /// The BCA speed over the fit window, computed once (live views ask for it 30×/s).
+    bca_window: Option<f64>,
     keyframe_len: Cell<usize>,
 }
 
@@ -68,12 +70,19 @@ impl ChainRun {
     pub fn new(scene: &Scene, setup: &ChainSetup) -> Self {
         let sim = ChainSim::new(&setup.chain, &setup.integrator, &setup.observe);
         let digest = sim.digest();
+        ChainRun::with(scene, setup, sim, digest)
+    }
+
+    fn with(scene: &Scene, setup: &ChainSetup, sim: ChainSim, digest: u64) -> Self {
+        let bca = Bca::of(setup);
+        let (lo, hi) = setup.observe.fit_window(setup.chain.grains);
         ChainRun {
             sim,
             setup: setup.clone(),
             t_end: scene.run.t_end.unwrap_or(f64::INFINITY),
             digest,
-            bca: Bca::of(setup),
+            bca_window: bca.speed(lo, hi),
+            bca,
             keyframe_len: Cell::new(0),
         }
     }
@@ -88,20 +97,12 @@ impl ChainRun {
             ));
         }
         let sim = ChainSim::from_state(&setup.chain, &setup.integrator, &setup.observe, &k.state);
-        Ok(ChainRun {
-            sim,
-            setup: setup.clone(),
-            t_end: scene.run.t_end.unwrap_or(f64::INFINITY),
-            digest: k.digest,
-            bca: Bca::of(setup),
-            keyframe_len: Cell::new(0),
-        })
+        Ok(ChainRun::with(scene, setup, sim, k.digest))
     }
 
     /// BCA speed over the simulation's fit window.
     pub fn bca_speed(&self) -> Option<f64> {
-        let (lo, hi) = self.setup.observe.fit_window(self.setup.chain.grains);
-        self.bca.speed(lo, hi)
+        self.bca_window
     }
 }
 
@@ -138,14 +139,41 @@ impl Simulation for ChainRun {
             digest: self.digest,
         })
     }
+    /// The engine's own loop, no frames (so no energy pass per step): the frame digest
+    /// chain is not extended (nothing records or shows frames on this path); the state is
+    /// the one `step` would reach, pulse tracking included.
+    fn advance(&mut self, max: u64) -> u64 {
+        let mut k = 0;
+        while k < max && !self.finished() {
+            match self.sim.steps_left(self.t_end) {
+                Some(left) if !self.sim.in_impact() => {
+                    let taken = self.sim.advance_steps(left.min(max - k));
+                    k += taken;
+                    if taken == 0 {
+                        break; // time stopped advancing: the guard reports it
+                    }
+                }
+                _ => {
+                    self.sim.step();
+                    k += 1;
+                }
+            }
+        }
+        k
+    }
     fn index(&self) -> u64 {
         self.sim.steps()
     }
     fn time(&self) -> f64 {
         self.sim.time()
     }
+    /// Fixed-step methods: after exactly round(t_end/dt) steps (at t = n·dt); DOP853 (and
+    /// recordings of schema 1, see `IntegratorParams::summed_time`) at t ≥ t_end.
     fn finished(&self) -> bool {
-        self.sim.time() >= self.t_end * (1.0 - 1e-12)
+        match self.sim.steps_left(self.t_end) {
+            Some(left) => left == 0,
+            None => self.sim.time() >= self.t_end * (1.0 - 1e-12),
+        }
     }
     fn guard(&self) -> Result<(), Unstable> {
         self.sim.guard().map_err(|e| Unstable(e.to_string()))
@@ -168,11 +196,11 @@ impl Simulation for ChainRun {
         }
     }
     fn live(&self) -> Live {
+        // O(active grains) for the energy, O(1) for the rest: nothing walks the history.
         let e = self.sim.energy();
         let e0 = self.sim.initial_energy();
-        let s = self.sim.summary();
         let bca = self.bca_speed().unwrap_or(f64::NAN);
-        let c = s.pulse_speed.unwrap_or(f64::NAN);
+        let c = self.sim.pulse_speed().unwrap_or(f64::NAN);
         vec![
             ("pulse_grain", self.sim.pulse_grain() as f64),
             ("max_velocity", self.sim.max_velocity()),

@@ -125,8 +125,10 @@ impl Controller {
             .min();
         let mut last_snap = Instant::now() - snap_every.unwrap_or_default();
         let mut speed = (0.0, Instant::now(), self.sim.index());
-        // Nobody takes frames (no sink, no view): let the engine run its own loop.
-        let frameless = self.slots.is_empty() && status.is_none() && commands.is_none();
+        // Nobody takes frames (no sink, no view that steers): let the engine run its own
+        // loop. A status reader alone (headless progress lines) needs no frames: the status
+        // is published between batches, from the state.
+        let frameless = self.slots.is_empty() && commands.is_none();
         let mut pending: Vec<Frame> = Vec::with_capacity(FRAME_BATCH);
         let mut reason = None;
         while reason.is_none() {

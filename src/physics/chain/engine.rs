@@ -61,6 +61,9 @@ pub(crate) trait Core: Send {
     fn is_zero(&self, k: usize) -> bool;
     /// (kinetic + contact potentials of the span, finiteness probe: NaN/inf if any value is).
     fn energy(&self, span: Span, dt: f64) -> (f64, f64);
+    /// The same energy computed the plain way (kinetic terms, then `Contacts::energy`): the
+    /// reference the one-pass `energy` is tested against, bit for bit.
+    fn energy_reference(&self, span: Span, dt: f64) -> f64;
     /// If grain k is in exact free flight for this method (no higher derivatives or stored
     /// acceleration), the "rate" that `free_advance` moves it by each step (∝ velocity).
     fn free_rate(&self, k: usize) -> Option<f64>;
@@ -239,18 +242,48 @@ impl<C: Contacts> Core for Engine<C> {
             | MethodState::Rk4 { x, v, .. }
             | MethodState::Dop { x, v, .. } => (x, v),
         };
-        let mut ke = 0.0;
-        let mut probe = 0.0;
-        for k in lo..hi {
-            let vk = v[k] * inv;
+        // One pass with three independent running sums (kinetic, potential, probe), each
+        // in grain order: the same additions in the same order as summing the kinetic terms,
+        // then `Contacts::energy` (whose `sum` starts at −0.0), so the same bits, but the
+        // three dependency chains overlap instead of following one another (this pass was
+        // half of a recorded N = 1000 run).
+        let (u, v) = (&u[lo..hi], &v[lo..hi]);
+        let (mut ke, mut probe, mut pe) = (0.0, 0.0, -0.0);
+        let c = &self.c;
+        for i in 0..u.len() - 1 {
+            let vk = v[i] * inv;
             ke += 0.5 * vk * vk;
-            probe += u[k] * 0.0;
+            probe += u[i] * 0.0;
+            pe += c.potential(lo + i, u[i] - u[i + 1]);
         }
-        let mut pe = self.c.energy(&u[lo..hi], lo);
+        let (ul, vl) = (u[u.len() - 1], v[v.len() - 1] * inv);
+        ke += 0.5 * vl * vl;
+        probe += ul * 0.0;
         if hi == span.n {
-            pe += self.c.end_energy(u[hi - 1]);
+            pe += c.end_energy(ul);
         }
         (ke + pe, probe * ke)
+    }
+    fn energy_reference(&self, span: Span, dt: f64) -> f64 {
+        let (lo, hi) = (span.lo, span.hi);
+        if hi <= lo {
+            return 0.0;
+        }
+        let inv = match self.m {
+            MethodState::Gear { .. } => 1.0 / dt,
+            _ => 1.0,
+        };
+        let mut ke = 0.0;
+        for k in lo..hi {
+            let vk = self.velocity(k, 1.0) * inv;
+            ke += 0.5 * vk * vk;
+        }
+        let u: Vec<f64> = (lo..hi).map(|k| self.position(k)).collect();
+        let mut pe = self.c.energy(&u, lo);
+        if hi == span.n {
+            pe += self.c.end_energy(u[u.len() - 1]);
+        }
+        ke + pe
     }
     fn free_rate(&self, k: usize) -> Option<f64> {
         match &self.m {

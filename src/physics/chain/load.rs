@@ -119,8 +119,15 @@ impl<L: Law> Contacts for Vacuum<L> {
             0.0
         }
     }
-    fn energy(&self, u: &[f64], _j0: usize) -> f64 {
-        u.windows(2).map(|w| self.law.potential(w[0] - w[1])).sum()
+    fn energy(&self, u: &[f64], j0: usize) -> f64 {
+        u.windows(2)
+            .enumerate()
+            .map(|(i, w)| self.potential(j0 + i, w[0] - w[1]))
+            .sum()
+    }
+    #[inline(always)]
+    fn potential(&self, _j: usize, r: f64) -> f64 {
+        self.law.potential(r)
     }
     fn end_energy(&self, u_last: f64) -> f64 {
         if self.wall {
@@ -156,9 +163,15 @@ impl<L: Law> Contacts for Uniform<L> {
             0.0
         }
     }
-    fn energy(&self, u: &[f64], _j0: usize) -> f64 {
-        let w = |r: f64| self.law.potential(self.delta + r) - self.vd - self.fd * r;
-        u.windows(2).map(|p| w(p[0] - p[1])).sum()
+    fn energy(&self, u: &[f64], j0: usize) -> f64 {
+        u.windows(2)
+            .enumerate()
+            .map(|(i, p)| self.potential(j0 + i, p[0] - p[1]))
+            .sum()
+    }
+    #[inline(always)]
+    fn potential(&self, _j: usize, r: f64) -> f64 {
+        self.law.potential(self.delta + r) - self.vd - self.fd * r
     }
     fn end_energy(&self, u_last: f64) -> f64 {
         if self.wall {
@@ -196,11 +209,12 @@ impl<L: Law> Contacts for Profile<L> {
     fn energy(&self, u: &[f64], j0: usize) -> f64 {
         u.windows(2)
             .enumerate()
-            .map(|(i, p)| {
-                let (j, r) = (j0 + i, p[0] - p[1]);
-                self.law.potential(self.delta[j] + r) - self.vd[j] - self.fd[j] * r
-            })
+            .map(|(i, p)| self.potential(j0 + i, p[0] - p[1]))
             .sum()
+    }
+    #[inline(always)]
+    fn potential(&self, j: usize, r: f64) -> f64 {
+        self.law.potential(self.delta[j] + r) - self.vd[j] - self.fd[j] * r
     }
     fn end_energy(&self, u_last: f64) -> f64 {
         match self.wall {

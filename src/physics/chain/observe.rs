@@ -74,7 +74,7 @@ impl Peak {
 const AHEAD: usize = 2;
 const BEHIND: usize = 1;
 
-#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+#[derive(Clone, Debug, Serialize, Deserialize)]
 pub(crate) struct Tracker {
     pub pulse: usize,
     #[serde(with = "bits::one")]
@@ -87,6 +87,29 @@ pub(crate) struct Tracker {
     pub arrival: Vec<f64>,
     pub next_snapshot: usize,
     pub snapshots: Vec<Snapshot>,
+    /// The pulse-speed fit over the settled arrivals inside `window`, updated as each one
+    /// settles (not part of the state: rebuilt from `arrival` on restore, in the same order).
+    #[serde(skip)]
+    pub fit: LineFit,
+    /// Grains [first, last) the pulse-speed fit uses (`ChainObserve::fit_window`).
+    #[serde(skip)]
+    pub window: (usize, usize),
+}
+
+/// Equal states: the serialised fields (the fit is derived from them).
+impl PartialEq for Tracker {
+    fn eq(&self, o: &Tracker) -> bool {
+        let bits = |a: &[f64], b: &[f64]| {
+            a.len() == b.len() && a.iter().zip(b).all(|(x, y)| x.to_bits() == y.to_bits())
+        };
+        self.pulse == o.pulse
+            && self.vmax.to_bits() == o.vmax.to_bits()
+            && self.front == o.front
+            && self.open == o.open
+            && bits(&self.arrival, &o.arrival)
+            && self.next_snapshot == o.next_snapshot
+            && self.snapshots == o.snapshots
+    }
 }
 
 #[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
@@ -98,7 +121,7 @@ pub(crate) struct Snapshot {
 }
 
 impl Tracker {
-    pub fn new(n: usize) -> Tracker {
+    pub fn new(n: usize, window: (usize, usize)) -> Tracker {
         Tracker {
             pulse: 0,
             vmax: 1.0,
@@ -107,7 +130,42 @@ impl Tracker {
             arrival: vec![f64::NAN; n],
             next_snapshot: 0,
             snapshots: vec![],
+            fit: LineFit::default(),
+            window,
         }
+    }
+
+    /// After a restore: the fit of the settled arrivals, added in grain order as `update`
+    /// adds them (grains settle in increasing order), so the same bits as the original run.
+    pub fn rebuild_fit(&mut self, window: (usize, usize)) {
+        self.window = window;
+        self.fit = LineFit::default();
+        let (first, last) = window;
+        for k in first..last.min(self.arrival.len()) {
+            let t = self.arrival[k];
+            if !t.is_nan() {
+                self.fit.add(t, k as f64);
+            }
+        }
+    }
+
+    /// The least-squares pulse speed over the window: the settled arrivals' running fit plus
+    /// the few peaks still followed whose maximum has passed (the points `arrivals` gives,
+    /// in the same grain order). O(1): never walks the history. Also returns the points.
+    pub fn pulse_fit(&self) -> (Option<f64>, usize, usize) {
+        let (first, last) = self.window;
+        let mut fit = self.fit;
+        let mut visited = 0;
+        for pk in &self.open {
+            visited += 1;
+            if (first..last).contains(&pk.grain)
+                && self.arrival[pk.grain].is_nan()
+                && let Some(t) = pk.arrival()
+            {
+                fit.add(t, pk.grain as f64);
+            }
+        }
+        (fit.slope(), fit.n as usize, visited)
     }
 
     /// After a step: follow the pulse within `0..hi` and sample the peaks near the front.
@@ -136,7 +194,11 @@ impl Tracker {
                 .is_some_and(|pk| pk.grain + BEHIND < self.front)
             {
                 let pk = self.open.remove(0);
-                self.arrival[pk.grain] = pk.arrival().unwrap_or(f64::NAN);
+                let t = pk.arrival().unwrap_or(f64::NAN);
+                self.arrival[pk.grain] = t;
+                if !t.is_nan() && (self.window.0..self.window.1).contains(&pk.grain) {
+                    self.fit.add(t, pk.grain as f64);
+                }
             }
             let mut g = self.open.last().map_or(0, |pk| pk.grain + 1);
             while g <= (self.front + AHEAD).min(n - 1) {
@@ -162,6 +224,37 @@ impl Tracker {
             }
         }
         a
+    }
+}
+
+/// A least-squares line k(t) fitted one point at a time (Welford's updates of the means and
+/// of the centred sums: no cancellation of large raw sums, so it agrees with the two-pass
+/// fit of [`speed_fit`] to rounding, ~1e-15 relative, however many points and however late).
+#[derive(Clone, Copy, Debug, Default, PartialEq)]
+pub struct LineFit {
+    pub n: u64,
+    mean_t: f64,
+    mean_k: f64,
+    /// Σ (t − t̄)² and Σ (t − t̄)(k − k̄).
+    stt: f64,
+    stk: f64,
+}
+
+impl LineFit {
+    #[inline]
+    pub fn add(&mut self, t: f64, k: f64) {
+        self.n += 1;
+        let m = self.n as f64;
+        let dt = t - self.mean_t;
+        let dk = k - self.mean_k;
+        self.mean_t += dt / m;
+        self.mean_k += dk / m;
+        self.stt += dt * (t - self.mean_t);
+        self.stk += dt * (k - self.mean_k);
+    }
+    /// The slope dk/dt (None below 2 points or with all times equal).
+    pub fn slope(&self) -> Option<f64> {
+        (self.n >= 2 && self.stt > 0.0).then(|| self.stk / self.stt)
     }
 }
 

@@ -91,6 +91,12 @@ pub struct IntegratorParams {
     pub impact: Option<ImpactSteps>,
     /// Integrate only the grains the pulse has reached (plus a margin). Off = every grain.
     pub active_region: bool,
+    /// Time as the running sum of the steps, and a stop at the first step with t ≥ t_end
+    /// (so ~1 step late): how recordings of schema 1 were made, kept so they still verify.
+    /// Off (every new run): fixed-step time is n·dt and a run stops at round(t_end/dt) steps.
+    /// Not a scene key.
+    #[serde(skip)]
+    pub summed_time: bool,
 }
 
 /// What to measure besides the per-step record.
@@ -145,6 +151,7 @@ impl IntegratorParams {
             tolerance: 1e-9,
             impact: None,
             active_region: true,
+            summed_time: false,
         }
     }
 }

@@ -2,11 +2,13 @@
 //! step at a time. Stepping cannot fail; `guard` reports instabilities.
 
 mod active;
+mod clock;
 mod frozen;
 mod report;
 mod restore;
 
 pub use report::{ActiveStats, ChainSummary, Instability};
+
 pub use restore::ChainState;
 
 use super::engine::{self, Core};
@@ -49,6 +51,11 @@ pub struct ChainSim {
     pub(crate) v1: Vec<f64>,
     /// Step pairs taken fused (diagnostic; not part of the state).
     pub(crate) fused_pairs: u64,
+    /// Impact steps before the switch to `integ.dt` (0 without impact steps): fixed-step
+    /// time is a pure function of the step count (see [`ChainSim::time_at`]).
+    pub(crate) impact_steps: u64,
+    /// Points the pulse-speed queries have visited (diagnostic: O(1) per query).
+    pub(crate) fit_work: std::cell::Cell<u64>,
 }
 
 impl ChainSim {
@@ -100,7 +107,7 @@ impl ChainSim {
             islands: vec![(0, hi)],
             hi,
             frozen: active::Frozen::default(),
-            tracker: Tracker::new(n),
+            tracker: Tracker::new(n, observe.fit_window(n)),
             e0: 0.0,
             e_checked: 0.0,
             max_drift: 0.0,
@@ -108,6 +115,12 @@ impl ChainSim {
             max_width: hi,
             v1: Vec::new(),
             fused_pairs: 0,
+            impact_steps: if in_impact {
+                clock::impact_steps(integ.impact.map_or((0.0, 1.0), |i| (i.until, i.dt)))
+            } else {
+                0
+            },
+            fit_work: std::cell::Cell::new(0),
         };
         sim.e0 = sim.energy();
         sim.e_checked = sim.e0;
@@ -137,8 +150,8 @@ impl ChainSim {
         }
         let width = self.active_width();
         self.grain_steps += width as u64;
-        self.t += taken;
         self.steps += 1;
+        self.t = self.time_after(taken);
         self.dt_last = taken;
         self.dt = next;
         self.after_step();
@@ -162,29 +175,8 @@ impl ChainSim {
         self.take_snapshots();
     }
 
-    /// Steps until t ≥ t_end, checking the guard every `guard_every` steps (0: only at the
-    /// end) and whenever a step fails to advance time. Where it pays, two steps are taken in
-    /// one pass over memory (see [`ChainSim::can_fuse`]): the same bits as single steps.
-    pub fn run_until(&mut self, t_end: f64, guard_every: u64) -> Result<(), Instability> {
-        while self.t < t_end {
-            let room = self.t + self.dt < t_end;
-            self.advance(room, guard_every)?;
-        }
-        self.check()
-    }
-
-    /// Takes `steps` steps (guard as in [`ChainSim::run_until`]).
-    pub fn run_steps(&mut self, steps: u64, guard_every: u64) -> Result<(), Instability> {
-        let end = self.steps + steps;
-        while self.steps < end {
-            let room = self.steps + 2 <= end;
-            self.advance(room, guard_every)?;
-        }
-        self.check()
-    }
-
     /// One step, or two fused ones if `room` allows and it pays; then the guard if due.
-    fn advance(&mut self, room: bool, guard_every: u64) -> Result<(), Instability> {
+    pub(super) fn advance(&mut self, room: bool, guard_every: u64) -> Result<(), Instability> {
         let t_before = self.t;
         let fused = room && self.can_fuse(guard_every) && self.step_pair();
         if !fused {
@@ -234,8 +226,8 @@ impl ChainSim {
         }
         let dt = self.dt;
         self.grain_steps += 2 * (b - a) as u64;
-        self.t += dt;
         self.steps += 1;
+        self.t = self.time_after(dt);
         {
             let core = &self.core;
             let v = |k: usize| {
@@ -248,8 +240,8 @@ impl ChainSim {
             self.tracker.update(self.t, self.hi, &v);
         }
         self.v1 = v1;
-        self.t += dt;
         self.steps += 1;
+        self.t = self.time_after(dt);
         self.dt_last = dt;
         self.fused_pairs += 1;
         self.after_step();
@@ -300,70 +292,40 @@ impl ChainSim {
         (e + self.frozen.kinetic, probe)
     }
 
+    /// [`ChainSim::energy`] computed the plain way, pass after pass: what tests compare the
+    /// one-pass energy with (they must be equal bit for bit).
+    pub fn energy_reference(&self) -> f64 {
+        let s = self.velocity_scale();
+        let e: f64 = (self.islands.iter())
+            .map(|&(a, b)| self.core.energy_reference(self.span(a, b), s))
+            .fold(0.0, |x, y| x + y);
+        e + self.frozen.kinetic
+    }
+
     /// The energy of the unit impact, 1/2.
     pub fn initial_energy(&self) -> f64 {
         self.e0
+    }
+    /// Still taking the small impact steps.
+    pub fn in_impact(&self) -> bool {
+        self.in_impact
+    }
+    /// The least-squares pulse speed over the fit window so far, in O(1) (running sums; the
+    /// same points as [`ChainSim::summary`]'s `pulse_speed`).
+    pub fn pulse_speed(&self) -> Option<f64> {
+        let (speed, _, visited) = self.tracker.pulse_fit();
+        self.fit_work.set(self.fit_work.get() + visited as u64);
+        speed
+    }
+    /// Points all pulse-speed queries so far have visited (a diagnostic for tests).
+    pub fn fit_work(&self) -> u64 {
+        self.fit_work.get()
     }
     pub fn pulse_grain(&self) -> usize {
         self.tracker.pulse
     }
     pub fn max_velocity(&self) -> f64 {
         self.tracker.vmax
-    }
-
-    /// Finite state and |E − E0| ≤ GUARD_TOLERANCE·E0. Costs one pass over the active region.
-    pub fn guard(&self) -> Result<(), Instability> {
-        self.guard_energy().map(|_| ())
-    }
-
-    fn guard_energy(&self) -> Result<f64, Instability> {
-        let (e, probe) = self.energy_probe();
-        if !e.is_finite() || !probe.is_finite() {
-            return Err(self.instability_with(e, "non-finite state".into()));
-        }
-        let dev = (e - self.e0) / self.e0;
-        if dev.abs() > GUARD_TOLERANCE {
-            return Err(self.instability_with(
-                e,
-                format!("energy deviates by {:.3e} relative (limit {GUARD_TOLERANCE:.0e}): step too large?", dev),
-            ));
-        }
-        Ok(e)
-    }
-
-    /// `guard` plus bookkeeping of the largest drift seen.
-    fn check(&mut self) -> Result<(), Instability> {
-        let e = self.guard_energy()?;
-        self.max_drift = self.max_drift.max(((e - self.e0) / self.e0).abs());
-        self.e_checked = e;
-        Ok(())
-    }
-
-    fn instability(&self, reason: String) -> Instability {
-        self.instability_with(self.energy(), reason)
-    }
-
-    fn instability_with(&self, e: f64, reason: String) -> Instability {
-        let scale = self.velocity_scale();
-        let bad = |k: usize| {
-            let v = self.core.velocity(k, scale);
-            if v.is_finite() && self.core.position(k).is_finite() {
-                v.abs()
-            } else {
-                f64::INFINITY
-            }
-        };
-        let grain = (self.islands.iter().flat_map(|&(a, b)| a..b))
-            .max_by(|&a, &b| bad(a).total_cmp(&bad(b)))
-            .unwrap_or(0);
-        Instability {
-            step: self.steps,
-            time: self.t,
-            grain,
-            energy_before: self.e_checked,
-            energy_after: e,
-            reason,
-        }
     }
 
     /// Displacement of every grain from its static position.

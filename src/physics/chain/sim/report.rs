@@ -1,6 +1,6 @@
 //! What a run reports: the summary of the pulse observables and the instability error.
 
-use super::ChainSim;
+use super::{ChainSim, GUARD_TOLERANCE};
 use crate::physics::chain::observe::speed_fit;
 use serde::Serialize;
 
@@ -73,13 +73,67 @@ pub struct ChainSummary {
 }
 
 impl ChainSim {
+    /// Finite state and |E − E0| ≤ GUARD_TOLERANCE·E0. Costs one pass over the active region.
+    pub fn guard(&self) -> Result<(), Instability> {
+        self.guard_energy().map(|_| ())
+    }
+
+    fn guard_energy(&self) -> Result<f64, Instability> {
+        let (e, probe) = self.energy_probe();
+        if !e.is_finite() || !probe.is_finite() {
+            return Err(self.instability_with(e, "non-finite state".into()));
+        }
+        let dev = (e - self.e0) / self.e0;
+        if dev.abs() > GUARD_TOLERANCE {
+            return Err(self.instability_with(
+                e,
+                format!("energy deviates by {:.3e} relative (limit {GUARD_TOLERANCE:.0e}): step too large?", dev),
+            ));
+        }
+        Ok(e)
+    }
+
+    /// `guard` plus bookkeeping of the largest drift seen.
+    pub(super) fn check(&mut self) -> Result<(), Instability> {
+        let e = self.guard_energy()?;
+        self.max_drift = self.max_drift.max(((e - self.e0) / self.e0).abs());
+        self.e_checked = e;
+        Ok(())
+    }
+
+    pub(super) fn instability(&self, reason: String) -> Instability {
+        self.instability_with(self.energy(), reason)
+    }
+
+    fn instability_with(&self, e: f64, reason: String) -> Instability {
+        let scale = self.velocity_scale();
+        let bad = |k: usize| {
+            let v = self.core.velocity(k, scale);
+            if v.is_finite() && self.core.position(k).is_finite() {
+                v.abs()
+            } else {
+                f64::INFINITY
+            }
+        };
+        let grain = (self.islands.iter().flat_map(|&(a, b)| a..b))
+            .max_by(|&a, &b| bad(a).total_cmp(&bad(b)))
+            .unwrap_or(0);
+        Instability {
+            step: self.steps,
+            time: self.t,
+            grain,
+            energy_before: self.e_checked,
+            energy_after: e,
+            reason,
+        }
+    }
+
     pub fn summary(&self) -> ChainSummary {
         let n = self.n;
         let arrival_times = self.tracker.arrivals();
         let (first, last) = self.observe.fit_window(n);
-        let pts: Vec<(f64, f64)> = (first..last)
-            .filter_map(|k| arrival_times[k].map(|t| (t, k as f64)))
-            .collect();
+        // The running fit (the points of `arrival_times` inside the window, in grain order).
+        let (pulse_speed, fit_points, _) = self.tracker.pulse_fit();
         let w = self.observe.local_window.max(2);
         let mut local_speeds = vec![];
         if n >= w {
@@ -98,9 +152,9 @@ impl ChainSim {
             grains: n,
             steps: self.steps,
             time: self.t,
-            pulse_speed: speed_fit(&pts),
+            pulse_speed,
             fit_window: (first, last),
-            fit_points: pts.len(),
+            fit_points,
             arrival_times,
             energy_drift: drift,
             max_energy_drift: self.max_drift.max(drift.abs()),

@@ -110,6 +110,7 @@ impl ChainSim {
             state.frozen_kinetic,
         );
         sim.tracker = state.tracker.clone();
+        sim.tracker.rebuild_fit(sim.observe.fit_window(sim.n));
         sim.e0 = state.e0;
         sim.e_checked = state.e_checked;
         sim.max_drift = state.max_drift;
