@@ -1,6 +1,6 @@
 //! What watching a chain run costs, and where it stops: the running pulse-speed fit equals a
-//! from-scratch least-squares fit; the one-pass frame energy equals the plain passes bit for
-//! bit; one status publish (`live()`) does the same work however long the run has gone; and
+//! from-scratch least-squares fit; the lane-summed frame energy is the plain grain-by-grain
+//! sum within its rounding bound (bit for bit for schema-1 replays); one status publish (`live()`) does the same work however long the run has gone; and
 //! a run asked for t_end takes exactly round(t_end/dt) steps and ends at n·dt.
 
 use grainline::physics::chain::observe::{LineFit, speed_fit};
@@ -44,7 +44,9 @@ fn allocs() -> u64 {
 
 fn chain_scene(sets: &[&str]) -> Scene {
     let sets: Vec<String> = sets.iter().map(|s| s.to_string()).collect();
-    scene::load("chain", &sets).expect("the chain preset loads").scene
+    scene::load("chain", &sets)
+        .expect("the chain preset loads")
+        .scene
 }
 
 fn chain_run(scene: &Scene) -> ChainRun {
@@ -124,21 +126,25 @@ fn running_fit_equals_two_pass_on_a_million_late_points() {
     assert!(close(a, 0.8405, 1e-6), "{a}");
 }
 
-/// The one-pass energy of every frame equals the kinetic pass plus `Contacts::energy`, bit
-/// for bit: every method, every loading, active region on and off, frozen grains included.
+/// The frame energy (summed in lanes) is within `chain::energy`'s stated bound of the plain
+/// grain-by-grain sum, |E_lanes − E_seq| ≤ 2m·ε·E (m terms, ε = 2^−53), and with
+/// `schema1_frames` (how old recordings are replayed) equal to it bit for bit: every method,
+/// every loading, active region on and off, frozen grains included.
 #[test]
-fn one_pass_energy_equals_the_plain_passes_bit_for_bit() {
+fn frame_energy_is_the_plain_sum_within_its_bound_and_bit_for_bit_for_schema_1() {
+    let n = 300;
     let chains = [
-        ChainParams::sonic_vacuum(300, 1e-5),
-        ChainParams::sonic_vacuum(300, 0.0),
-        ChainParams::precompressed(300, 20.0, 0.05),
+        ChainParams::sonic_vacuum(n, 1e-5),
+        ChainParams::sonic_vacuum(n, 0.0),
+        ChainParams::precompressed(n, 20.0, 0.05),
         ChainParams {
             gravity: Some(0.01),
             bottom_wall: true,
-            ..ChainParams::sonic_vacuum(300, 4.0)
+            ..ChainParams::sonic_vacuum(n, 4.0)
         },
     ];
     let mut frozen_seen = false;
+    let mut differ = 0;
     for chain in &chains {
         for (method, dt) in [
             (Method::Gear6, 0.01),
@@ -146,24 +152,40 @@ fn one_pass_energy_equals_the_plain_passes_bit_for_bit() {
             (Method::Rk4, 0.01),
             (Method::Dop853, 0.05),
         ] {
-            for active in [true, false] {
+            for (active, schema1) in [(true, false), (false, false), (true, true), (false, true)] {
                 let integ = IntegratorParams {
                     active_region: active,
+                    schema1_frames: schema1,
                     ..IntegratorParams::new(method, dt)
                 };
-                let mut sim = ChainSim::new(chain, &integ, &ChainObserve::for_grains(300));
+                let mut sim = ChainSim::new(chain, &integ, &ChainObserve::for_grains(n));
                 for i in 0..4000 {
                     sim.step();
-                    if i % 7 == 0 {
-                        let (a, b) = (sim.energy(), sim.energy_reference());
+                    if i % 7 != 0 {
+                        continue;
+                    }
+                    let (a, b) = (sim.energy(), sim.energy_reference());
+                    if schema1 {
                         assert_eq!(a.to_bits(), b.to_bits(), "{method:?} step {i}: {a} {b}");
+                    } else {
+                        // m ≤ 2n terms (kinetic and potential), Σ|term| ≤ 1.01 E.
+                        let bound = 2.0 * (2 * n) as f64 * (f64::EPSILON / 2.0) * 1.01 * b.abs();
+                        assert!((a - b).abs() <= bound, "{method:?} step {i}: {a} {b}");
+                        differ += usize::from(a != b);
                     }
                 }
                 frozen_seen |= sim.summary().active.frozen > 0;
             }
         }
     }
-    assert!(frozen_seen, "no run froze grains: the frozen kinetic term went untested");
+    assert!(
+        frozen_seen,
+        "no run froze grains: the frozen kinetic term went untested"
+    );
+    assert!(
+        differ > 0,
+        "lanes never changed a bit: the bound went untested"
+    );
 }
 
 /// One `live()` (what the controller calls at every status publish) allocates the same and
@@ -171,7 +193,11 @@ fn one_pass_energy_equals_the_plain_passes_bit_for_bit() {
 /// (5 000 to 35 000 arrivals).
 #[test]
 fn one_status_publish_costs_the_same_however_long_the_run() {
-    let scene = chain_scene(&["chain.grains=40000", "integrator.dt=0.02", "run.t_end=60000"]);
+    let scene = chain_scene(&[
+        "chain.grains=40000",
+        "integrator.dt=0.02",
+        "run.t_end=60000",
+    ]);
     let mut run = chain_run(&scene);
     let mut costs = vec![];
     let mut points = vec![];
@@ -181,7 +207,10 @@ fn one_status_publish_costs_the_same_however_long_the_run() {
         let (w0, a0) = (run.sim.fit_work(), allocs());
         let live = run.live();
         let (w1, a1) = (run.sim.fit_work(), allocs());
-        assert!(live.iter().any(|(k, v)| *k == "pulse_speed" && v.is_finite()));
+        assert!(
+            live.iter()
+                .any(|(k, v)| *k == "pulse_speed" && v.is_finite())
+        );
         costs.push((w1 - w0, a1 - a0));
         points.push(run.sim.summary().fit_points);
     }
@@ -189,7 +218,10 @@ fn one_status_publish_costs_the_same_however_long_the_run() {
         points[0] < 6000 && points[6] > 6 * points[0],
         "history did not grow: {points:?}"
     );
-    assert!(costs.iter().all(|&c| c == costs[0]), "{costs:?} for {points:?}");
+    assert!(
+        costs.iter().all(|&c| c == costs[0]),
+        "{costs:?} for {points:?}"
+    );
     assert!(costs[0].0 <= 8 && costs[0].1 <= 2, "{costs:?}");
 }
 
@@ -266,7 +298,11 @@ fn grainline_run_reports_the_exact_stop() {
         .args(["--set", "run.t_end=1000"])
         .output()
         .unwrap();
-    assert!(out.status.success(), "{}", String::from_utf8_lossy(&out.stderr));
+    assert!(
+        out.status.success(),
+        "{}",
+        String::from_utf8_lossy(&out.stderr)
+    );
     let v: serde_json::Value = serde_json::from_slice(&out.stdout).unwrap();
     assert_eq!(v["steps"], 1_000_000);
     assert_eq!(v["time"].as_f64(), Some(exact(1_000_000, 1e-3)));

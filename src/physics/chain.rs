@@ -1,6 +1,7 @@
 //! The O-ring chain: a mechanical pulse through grains with the double-power contact law.
 
 pub mod bits;
+mod energy;
 mod engine;
 pub mod law;
 pub mod load;

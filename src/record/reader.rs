@@ -274,9 +274,9 @@ impl Recording {
         )
         .map(|l| {
             let mut scene = l.scene;
-            // Schema 1 chains summed their time steps (see `SCHEMA_VERSION`): replay them so.
+            // Schema 1 chain frames had another clock and energy sum (see `SCHEMA_VERSION`).
             if let crate::scene::System::Chain(c) = &mut scene.system {
-                c.integrator.summed_time = self.schema_version < 2;
+                c.integrator.schema1_frames = self.schema_version < 2;
             }
             scene
         })

@@ -6,8 +6,9 @@ use super::proto::{Dec, Enc, Expect, FIXED64_FIELD, MAX_VARINT_FIELD, Put};
 use crate::run::{ChainFrame, Frame, GasEventKind, GasFrame, Steer};
 
 /// Bumped when a message layout or the meaning of the recorded numbers changes. 2: a chain's
-/// fixed-step time is n·dt and its run stops at round(t_end/dt) steps (schema 1 summed the
-/// steps and stopped at t ≥ t_end; `Recording::scene` replays those files that way).
+/// fixed-step time is n·dt, its run stops at round(t_end/dt) steps and its frame energy is
+/// summed in lanes (schema 1 summed the steps, stopped at t ≥ t_end and summed the energy
+/// grain by grain; `Recording::scene` replays those files that way).
 pub const SCHEMA_VERSION: u32 = 2;
 pub const PACKAGE: &str = "grainline";
 

@@ -168,7 +168,7 @@ impl Simulation for ChainRun {
         self.sim.time()
     }
     /// Fixed-step methods: after exactly round(t_end/dt) steps (at t = n·dt); DOP853 (and
-    /// recordings of schema 1, see `IntegratorParams::summed_time`) at t ≥ t_end.
+    /// recordings of schema 1, see `IntegratorParams::schema1_frames`) at t ≥ t_end.
     fn finished(&self) -> bool {
         match self.sim.steps_left(self.t_end) {
             Some(left) => left == 0,

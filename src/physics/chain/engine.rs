@@ -59,8 +59,9 @@ pub(crate) trait Core: Send {
     fn set_position(&mut self, k: usize, x: f64);
     /// Every stored value of grain k is exactly zero (+0 or −0).
     fn is_zero(&self, k: usize) -> bool;
-    /// (kinetic + contact potentials of the span, finiteness probe: NaN/inf if any value is).
-    fn energy(&self, span: Span, dt: f64) -> (f64, f64);
+    /// (kinetic + contact potentials of the span, finiteness probe: NaN/inf if any value is),
+    /// summed in lanes (`chain::energy`), or grain by grain if `in_order` (schema-1 frames).
+    fn energy(&self, span: Span, dt: f64, in_order: bool) -> (f64, f64);
     /// The same energy computed the plain way (kinetic terms, then `Contacts::energy`): the
     /// reference the one-pass `energy` is tested against, bit for bit.
     fn energy_reference(&self, span: Span, dt: f64) -> f64;
@@ -227,7 +228,7 @@ impl<C: Contacts> Core for Engine<C> {
             MethodState::Dop { x, v, w, .. } => x[k] == 0.0 && v[k] == 0.0 && w.ka[0][k] == 0.0,
         }
     }
-    fn energy(&self, span: Span, dt: f64) -> (f64, f64) {
+    fn energy(&self, span: Span, dt: f64, in_order: bool) -> (f64, f64) {
         let (lo, hi) = (span.lo, span.hi);
         if hi <= lo {
             return (0.0, 0.0);
@@ -248,8 +249,17 @@ impl<C: Contacts> Core for Engine<C> {
         // three dependency chains overlap instead of following one another (this pass was
         // half of a recorded N = 1000 run).
         let (u, v) = (&u[lo..hi], &v[lo..hi]);
-        let (mut ke, mut probe, mut pe) = (0.0, 0.0, -0.0);
         let c = &self.c;
+        if !in_order {
+            let mut out = [0.0; 3];
+            super::energy::lane_sums(c, u, v, inv, lo, &mut out);
+            let [ke, mut pe, probe] = out;
+            if hi == span.n {
+                pe += c.end_energy(u[u.len() - 1]);
+            }
+            return (ke + pe, probe * ke);
+        }
+        let (mut ke, mut probe, mut pe) = (0.0, 0.0, -0.0);
         for i in 0..u.len() - 1 {
             let vk = v[i] * inv;
             ke += 0.5 * vk * vk;

@@ -91,12 +91,13 @@ pub struct IntegratorParams {
     pub impact: Option<ImpactSteps>,
     /// Integrate only the grains the pulse has reached (plus a margin). Off = every grain.
     pub active_region: bool,
-    /// Time as the running sum of the steps, and a stop at the first step with t ≥ t_end
-    /// (so ~1 step late): how recordings of schema 1 were made, kept so they still verify.
-    /// Off (every new run): fixed-step time is n·dt and a run stops at round(t_end/dt) steps.
+    /// Frames as recordings of schema 1 made them, kept so those files still verify: time
+    /// the running sum of the steps, a stop at the first step with t ≥ t_end (~1 step late),
+    /// and the energy summed grain by grain. Off (every new run): fixed-step time is n·dt, a
+    /// run stops at round(t_end/dt) steps, the energy is summed in lanes (`chain::energy`).
     /// Not a scene key.
     #[serde(skip)]
-    pub summed_time: bool,
+    pub schema1_frames: bool,
 }
 
 /// What to measure besides the per-step record.
@@ -151,7 +152,7 @@ impl IntegratorParams {
             tolerance: 1e-9,
             impact: None,
             active_region: true,
-            summed_time: false,
+            schema1_frames: false,
         }
     }
 }

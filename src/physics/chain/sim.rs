@@ -285,15 +285,19 @@ impl ChainSim {
     fn energy_probe(&self) -> (f64, f64) {
         let (mut e, mut probe) = (0.0, 0.0);
         for &(a, b) in &self.islands {
-            let (ei, pi) = self.core.energy(self.span(a, b), self.velocity_scale());
+            let in_order = self.integ.schema1_frames;
+            let (ei, pi) = self
+                .core
+                .energy(self.span(a, b), self.velocity_scale(), in_order);
             e += ei;
             probe += pi;
         }
         (e + self.frozen.kinetic, probe)
     }
 
-    /// [`ChainSim::energy`] computed the plain way, pass after pass: what tests compare the
-    /// one-pass energy with (they must be equal bit for bit).
+    /// [`ChainSim::energy`] computed the plain way, pass after pass, summed grain by grain:
+    /// what tests compare the lane-summed energy with (within `chain::energy`'s bound) and
+    /// the schema-1 energy with (bit for bit).
     pub fn energy_reference(&self) -> f64 {
         let s = self.velocity_scale();
         let e: f64 = (self.islands.iter())

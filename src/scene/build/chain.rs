@@ -95,7 +95,7 @@ pub(super) fn build_chain(
         tolerance: r.f64("integrator.tolerance")?.unwrap_or(1e-9),
         impact,
         active_region: r.bool("integrator.active_region")?.unwrap_or(true),
-        summed_time: false,
+        schema1_frames: false,
     };
     if let Some(delta) = precompression {
         // The linearised sound speed sets the stiffest time scale: warn when dt resolves it badly.

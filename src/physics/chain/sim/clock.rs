@@ -60,9 +60,9 @@ impl ChainSim {
 
     /// Fixed-step methods: steps still to take to reach t_end, round((t_end − t_s)/dt) after
     /// the step s at which the current step size began (impact steps: its own count first).
-    /// None for DOP853 and for [`IntegratorParams::summed_time`] (they stop at t ≥ t_end).
+    /// None for DOP853 and for [`IntegratorParams::schema1_frames`] (they stop at t ≥ t_end).
     pub fn steps_left(&self, t_end: f64) -> Option<u64> {
-        if self.integ.method == Method::Dop853 || self.integ.summed_time {
+        if self.integ.method == Method::Dop853 || self.integ.schema1_frames {
             return None;
         }
         let leaving = self.in_impact && self.t >= self.integ.impact.map_or(0.0, |i| i.until);
@@ -98,13 +98,12 @@ impl ChainSim {
 
     /// Time after the step just counted in `steps` (of size `taken`).
     pub(super) fn time_after(&self, taken: f64) -> f64 {
-        if self.integ.method == Method::Dop853 || self.integ.summed_time {
+        if self.integ.method == Method::Dop853 || self.integ.schema1_frames {
             self.t + taken
         } else {
             self.time_at(self.steps, self.in_impact)
         }
     }
-
 }
 
 /// Impact steps until their time, n·dt_i computed as the run computes it, reaches `until`.
@@ -118,4 +117,3 @@ pub(super) fn impact_steps((until, dt): (f64, f64)) -> u64 {
     }
     n
 }
-

@@ -1,0 +1,76 @@
+//! The frame energy of one integrated span in one vectorised pass. Every chain frame carries
+//! its energy (and the frame digest hashes it), so this pass runs once per recorded step: a
+//! running sum in grain order is a chain of dependent additions that no CPU overlaps, and it
+//! cost more than the integration step itself. Here the terms go into `LANES` partial sums
+//! (grain i into lane i mod LANES), which compile to vector registers, combined pairwise at
+//! the end.
+//!
+//! Rounding: any order of summing m terms is within (m − 1)·ε·Σ|term| of the exact sum (ε =
+//! 2^−53, to first order), so this energy and the grain-by-grain one (`Core::energy_reference`)
+//! differ by at most 2(m − 1)·ε·Σ|term|; the terms are kinetic energies and contact
+//! potentials relative to the static state, all ≥ 0, so Σ|term| is the energy itself (up to
+//! rounding): |E_lanes − E_seq| ≤ 2m·ε·E. The bits are deterministic: the same on every CPU
+//! and vector width (the lanes are fixed, not the machine's).
+
+use crate::physics::integrate::dispatch_simd;
+
+/// Partial sums per kind of term (two AVX2 registers, one AVX-512 register).
+const LANES: usize = 8;
+
+dispatch_simd! {
+    /// `out = [kinetic, potential, probe]` of grains `u[..m]`, `v[..m]` (velocities are
+    /// `v·inv`) and their m − 1 inner contacts, contact i being `j0 + i`. The probe is
+    /// Σ u·0: NaN if any position is NaN or infinite.
+    pub fn lane_sums<C>(c: &C, u: &[f64], v: &[f64], inv: f64, j0: usize, out: &mut [f64; 3]) {
+        let m = u.len().min(v.len());
+        if m == 0 {
+            *out = [0.0; 3];
+            return;
+        }
+        let (mut ke, mut pe, mut pr) = ([0.0f64; LANES], [0.0f64; LANES], [0.0f64; LANES]);
+        let nc = m - 1;
+        let full = nc / LANES * LANES;
+        // Blocks of terms computed into scratch by plain loops (which vectorise, square
+        // roots included), then added into the lanes.
+        const B: usize = 256;
+        let (mut tk, mut tp, mut tq) = ([0.0f64; B], [0.0f64; B], [0.0f64; B]);
+        let mut base = 0;
+        while base < full {
+            let w = (full - base).min(B);
+            let (ub, un, vb) = (&u[base..base + w], &u[base + 1..base + w + 1], &v[base..base + w]);
+            for i in 0..w {
+                let vk = vb[i] * inv;
+                tk[i] = 0.5 * vk * vk;
+                tq[i] = ub[i] * 0.0;
+            }
+            for i in 0..w {
+                tp[i] = c.potential(j0 + base + i, ub[i] - un[i]);
+            }
+            for ((k8, p8), q8) in (tk[..w].chunks_exact(LANES))
+                .zip(tp[..w].chunks_exact(LANES))
+                .zip(tq[..w].chunks_exact(LANES))
+            {
+                for l in 0..LANES {
+                    ke[l] += k8[l];
+                    pe[l] += p8[l];
+                    pr[l] += q8[l];
+                }
+            }
+            base += w;
+        }
+        let tree = |a: [f64; LANES]| {
+            ((a[0] + a[4]) + (a[2] + a[6])) + ((a[1] + a[5]) + (a[3] + a[7]))
+        };
+        let (mut k, mut p, mut q) = (tree(ke), tree(pe), tree(pr));
+        for i in full..nc {
+            let vk = v[i] * inv;
+            k += 0.5 * vk * vk;
+            q += u[i] * 0.0;
+            p += c.potential(j0 + i, u[i] - u[i + 1]);
+        }
+        let vl = v[m - 1] * inv;
+        k += 0.5 * vl * vl;
+        q += u[m - 1] * 0.0;
+        *out = [k, p, q];
+    }
+}
