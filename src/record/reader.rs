@@ -343,7 +343,14 @@ impl Recording {
             &self.meta.scene_name,
             &[],
         )
-        .map(|l| l.scene)
+        .map(|l| {
+            let mut scene = l.scene;
+            // Schema 1 chain frames had another clock and energy sum (see `SCHEMA_VERSION`).
+            if let crate::scene::System::Chain(c) = &mut scene.system {
+                c.integrator.schema1_frames = self.schema_version < 2;
+            }
+            scene
+        })
         .map_err(|e| RecordError::Format(format!("the recorded scene does not load: {e}")))
     }
 

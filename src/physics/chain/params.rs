@@ -91,6 +91,13 @@ pub struct IntegratorParams {
     pub impact: Option<ImpactSteps>,
     /// Integrate only the grains the pulse has reached (plus a margin). Off = every grain.
     pub active_region: bool,
+    /// Frames as recordings of schema 1 made them, kept so those files still verify: time
+    /// the running sum of the steps, a stop at the first step with t ≥ t_end (~1 step late),
+    /// and the energy summed grain by grain. Off (every new run): fixed-step time is n·dt, a
+    /// run stops at round(t_end/dt) steps, the energy is summed in lanes (`chain::energy`).
+    /// Not a scene key.
+    #[serde(skip)]
+    pub schema1_frames: bool,
 }
 
 /// What to measure besides the per-step record.
@@ -145,6 +152,7 @@ impl IntegratorParams {
             tolerance: 1e-9,
             impact: None,
             active_region: true,
+            schema1_frames: false,
         }
     }
 }
