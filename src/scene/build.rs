@@ -146,12 +146,23 @@ impl Reader<'_> {
         let Some(e) = self.flat.get(key) else {
             return Ok(None);
         };
-        let Ty::FloatList { min } = self.def(key).ty else {
+        let Ty::FloatList { min, max_len } = self.def(key).ty else {
             unreachable!()
         };
         let Val::List(items) = &e.val else {
             return Err(self.bad(key, &e.val, &e.origin));
         };
+        if items.len() > max_len {
+            return Err(SceneError::new(
+                e.origin.clone(),
+                key,
+                format!(
+                    "`{key}` has {} entries: expected {}",
+                    items.len(),
+                    self.def(key).ty.accepted()
+                ),
+            ));
+        }
         let mut out = Vec::with_capacity(items.len());
         for it in items {
             let x = match it {
@@ -254,6 +265,7 @@ pub fn build(flat: &Flat, default_name: &str) -> Result<(Scene, Warnings), Scene
             None
         },
         seed: r.int("run.seed")?.unwrap_or(1) as u64,
+        allow_long: r.bool("run.allow_long")?.unwrap_or(false),
     };
     let system = match scope {
         Scope::Chain => System::Chain(build_chain(&r, &run, &mut warnings)?),
@@ -266,16 +278,25 @@ pub fn build(flat: &Flat, default_name: &str) -> Result<(Scene, Warnings), Scene
             None => default_keyframe_every(&system),
         },
     };
-    Ok((
-        Scene {
-            name,
-            description,
-            system,
-            run,
-            record,
-        },
-        warnings,
-    ))
+    let scene = Scene {
+        name,
+        description,
+        system,
+        run,
+        record,
+    };
+    // Last, so the estimate sees every default: nothing sized by a count is allocated and
+    // nothing endless starts unless this passes.
+    super::budget::check(&scene, scene.run.allow_long).map_err(|(keys, msg)| {
+        // Point at the key the user changed (a --set flag, the TUI form) when one did.
+        let key = keys
+            .iter()
+            .find(|k| matches!(flat.get(k), Some(e) if matches!(e.origin, Origin::Flag(_))))
+            .or_else(|| keys.iter().find(|k| flat.get(k).is_some()))
+            .unwrap_or(&keys[0]);
+        SceneError::new(flat.origin_of(key), *key, msg)
+    })?;
+    Ok((scene, warnings))
 }
 
 pub(super) fn required_f64(r: &Reader, key: &str, why: &str) -> Result<f64, SceneError> {

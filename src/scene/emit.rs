@@ -104,6 +104,10 @@ pub fn to_toml(scene: &Scene) -> String {
         doc["run"]["collisions"] = value(c as i64);
     }
     doc["run"]["seed"] = value(scene.run.seed as i64);
+    // Only when set, so scenes (and recordings) that do not ask for it read as before.
+    if scene.run.allow_long {
+        doc["run"]["allow_long"] = value(true);
+    }
     doc["record"] = table();
     doc["record"]["every"] = value(scene.record.every as i64);
     doc["record"]["keyframe_every"] = value(scene.record.keyframe_every as i64);

@@ -27,6 +27,7 @@ pub enum Ty {
     /// A list of reals, each ≥ min.
     FloatList {
         min: f64,
+        max_len: usize,
     },
     Text,
     /// A table whose presence switches an effect on.
@@ -59,9 +60,21 @@ const fn nonneg() -> Ty {
         max_open: true,
     }
 }
-const fn count(min: i64) -> Ty {
-    Ty::Int { min, max: i64::MAX }
+/// A count with the bound the engines can hold; memory (`budget.rs`) may bound it further.
+const fn count(min: i64, max: i64) -> Ty {
+    Ty::Int { min, max }
 }
+
+/// Largest grain count: the gas heap indexes grains with `u32`, and 10^9 grains is already
+/// ~200-300 GB of state, beyond any machine this runs on (the memory check says so first).
+pub const MAX_GRAINS: i64 = 1_000_000_000;
+/// Largest profile bin count: each bin costs ~8 KB over a run (256 blocks of sums, kept in
+/// the keyframes too), so 10^6 bins is ~8 GB.
+pub const MAX_BINS: i64 = 1_000_000;
+/// Largest stride or event count: 10^15 events is years of computing at 10^7 events/s.
+pub const MAX_EVENTS: i64 = 1_000_000_000_000_000;
+/// Most momentum snapshots of a chain run (each holds N momenta).
+pub const MAX_SNAPSHOTS: usize = 10_000;
 const fn key(
     key: &'static str,
     scope: Scope,
@@ -109,7 +122,7 @@ pub const KEYS: &[KeyDef] = &[
     key(
         "chain.grains",
         Chain,
-        count(2),
+        count(2, MAX_GRAINS),
         "(required)",
         "number of grains N; grain 1 is struck with unit speed",
     ),
@@ -229,7 +242,7 @@ pub const KEYS: &[KeyDef] = &[
     key(
         "gas.grains",
         Gas,
-        count(2),
+        count(2, MAX_GRAINS),
         "(required)",
         "number of grains N",
     ),
@@ -318,63 +331,73 @@ pub const KEYS: &[KeyDef] = &[
     key(
         "run.collisions",
         Gas,
-        count(1),
+        count(1, MAX_EVENTS),
         "none",
         "gas: stop after this many collisions (alternative to run.t_end)",
     ),
     key(
         "run.seed",
         Both,
-        count(0),
+        count(0, i64::MAX),
         "1",
         "random seed (same scene + seed = bit-identical frames)",
     ),
     key(
+        "run.allow_long",
+        Both,
+        Ty::Bool,
+        "false",
+        "run even when the estimate is beyond 1e12 steps or events (`run --allow-long`)",
+    ),
+    key(
         "record.every",
         Both,
-        count(1),
+        count(1, MAX_EVENTS),
         "1",
         "record every k-th step or event",
     ),
     key(
         "record.keyframe_every",
         Both,
-        count(1),
+        count(1, MAX_EVENTS),
         "chain 10000, gas 100·N (≥ 10000)",
         "full-state keyframe every this many steps or events",
     ),
     key(
         "observe.fit_skip",
         Chain,
-        count(0),
+        count(0, MAX_GRAINS),
         "min(20, N/5)",
         "grains skipped at the struck end before the pulse-speed fit",
     ),
     key(
         "observe.fit_tail",
         Chain,
-        count(0),
+        count(0, MAX_GRAINS),
         "min(10, N/10)",
         "grains left out at the far end of the fit",
     ),
     key(
         "observe.local_window",
         Chain,
-        count(2),
+        count(2, MAX_GRAINS),
         "10",
         "window (grains) of the local pulse speed under gravity",
     ),
     key(
         "observe.snapshots",
         Chain,
-        Ty::FloatList { min: 0.0 },
+        Ty::FloatList {
+            min: 0.0,
+            max_len: MAX_SNAPSHOTS,
+        },
         "[]",
         "times at which grain momenta are snapshotted",
     ),
     key(
         "observe.bins",
         Gas,
-        count(1),
+        count(1, MAX_BINS),
         "20",
         "bins of the temperature and density profiles",
     ),
@@ -433,14 +456,26 @@ impl Ty {
                 ),
                 _ => "a number".into(),
             },
-            Ty::Int { min, max } if max == i64::MAX => format!("a whole number ≥ {min}"),
-            Ty::Int { min, max } => format!("a whole number in [{min}, {max}]"),
+            Ty::Int { min, max } => format!("a whole number in [{min}, {}]", short_int(max)),
             Ty::Choice(c) => format!("one of: {}", c.join(", ")),
             Ty::Bool => "true or false".into(),
-            Ty::FloatList { min } => format!("a list of numbers ≥ {min}, e.g. [10.0, 20.0]"),
+            Ty::FloatList { min, max_len } => {
+                format!("a list of at most {max_len} numbers ≥ {min}, e.g. [10.0, 20.0]")
+            }
             Ty::Text => "a string".into(),
             Ty::Effect => "a table (on), or off".into(),
         }
+    }
+}
+
+/// Powers of ten as `1e9` (what a user types), other bounds in full.
+fn short_int(x: i64) -> String {
+    let digits = x.to_string();
+    let zeros = digits.len() - digits.trim_end_matches('0').len();
+    if digits.starts_with('1') && zeros == digits.len() - 1 && zeros >= 6 {
+        format!("1e{zeros}")
+    } else {
+        digits
     }
 }
 

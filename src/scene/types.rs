@@ -41,6 +41,8 @@ pub struct RunSettings {
     /// Gas only: stop after this many collisions.
     pub collisions: Option<u64>,
     pub seed: u64,
+    /// Run even when the estimate is beyond `budget::MAX_WORK` steps or events.
+    pub allow_long: bool,
 }
 
 #[derive(Clone, Debug, PartialEq, Serialize)]

@@ -2,6 +2,7 @@
 //! files, `--set` flags and the TUI form all go through one validation.
 
 use super::error::{Origin, SceneError, line_col};
+use super::schema::{self, Scope, Ty};
 use std::collections::BTreeMap;
 use std::fmt;
 
@@ -105,6 +106,10 @@ impl Flat {
                 "the key must be a dotted name like chain.b",
             ));
         }
+        if matches!(raw, "off" | "none" | "on") {
+            check_switchable(&key, &origin)?;
+        }
+        let is_effect = super::schema::find(&key).is_some_and(|d| d.ty == Ty::Effect);
         match raw {
             "off" | "none" => {
                 let prefix = format!("{key}.");
@@ -112,7 +117,8 @@ impl Flat {
                     .retain(|k, _| k != &key && !k.starts_with(&prefix));
                 return Ok(());
             }
-            "on" => {
+            // `on` makes an effect table; for anything else it is a value (a bool reads it).
+            "on" if is_effect => {
                 self.entries.insert(
                     key,
                     Entry {
@@ -150,6 +156,38 @@ impl Flat {
             .map(|(_, e)| e.origin.clone())
             .unwrap_or_else(|| Origin::Scene(self.source.clone()))
     }
+}
+
+/// `off`/`none`/`on` apply to a known key; a group such as `effects` is not an effect, and an
+/// unknown key would otherwise be switched off silently.
+fn check_switchable(key: &str, origin: &Origin) -> Result<(), SceneError> {
+    if schema::GROUPS.contains(&key) {
+        let effects: Vec<&str> = schema::KEYS
+            .iter()
+            .filter(|k| k.ty == Ty::Effect)
+            .map(|k| k.key)
+            .collect();
+        return Err(SceneError::new(
+            origin.clone(),
+            key,
+            format!(
+                "`{key}` is a group of keys, not something to switch on or off: switch one effect, e.g. --set effects.gravity=off; the effect tables are {}",
+                effects.join(", ")
+            ),
+        ));
+    }
+    if schema::find(key).is_none() {
+        let hint = schema::suggest(key, Scope::Chain)
+            .or_else(|| schema::suggest(key, Scope::Gas))
+            .map(|s| format!("; did you mean `{s}`?"))
+            .unwrap_or_else(|| "; `grainline scenes --keys` lists every key".into());
+        return Err(SceneError::new(
+            origin.clone(),
+            key,
+            format!("unknown key `{key}`{hint}"),
+        ));
+    }
+    Ok(())
 }
 
 fn parse_scalar(raw: &str) -> Val {
