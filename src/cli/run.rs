@@ -21,6 +21,10 @@ pub struct RunArgs {
     /// Print the fully resolved scene (every default filled in) and exit.
     #[arg(long)]
     pub dry_run: bool,
+    /// Run even when the estimate is beyond 1e12 steps or events (same as
+    /// `--set run.allow_long=true`; without it such a run is refused with the estimate).
+    #[arg(long)]
+    pub allow_long: bool,
     /// Run without the TUI (implied when stdout is not a terminal).
     #[arg(long)]
     pub headless: bool,
@@ -46,6 +50,9 @@ pub fn main(args: &RunArgs) -> CliResult {
     let mut sets = args.sets.clone();
     if let Some(k) = args.log_every {
         sets.push(format!("record.every={k}"));
+    }
+    if args.allow_long {
+        sets.push("run.allow_long=true".into());
     }
     let loaded = scene::load(&args.scene, &sets).map_err(|e| Failure::Input(e.into()))?;
     for w in &loaded.warnings {
@@ -244,16 +251,24 @@ fn print_table(v: &serde_json::Value) {
     }
 }
 
-/// The resolved scene as TOML, or as JSON with the same nesting as the scene file.
+/// The resolved scene as TOML, or as JSON with the same nesting as the scene file, and what
+/// the run will cost (TOML comments; JSON `estimate`).
 pub fn print_resolved(scene: &Scene, json: bool) {
     let text = scene::emit::to_toml(scene);
+    let est = scene::budget::estimate(scene);
+    let limit = scene::budget::memory_limit();
     if json {
         let v: toml::Value = toml::from_str(&text).expect("emitted scene is valid toml");
+        let mut v = serde_json::to_value(&v).expect("toml values serialise");
+        let mut e = serde_json::to_value(&est).expect("serialisable");
+        e["memory_limit"] = serde_json::to_value(&limit).expect("serialisable");
+        v["estimate"] = e;
         println!(
             "{}",
-            serde_json::to_string_pretty(&v).expect("toml values serialise")
+            serde_json::to_string_pretty(&v).expect("serialisable")
         );
     } else {
         print!("{text}");
+        print!("{}", scene::budget::describe(&est, limit.as_ref()));
     }
 }

@@ -24,6 +24,9 @@ pub struct SweepArgs {
     /// Override a scene key for every point. Repeatable.
     #[arg(long = "set", value_name = "KEY=VALUE")]
     pub sets: Vec<String>,
+    /// Run points estimated beyond 1e12 steps or events (same as `--set run.allow_long=true`).
+    #[arg(long)]
+    pub allow_long: bool,
     /// Independent seeds per point (run.seed = base-seed, base-seed+1, …).
     #[arg(long, default_value_t = 1)]
     pub seeds: u64,
@@ -70,7 +73,12 @@ pub fn main(args: &SweepArgs) -> CliResult {
     }
     let plan = plan::Plan {
         scene: scene.clone(),
-        sets: args.sets.clone(),
+        sets: args
+            .sets
+            .iter()
+            .cloned()
+            .chain(args.allow_long.then(|| "run.allow_long=true".to_string()))
+            .collect(),
         axes,
         seeds: args.seeds,
         base_seed: args.base_seed,

@@ -24,6 +24,7 @@ pub fn main() -> CliResult {
         scene: crate::scene::presets::DEFAULT_CHAIN.to_string(),
         sets: Vec::new(),
         dry_run: false,
+        allow_long: false,
         headless: true,
         json: true,
         record: None,

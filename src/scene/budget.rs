@@ -214,7 +214,7 @@ pub fn check(scene: &Scene, allow_long: bool) -> Result<(), (&'static [&'static 
         return Err((
             keys,
             format!(
-                "the run would take {} {unit} ({}{}), more than {MAX_WORK:.0e}: it would not finish in any reasonable time; shorten it, or set run.allow_long = true (`run --allow-long`) to run it anyway",
+                "the run would take {} {unit} ({}{}), more than {MAX_WORK:.0e}: it would not finish in any reasonable time; shorten it, or set run.allow_long = true (`--allow-long` on run and sweep) to run it anyway",
                 count(e.work),
                 if e.exact { "" } else { "estimate: " },
                 e.how
@@ -227,12 +227,37 @@ pub fn check(scene: &Scene, allow_long: bool) -> Result<(), (&'static [&'static 
         return Err((
             &["observe.sample_dt", "run.t_end"],
             format!(
-                "the run would take {} profile samples (t_end / observe.sample_dt), more than {MAX_WORK:.0e}: raise observe.sample_dt, or set run.allow_long = true (`run --allow-long`)",
+                "the run would take {} profile samples (t_end / observe.sample_dt), more than {MAX_WORK:.0e}: raise observe.sample_dt, or set run.allow_long = true (`--allow-long` on run and sweep)",
                 count(s)
             ),
         ));
     }
     Ok(())
+}
+
+/// The estimate as TOML comments (what `run --dry-run` prints after the scene).
+pub fn describe(e: &Estimate, limit: Option<&MemoryLimit>) -> String {
+    let mut out = String::from("\n# estimate (before running; `--json` gives the numbers)\n");
+    out += &format!(
+        "# {}: {} {} ({})\n",
+        e.unit,
+        count(e.work),
+        if e.exact { "exactly" } else { "estimated" },
+        e.how
+    );
+    if let Some(s) = e.samples {
+        out += &format!("# profile samples: {}\n", count(s));
+    }
+    out += &format!(
+        "# memory: about {} (limit {})\n",
+        bytes(e.memory_bytes),
+        limit.map_or("unknown".into(), |l| format!("{}, {}", bytes(l.bytes), l.source))
+    );
+    out += &format!(
+        "# recording: about {} (frames ÷ record.every, plus keyframes)\n",
+        bytes(e.recording_bytes)
+    );
+    out
 }
 
 /// What this process may allocate: the least of the machine's memory (MemTotal), the
