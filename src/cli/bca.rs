@@ -27,6 +27,9 @@ pub struct BcaArgs {
     pub json: bool,
 }
 
+/// Most grains of a BCA column (a result line each; 10^7 is ~0.6 GB of output).
+const MAX_BCA_GRAINS: usize = 10_000_000;
+
 fn bad(what: &str, v: f64, accepted: &str) -> Failure {
     Failure::Input(anyhow::anyhow!("--{what} {v}: expected {accepted}"))
 }
@@ -45,9 +48,10 @@ pub fn main(a: &BcaArgs) -> CliResult {
             return Err(bad("g", g, "a number > 0"));
         }
         let n = a.grains.unwrap_or(0);
-        if n < 2 {
+        // One result (56 bytes, one output line) a grain: bounded before it is allocated.
+        if !(2..=MAX_BCA_GRAINS).contains(&n) {
             return Err(Failure::Input(anyhow::anyhow!(
-                "--grains {n}: expected a whole number ≥ 2"
+                "--grains {n}: expected a whole number in [2, 1e7]"
             )));
         }
         let col = bca::gravity(a.b, g, n);

@@ -83,6 +83,29 @@ pub fn main(args: &SweepArgs) -> CliResult {
         seeds: args.seeds,
         base_seed: args.base_seed,
     };
+    let Some(tasks) = plan.task_count() else {
+        return Err(Failure::Input(anyhow::anyhow!(
+            "the sweep has more than 1e9 tasks (points × --seeds): expected at most 1e9; split it into several sweeps"
+        )));
+    };
+    // Planning lists every task (~32 bytes each) before the first runs.
+    if let Some(limit) = crate::scene::budget::memory_limit()
+        && tasks as f64 * 32.0 > limit.bytes
+    {
+        return Err(Failure::Input(anyhow::anyhow!(
+            "the sweep has {tasks} tasks (points × --seeds), whose plan needs about {} of memory, more than the {} this process may use ({}): split it into several sweeps",
+            crate::scene::budget::bytes(tasks as f64 * 32.0),
+            crate::scene::budget::bytes(limit.bytes),
+            limit.source
+        )));
+    }
+    if args.base_seed.checked_add(args.seeds).is_none_or(|s| s > i64::MAX as u64) {
+        return Err(Failure::Input(anyhow::anyhow!(
+            "--base-seed {} + --seeds {}: the seeds must stay ≤ 9223372036854775807 (the largest run.seed)",
+            args.base_seed,
+            args.seeds
+        )));
+    }
     sweep::check(&plan).map_err(|e| Failure::Input(e.into()))?;
     let stem: String = scene
         .rsplit('/')

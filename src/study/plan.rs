@@ -54,8 +54,9 @@ pub fn parse_axis(spec: &str) -> Result<Axis, AxisError> {
             .trim()
             .parse()
             .map_err(|_| err("the third field of a:b:n must be a whole number ≥ 2"))?;
-        if n < 2 {
-            return Err(err("a:b:n needs n ≥ 2"));
+        // The values are listed at once, and each point's scene is checked before a run.
+        if !(2..=MAX_AXIS_VALUES).contains(&n) {
+            return Err(err("a:b:n needs n in [2, 1e6]"));
         }
         let log = parts.len() == 4;
         if log && (a <= 0.0 || b <= 0.0) {
@@ -92,7 +93,23 @@ pub fn parse_axis(spec: &str) -> Result<Axis, AxisError> {
     Ok(Axis { keys, values })
 }
 
+/// Most values of one `a:b:n` axis.
+pub const MAX_AXIS_VALUES: usize = 1_000_000;
+
+/// Most tasks (points × seeds) a sweep plans: each is a queue entry (~32 bytes while
+/// planning, checked against memory too) and a result file.
+pub const MAX_TASKS: usize = 1_000_000_000;
+
 impl Plan {
+    /// Points × seeds, or None beyond [`MAX_TASKS`] (checked before anything is listed).
+    pub fn task_count(&self) -> Option<usize> {
+        let mut n = usize::try_from(self.seeds).ok()?;
+        for a in &self.axes {
+            n = n.checked_mul(a.values.len())?;
+        }
+        (n <= MAX_TASKS).then_some(n)
+    }
+
     /// Every point as its list of `key=value` overrides (axes crossed, first axis slowest).
     pub fn points(&self) -> Vec<Vec<String>> {
         let mut points = vec![Vec::new()];
