@@ -57,7 +57,7 @@ pub struct Flat {
 impl Flat {
     /// Parse TOML text; `path` names the file in messages.
     pub fn parse(text: &str, path: &str) -> Result<Flat, SceneError> {
-        let doc = toml_edit::ImDocument::parse(text.to_string()).map_err(|e| {
+        let doc = toml_edit::Document::parse(text.to_string()).map_err(|e| {
             let (line, col) = line_col(text, e.span().map_or(0, |s| s.start));
             let msg = e.message().trim().to_lowercase().replace('\n', "; ");
             SceneError::new(
