@@ -182,19 +182,38 @@ fn scene_paths_that_are_not_small_regular_files_are_refused() {
 #[test]
 fn seed_bound_and_effect_switches_are_stated() {
     refused(
-        &["run", "chain", "--set", "run.seed=18446744073709551615", "--dry-run"],
+        &[
+            "run",
+            "chain",
+            "--set",
+            "run.seed=18446744073709551615",
+            "--dry-run",
+        ],
         &["run.seed", "[0, 9223372036854775807]"],
     );
     refused(
         &["run", "chain", "--set", "effects=off", "--dry-run"],
-        &["effects", "effects.gravity", "effects.dissipation", "effects.walls"],
+        &[
+            "effects",
+            "effects.gravity",
+            "effects.dissipation",
+            "effects.walls",
+        ],
     );
     refused(
         &["run", "gas", "--set", "effects.nosuch=off", "--dry-run"],
         &["unknown key `effects.nosuch`"],
     );
     refused(
-        &["bca", "--b", "1", "--g", "1e-3", "--grains", "9223372036854775807"],
+        &[
+            "bca",
+            "--b",
+            "1",
+            "--g",
+            "1e-3",
+            "--grains",
+            "9223372036854775807",
+        ],
         &["--grains", "[2, 1e7]"],
     );
 }
@@ -241,8 +260,8 @@ fn dry_run_prints_steps_events_memory_and_recording_estimates() {
     };
     // Chain: round(t_end/dt) steps, from the resolved scene itself.
     let c = json(&["run", "chain", "--dry-run", "--json"]);
-    let steps = (c["run"]["t_end"].as_f64().unwrap() / c["integrator"]["dt"].as_f64().unwrap())
-        .round();
+    let steps =
+        (c["run"]["t_end"].as_f64().unwrap() / c["integrator"]["dt"].as_f64().unwrap()).round();
     assert_eq!(c["estimate"]["work"].as_f64().unwrap(), steps);
     assert_eq!(c["estimate"]["unit"], "steps");
     assert_eq!(c["estimate"]["exact"], true);
@@ -314,7 +333,12 @@ fn dry_run_prints_steps_events_memory_and_recording_estimates() {
     // The text form says the same as TOML comments, so the output still parses as a scene.
     let o = grainline(&["run", "gas", "--dry-run"], Duration::from_secs(20));
     assert_eq!(o.code, Some(0));
-    for w in ["# events:", "estimated", "# memory: about", "# recording: about"] {
+    for w in [
+        "# events:",
+        "estimated",
+        "# memory: about",
+        "# recording: about",
+    ] {
         assert!(o.stdout.contains(w), "lacks {w}: {}", o.stdout);
     }
     let _: toml::Value = toml::from_str(&o.stdout).unwrap();

@@ -25,7 +25,11 @@ fn cases() -> Vec<(&'static str, Vec<&'static str>, Vec<&'static str>)> {
             vec!["chain.b=-1"],
             vec!["chain.b", "≥ 0", "--set chain.b=-1"],
         ),
-        (CHAIN, vec!["chain.grains=1"], vec!["chain.grains", "[2, 1e9]"]),
+        (
+            CHAIN,
+            vec!["chain.grains=1"],
+            vec!["chain.grains", "[2, 1e9]"],
+        ),
         (
             CHAIN,
             vec!["chain.grains=2.5"],
@@ -84,7 +88,11 @@ fn cases() -> Vec<(&'static str, Vec<&'static str>, Vec<&'static str>)> {
             vec!["gas.grains=10"],
             vec!["gas.grains", "not a key of a chain scene"],
         ),
-        (CHAIN, vec!["record.every=0"], vec!["record.every", "[1, 1e15]"]),
+        (
+            CHAIN,
+            vec!["record.every=0"],
+            vec!["record.every", "[1, 1e15]"],
+        ),
         (
             CHAIN,
             vec!["integrator.impact.until=1", "integrator.impact.dt=0.1"],
@@ -140,7 +148,11 @@ fn cases() -> Vec<(&'static str, Vec<&'static str>, Vec<&'static str>)> {
             vec!["initial.temperature=-1"],
             vec!["initial.temperature", "> 0"],
         ),
-        (GAS, vec!["run.collisions=0"], vec!["run.collisions", "[1, 1e15]"]),
+        (
+            GAS,
+            vec!["run.collisions=0"],
+            vec!["run.collisions", "[1, 1e15]"],
+        ),
         (
             GAS,
             vec!["observe.warmup_fraction=1"],

@@ -7,11 +7,47 @@ use proptest::prelude::*;
 
 /// Pieces a mutation inserts: syntax, keys, extreme numbers.
 const TOKENS: &[&str] = &[
-    "=", "[", "]", "{", "}", "\"", "'", ",", ".", "\n", "#", " ", "-", "+", "0", "1e300",
-    "1e-300", "-1", "9223372036854775807", "18446744073709551615", "1e12", "nan", "inf",
-    "-inf", "0.0", "true", "off", "on", "[effects.gravity]", "[observe]", "bins = ",
-    "grains = ", "t_end = ", "dt = ", "kind = \"gas\"", "kind = \"chain\"", "[[run]]",
-    "1979-05-27", "\u{00e9}", "snapshots = [1, 2, 3]", "\"\"\"",
+    "=",
+    "[",
+    "]",
+    "{",
+    "}",
+    "\"",
+    "'",
+    ",",
+    ".",
+    "\n",
+    "#",
+    " ",
+    "-",
+    "+",
+    "0",
+    "1e300",
+    "1e-300",
+    "-1",
+    "9223372036854775807",
+    "18446744073709551615",
+    "1e12",
+    "nan",
+    "inf",
+    "-inf",
+    "0.0",
+    "true",
+    "off",
+    "on",
+    "[effects.gravity]",
+    "[observe]",
+    "bins = ",
+    "grains = ",
+    "t_end = ",
+    "dt = ",
+    "kind = \"gas\"",
+    "kind = \"chain\"",
+    "[[run]]",
+    "1979-05-27",
+    "\u{00e9}",
+    "snapshots = [1, 2, 3]",
+    "\"\"\"",
 ];
 
 fn texts() -> Vec<&'static str> {
@@ -44,7 +80,10 @@ fn mutate(text: &str, ops: &[(u8, usize, usize, usize)]) -> String {
 }
 
 fn key() -> impl Strategy<Value = String> {
-    let known: Vec<String> = scene::schema::KEYS.iter().map(|k| k.key.to_string()).collect();
+    let known: Vec<String> = scene::schema::KEYS
+        .iter()
+        .map(|k| k.key.to_string())
+        .collect();
     prop_oneof![
         4 => proptest::sample::select(known),
         1 => "[a-z_.]{0,24}",

@@ -99,7 +99,11 @@ pub fn main(args: &SweepArgs) -> CliResult {
             limit.source
         )));
     }
-    if args.base_seed.checked_add(args.seeds).is_none_or(|s| s > i64::MAX as u64) {
+    if args
+        .base_seed
+        .checked_add(args.seeds)
+        .is_none_or(|s| s > i64::MAX as u64)
+    {
         return Err(Failure::Input(anyhow::anyhow!(
             "--base-seed {} + --seeds {}: the seeds must stay ≤ 9223372036854775807 (the largest run.seed)",
             args.base_seed,

@@ -154,7 +154,11 @@ pub fn estimate(scene: &Scene) -> Estimate {
                 how,
                 exact,
                 // A run that reaches no time takes no samples (0/0 is not a count).
-                samples: Some(if t_stop > 0.0 { t_stop / sample_dt } else { 0.0 }),
+                samples: Some(if t_stop > 0.0 {
+                    t_stop / sample_dt
+                } else {
+                    0.0
+                }),
                 memory_bytes: BASE_BYTES + n * per_grain + bins * BIN_BYTES,
                 memory_key: if bins * BIN_BYTES > n * per_grain {
                     "observe.bins"
@@ -195,7 +199,8 @@ pub fn check(scene: &Scene, allow_long: bool) -> Result<(), (&'static [&'static 
     if allow_long {
         return Ok(());
     }
-    let endless = |x: f64| !(x <= MAX_WORK);
+    // NaN or infinity counts as endless too.
+    let endless = |x: f64| x.is_nan() || x > MAX_WORK;
     let unit = e.unit;
     let keys: &'static [&'static str] = match &scene.system {
         System::Chain(_) => &["integrator.dt", "run.t_end", "integrator.impact.dt"],
@@ -251,7 +256,11 @@ pub fn describe(e: &Estimate, limit: Option<&MemoryLimit>) -> String {
     out += &format!(
         "# memory: about {} (limit {})\n",
         bytes(e.memory_bytes),
-        limit.map_or("unknown".into(), |l| format!("{}, {}", bytes(l.bytes), l.source))
+        limit.map_or("unknown".into(), |l| format!(
+            "{}, {}",
+            bytes(l.bytes),
+            l.source
+        ))
     );
     out += &format!(
         "# recording: about {} (frames ÷ record.every, plus keyframes)\n",
@@ -293,9 +302,13 @@ fn mem_total() -> Option<f64> {
     });
     from_proc.or_else(|| {
         // SAFETY: sysconf only reads configuration values.
-        let (pages, size) =
-            unsafe { (libc::sysconf(libc::_SC_PHYS_PAGES), libc::sysconf(libc::_SC_PAGESIZE)) };
-        (pages > 0 && size > 0).then(|| pages as f64 * size as f64)
+        let (pages, size) = unsafe {
+            (
+                libc::sysconf(libc::_SC_PHYS_PAGES),
+                libc::sysconf(libc::_SC_PAGESIZE),
+            )
+        };
+        (pages > 0 && size > 0).then_some(pages as f64 * size as f64)
     })
 }
 
