@@ -24,6 +24,9 @@ pub struct SweepArgs {
     /// Override a scene key for every point. Repeatable.
     #[arg(long = "set", value_name = "KEY=VALUE")]
     pub sets: Vec<String>,
+    /// Run points estimated beyond 1e12 steps or events (same as `--set run.allow_long=true`).
+    #[arg(long)]
+    pub allow_long: bool,
     /// Independent seeds per point (run.seed = base-seed, base-seed+1, …).
     #[arg(long, default_value_t = 1)]
     pub seeds: u64,
@@ -70,11 +73,43 @@ pub fn main(args: &SweepArgs) -> CliResult {
     }
     let plan = plan::Plan {
         scene: scene.clone(),
-        sets: args.sets.clone(),
+        sets: args
+            .sets
+            .iter()
+            .cloned()
+            .chain(args.allow_long.then(|| "run.allow_long=true".to_string()))
+            .collect(),
         axes,
         seeds: args.seeds,
         base_seed: args.base_seed,
     };
+    let Some(tasks) = plan.task_count() else {
+        return Err(Failure::Input(anyhow::anyhow!(
+            "the sweep has more than 1e9 tasks (points × --seeds): expected at most 1e9; split it into several sweeps"
+        )));
+    };
+    // Planning lists every task (~32 bytes each) before the first runs.
+    if let Some(limit) = crate::scene::budget::memory_limit()
+        && tasks as f64 * 32.0 > limit.bytes
+    {
+        return Err(Failure::Input(anyhow::anyhow!(
+            "the sweep has {tasks} tasks (points × --seeds), whose plan needs about {} of memory, more than the {} this process may use ({}): split it into several sweeps",
+            crate::scene::budget::bytes(tasks as f64 * 32.0),
+            crate::scene::budget::bytes(limit.bytes),
+            limit.source
+        )));
+    }
+    if args
+        .base_seed
+        .checked_add(args.seeds)
+        .is_none_or(|s| s > i64::MAX as u64)
+    {
+        return Err(Failure::Input(anyhow::anyhow!(
+            "--base-seed {} + --seeds {}: the seeds must stay ≤ 9223372036854775807 (the largest run.seed)",
+            args.base_seed,
+            args.seeds
+        )));
+    }
     let stop = Arc::new(AtomicBool::new(false));
     super::run::install_signals(&stop)?;
     sweep::check(&plan, &stop).map_err(|e| Failure::Input(e.into()))?;
