@@ -141,6 +141,24 @@ fn sweep_planning_honours_sigterm() {
 fn every_long_command_exits_128_plus_the_signal() {
     let d = tempfile::tempdir().unwrap();
     let repro = d.path().join("repro");
+    // A recording whose straight verify takes several seconds.
+    let rec = d.path().join("v.mcap");
+    let st = Command::new(BIN)
+        .args([
+            "run",
+            "gas",
+            "--headless",
+            "--json",
+            "--set",
+            "run.t_end=6000",
+        ])
+        .arg("--record")
+        .arg(&rec)
+        .env("GRAINLINE_QUIET", "1")
+        .output()
+        .unwrap();
+    assert!(st.status.success());
+    let verify = ["verify", "--straight", rec.to_str().unwrap()];
     let long_run = [
         "run",
         "gas",
@@ -154,6 +172,7 @@ fn every_long_command_exits_128_plus_the_signal() {
         (&long_run[..], "-INT", 130),
         (&long_run[..], "-TERM", 143),
         (&["accuracy", "chain"][..], "-TERM", 143),
+        (&verify[..], "-INT", 130),
         (
             &["reproduce", "--out", repro.to_str().unwrap()][..],
             "-TERM",

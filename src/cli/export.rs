@@ -47,6 +47,8 @@ pub fn main(_args: &ExportArgs) -> CliResult {
 
 #[cfg(feature = "rerun")]
 pub fn main(args: &ExportArgs) -> CliResult {
+    super::signals::install_process()
+        .map_err(|e| anyhow::anyhow!("cannot install signal handlers: {e}"))?;
     if args.every == Some(0) {
         return Err(Failure::Input(anyhow::anyhow!(
             "bad --every 0: expected a positive stride"

@@ -21,6 +21,8 @@ pub struct VerifyArgs {
 }
 
 pub fn main(args: &VerifyArgs) -> CliResult {
+    super::signals::install_process()
+        .map_err(|e| anyhow::anyhow!("cannot install signal handlers: {e}"))?;
     let mut rec = Recording::open(&args.file).map_err(|e| Failure::Input(e.into()))?;
     let opts = VerifyOptions {
         straight: args.straight,
@@ -36,6 +38,22 @@ pub fn main(args: &VerifyArgs) -> CliResult {
         r => r,
     }
     .map_err(|e| Failure::Input(e.into()))?;
+    if super::signals::stopping() {
+        // No verdict: the check stopped part-way (main exits 130 / 143).
+        if args.json {
+            println!(
+                "{}",
+                serde_json::json!({"end": "interrupted", "ok": null,
+                    "frames_checked": report.frames_checked,
+                    "path": rec.path.display().to_string()})
+            );
+        }
+        eprintln!(
+            "interrupted: {} frames checked before the signal; no verdict",
+            report.frames_checked
+        );
+        return Ok(());
+    }
     super::inspect::warn_damage(&rec);
     let unchecked = unchecked(&rec);
     let steps_per_s = report.steps_simulated as f64 / report.wall_s.max(1e-9);

@@ -213,6 +213,10 @@ fn segment(
         if i >= end || first_bad.load(Ordering::Relaxed) < i {
             return Ok(seg);
         }
+        // SIGINT / SIGTERM: stop checking (the command says the verdict is incomplete).
+        if i.is_multiple_of(4096) && crate::run::interrupted() {
+            return Ok(seg);
+        }
         if sim.finished() {
             fail(
                 &mut seg,

@@ -44,6 +44,10 @@ pub fn export_into(
     layout.start(meta).map_err(sdk)?;
     let mut held: Option<Frame> = None;
     for item in items {
+        // SIGINT / SIGTERM: stop here and finish the file with what it has.
+        if stats.frames.is_multiple_of(4096) && crate::run::interrupted() {
+            break;
+        }
         match item {
             Item::Frame(f) => {
                 stats.frames += 1;
