@@ -37,6 +37,10 @@ pub struct Cli {
     /// `GRAINLINE_FPS`; the flag wins.
     #[arg(long, global = true, value_name = "FPS", value_parser = tui::parse_fps)]
     pub fps: Option<f64>,
+    /// The TUI paces runs at this much simulated time per wall second (default: the scene's
+    /// t_end / 30, so a run lasts about 30 s); `max` = as fast as possible. Also `run --pace`.
+    #[arg(long, value_name = "PACE", value_parser = tui::parse_pace)]
+    pub pace: Option<crate::tui::Speed>,
 }
 
 pub const EXIT_CODES: &str =

@@ -6,6 +6,7 @@ use grainline::cli::{self, Cli, Command};
 fn main() {
     let cli = Cli::parse();
     cli::tui::set_fps_flag(cli.fps);
+    cli::tui::set_pace_flag(cli.pace);
     if matches!(
         cli.command,
         Some(

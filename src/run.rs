@@ -6,6 +6,7 @@ pub mod controller;
 pub mod engines;
 pub mod frame;
 pub mod gas_run;
+pub mod pace;
 pub mod simulation;
 pub mod sink;
 

@@ -12,6 +12,7 @@ pub mod panels;
 pub mod picker;
 pub mod replay;
 pub mod series;
+pub mod speed;
 pub mod steer;
 pub mod term;
 pub mod theme;
@@ -21,6 +22,7 @@ pub mod view;
 pub use app::{App, Hooks, Mode, Notices, OpenRecording};
 pub use live::{LiveRun, LiveState, SimFactory, SinkFactory, meta_for};
 pub use replay::{FrameSource, MemorySource, Replay};
+pub use speed::Speed;
 pub use theme::Theme;
 
 /// The default frame-rate cap.

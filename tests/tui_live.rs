@@ -154,7 +154,7 @@ fn index(app: &App) -> u64 {
 fn pause_step_resume_quit_finishes_the_recording() {
     let loaded = scene::load("chain-sonic-b1e-5", &[]).unwrap();
     let (hooks, sinks) = hooks(false, None);
-    let mut app = App::live(loaded, hooks, Theme::plain()).unwrap();
+    let mut app = App::live(loaded, hooks, Theme::plain(), grainline::tui::Speed::Max).unwrap();
     wait(&mut app, "the run to start", |a| index(a) > 0);
     key(&mut app, KeyCode::Char(' '));
     wait(&mut app, "pause", |a| {
@@ -200,7 +200,7 @@ fn pause_step_resume_quit_finishes_the_recording() {
 fn gas_steering_is_recorded_and_restart_makes_a_new_recording() {
     let loaded = scene::load("gas-m-3-6", &[]).unwrap();
     let (hooks, sinks) = hooks(true, None);
-    let mut app = App::live(loaded, hooks, Theme::plain()).unwrap();
+    let mut app = App::live(loaded, hooks, Theme::plain(), grainline::tui::Speed::Max).unwrap();
     wait(&mut app, "the run to start", |a| index(a) > 0);
     key(&mut app, KeyCode::Char(']'));
     key(&mut app, KeyCode::Char('G'));
@@ -289,7 +289,7 @@ fn gas_steering_is_recorded_and_restart_makes_a_new_recording() {
 fn a_crashing_engine_is_shown_not_fatal() {
     let loaded = scene::load("chain-sonic-b1e-5", &[]).unwrap();
     let (hooks, _) = hooks(false, Some(500));
-    let mut app = App::live(loaded, hooks, Theme::plain()).unwrap();
+    let mut app = App::live(loaded, hooks, Theme::plain(), grainline::tui::Speed::Max).unwrap();
     wait(&mut app, "the crash", |a| {
         a.live.as_ref().unwrap().crashed.is_some()
     });

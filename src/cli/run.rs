@@ -38,6 +38,10 @@ pub struct RunArgs {
     /// `verify` checks the frames that are there.
     #[arg(long, value_name = "K", value_parser = clap::value_parser!(u64).range(1..))]
     pub log_every: Option<u64>,
+    /// In the TUI: simulated time per wall second (default: t_end / 30, so a run lasts about
+    /// 30 s); `max` = as fast as possible. Headless runs always go as fast as possible.
+    #[arg(long, value_name = "PACE", value_parser = super::tui::parse_pace)]
+    pub pace: Option<crate::tui::Speed>,
     #[command(flatten)]
     pub rerun: super::rerun_args::RerunArgs,
 }
@@ -68,7 +72,9 @@ pub fn main(args: &RunArgs) -> CliResult {
             args.rerun.clone(),
             notices.clone(),
         );
-        let ends = super::tui::live(loaded, sinks, notices, &super::tui::TuiOptions::default())?;
+        let mut opts = super::tui::TuiOptions::default();
+        opts.speed = args.pace.unwrap_or(opts.speed);
+        let ends = super::tui::live(loaded, sinks, notices, &opts)?;
         return match ends.last() {
             Some(end) => report(end, false, None),
             None => Ok(()),

@@ -16,9 +16,22 @@ pub struct TuiOptions {
     pub theme: Theme,
     /// A `GRAINLINE_FPS` that is not a valid rate (reported when the TUI would start).
     pub fps_error: Option<String>,
+    /// How fast runs go: `--pace`, else the scene's default pace.
+    pub speed: tui::Speed,
 }
 
 static FPS_FLAG: OnceLock<Option<f64>> = OnceLock::new();
+static PACE_FLAG: OnceLock<Option<tui::Speed>> = OnceLock::new();
+
+/// Bare `grainline --pace`, set once by `main` (`run --pace` is passed in directly).
+pub fn set_pace_flag(pace: Option<tui::Speed>) {
+    let _ = PACE_FLAG.set(pace);
+}
+
+/// `--pace`: simulated time per wall second, `max` or `auto`.
+pub fn parse_pace(text: &str) -> Result<tui::Speed, String> {
+    tui::speed::parse_pace(text)
+}
 
 /// The global `--fps` flag, set once by `main`.
 pub fn set_fps_flag(fps: Option<f64>) {
@@ -50,6 +63,7 @@ impl Default for TuiOptions {
             fps,
             theme: Theme::from_env(),
             fps_error,
+            speed: PACE_FLAG.get().copied().flatten().unwrap_or(tui::Speed::Auto),
         }
     }
 }
@@ -78,6 +92,7 @@ fn drive(app: App, opts: &TuiOptions) -> Result<Vec<RunEnd>, Failure> {
 pub fn picker(opts: &TuiOptions, hooks: Hooks) -> CliResult {
     need_terminal(opts)?;
     let mut app = App::picker(hooks, opts.theme);
+    app.speed = opts.speed;
     app.picker.add_dir(std::path::Path::new("sessions"));
     let ends = drive(app, opts)?;
     for end in &ends {
@@ -120,7 +135,7 @@ pub fn live(
         ..Hooks::default()
     };
     let app =
-        App::live(loaded, hooks, opts.theme).map_err(|e| Failure::Input(anyhow::anyhow!("{e}")))?;
+        App::live(loaded, hooks, opts.theme, opts.speed).map_err(|e| Failure::Input(anyhow::anyhow!("{e}")))?;
     drive(app, opts)
 }
 

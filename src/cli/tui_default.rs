@@ -29,6 +29,7 @@ pub fn main() -> CliResult {
         record: None,
         no_record: false,
         log_every: None,
+        pace: None,
         rerun: Default::default(),
     })
 }

@@ -19,6 +19,8 @@ pub enum Command {
     Step(u64),
     /// Cap the speed at this many steps per second (`None` = as fast as possible).
     Rate(Option<f64>),
+    /// Hold simulated time to this much per wall second (`None` = as fast as possible).
+    Pace(Option<f64>),
     Steer(Steer),
     /// Switch the recording sinks on or off.
     Record(bool),
@@ -112,6 +114,7 @@ impl Controller {
         let mut kf_every = Stride::new(self.meta.keyframe_every);
         let mut paused = false;
         let mut rate: Option<f64> = None;
+        let mut pacer = super::pace::Pacer::new(self.sim.time());
         let mut pending_steps: u64 = 0;
         let mut batch: u64 = 64;
         let mut last_guard = self.sim.index();
@@ -156,6 +159,9 @@ impl Controller {
                         Command::Resume => {
                             paused = false;
                             pending_steps = 0;
+                            // A pause is not caught up afterwards.
+                            pacer.restart(self.sim.time());
+                            rate_mark = (Instant::now(), self.sim.index());
                         }
                         Command::Step(n) => {
                             paused = true;
@@ -165,6 +171,7 @@ impl Controller {
                             rate = r.filter(|r| *r > 0.0);
                             rate_mark = (Instant::now(), self.sim.index());
                         }
+                        Command::Pace(p) => pacer.set(p, self.sim.time()),
                         Command::Steer(change) => match self.sim.steer(&change) {
                             Ok(()) => {
                                 let (i, t) = (self.sim.index(), self.sim.time());
@@ -247,6 +254,16 @@ impl Controller {
                 }
                 n = n.min(allowed - idx);
             }
+            let (t_before, i_before) = (self.sim.time(), self.sim.index());
+            if pending_steps == 0 {
+                match pacer.gate(t_before) {
+                    super::pace::Gate::Wait(d) => {
+                        std::thread::sleep(d);
+                        continue;
+                    }
+                    super::pace::Gate::Steps(k) => n = n.min(k),
+                }
+            }
             let t0 = Instant::now();
             // Nobody listening: no frames to hand over, no keyframes to serialise.
             let listening = active(&self.slots, recording);
@@ -280,6 +297,7 @@ impl Controller {
                 }
             }
             each_frames(&mut self.slots, &mut errors, recording, &mut pending);
+            pacer.observed(self.sim.index() - i_before, self.sim.time() - t_before);
             pending_steps = pending_steps.saturating_sub(n);
             let el = t0.elapsed();
             if el < Duration::from_millis(2) && batch < 1 << 16 {

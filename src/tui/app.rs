@@ -5,6 +5,7 @@ use super::form::Form;
 use super::live::{LiveRun, SimFactory, SinkFactory};
 use super::picker::Picker;
 use super::replay::{FrameSource, PLAY_SPEEDS, Replay};
+use super::speed::Speed;
 use super::theme::Theme;
 use crate::run::{Command, RunEnd};
 use crate::scene::Loaded;
@@ -78,6 +79,12 @@ pub struct App {
     pub quit: bool,
     /// How every run started here ended, in order.
     pub ends: Vec<RunEnd>,
+    /// The speed runs start with (`--pace`; kept by a restart; changed by `+`/`-`/`m`/`:`).
+    pub speed: Speed,
+    /// What `m` goes back to from "max".
+    pub(super) before_max: Speed,
+    /// The `:` prompt text behind a change being checked (its errors quote it).
+    pub(super) typed: Option<String>,
 }
 
 impl App {
@@ -97,6 +104,9 @@ impl App {
             message: None,
             quit: false,
             ends: Vec::new(),
+            speed: Speed::Auto,
+            before_max: Speed::Auto,
+            typed: None,
         }
     }
 
@@ -105,9 +115,15 @@ impl App {
     }
 
     /// Straight into a run (`grainline run SCENE`): Esc quits instead of going to the picker.
-    pub fn live(loaded: Loaded, hooks: Hooks, theme: Theme) -> Result<Self, String> {
+    pub fn live(
+        loaded: Loaded,
+        hooks: Hooks,
+        theme: Theme,
+        speed: Speed,
+    ) -> Result<Self, String> {
         let mut app = App::with(Mode::Live, hooks, theme);
         app.back = None;
+        app.speed = speed;
         app.start(loaded)?;
         Ok(app)
     }
@@ -130,7 +146,7 @@ impl App {
     /// Start (or restart) a run; the previous one is stopped and its recording finished.
     pub fn start(&mut self, loaded: Loaded) -> Result<(), String> {
         self.stop_run();
-        let run = LiveRun::start(loaded, &self.hooks.build, &mut self.hooks.sinks)?;
+        let run = LiveRun::start(loaded, self.speed, &self.hooks.build, &mut self.hooks.sinks)?;
         self.live = Some(run);
         self.mode = Mode::Live;
         let notes: Vec<String> = self
@@ -250,6 +266,13 @@ impl App {
 
     fn form_key(&mut self, key: KeyEvent) {
         let Some(form) = &mut self.form else { return };
+        if form.confirm_discard {
+            form.confirm_discard = false;
+            if key.code == KeyCode::Char('y') {
+                self.mode = self.form_from;
+            }
+            return;
+        }
         if let Some(text) = &mut form.editing {
             match key.code {
                 KeyCode::Enter => form.commit(),
@@ -280,6 +303,7 @@ impl App {
                     self.say(e, true);
                 }
             }
+            KeyCode::Esc if form.dirty() => form.confirm_discard = true,
             KeyCode::Esc => self.mode = self.form_from,
             _ => {}
         }
@@ -310,9 +334,10 @@ impl App {
             KeyCode::Char('s') | KeyCode::Right | KeyCode::Char('l') => run.send(Command::Step(1)),
             KeyCode::Char('S') => run.send(Command::Step(100)),
             KeyCode::Char('+') | KeyCode::Char('=') | KeyCode::Up | KeyCode::Char('k') => {
-                self.set_rate(1)
+                self.scale_speed(true)
             }
-            KeyCode::Char('-') | KeyCode::Down | KeyCode::Char('j') => self.set_rate(-1),
+            KeyCode::Char('-') | KeyCode::Down | KeyCode::Char('j') => self.scale_speed(false),
+            KeyCode::Char('m') => self.toggle_max(),
             KeyCode::Char('[') => self.scale_wall(0, 1.0 / 1.1),
             KeyCode::Char(']') => self.scale_wall(0, 1.1),
             KeyCode::Char('{') => self.scale_wall(1, 1.0 / 1.1),
@@ -413,7 +438,20 @@ impl App {
             }
             PromptKind::Steer => self.steer_text(&text),
             PromptKind::FormSet => {
-                if let Some(f) = &mut self.form {
+                // `pace=` is no scene key: it sets how fast the run will go.
+                let pace = text
+                    .split_once('=')
+                    .filter(|(k, _)| k.trim().eq_ignore_ascii_case("pace"));
+                if let Some((_, v)) = pace {
+                    match super::speed::parse_pace(v) {
+                        Ok(s) => {
+                            self.speed = s;
+                            self.before_max = s;
+                            self.say(format!("runs start at {}", s.label("steps")), false);
+                        }
+                        Err(e) => self.say(e, true),
+                    }
+                } else if let Some(f) = &mut self.form {
                     f.assign(&text);
                 }
             }

@@ -2,7 +2,7 @@
 //! energy drift, throughput, and the grains as a strip with the pulse highlighted.
 
 use super::columns;
-use super::live::{LiveState, RATES};
+use super::live::LiveState;
 use super::panels::{self, opt};
 use super::series::num;
 use super::theme::Theme;
@@ -37,10 +37,7 @@ impl Widget for ChainView<'_> {
         block.render(nums, buf);
         let st = &s.status;
         let rel = s.live("rel_error");
-        let rate = match RATES[s.rate] {
-            Some(r) => format!("{}/s", num(r)),
-            None => "max".into(),
-        };
+        let rate = s.speed.short();
         let rows = [
             (
                 "pulse grain",

@@ -3,7 +3,8 @@
 
 use super::theme::Theme;
 use crate::scene::schema::{self, KeyDef, Scope, Ty};
-use crate::scene::{self, Loaded};
+use crate::scene::{self, Loaded, value::Val};
+use std::collections::BTreeMap;
 use ratatui::buffer::Buffer;
 use ratatui::layout::{Constraint, Layout, Rect};
 use ratatui::text::{Line, Span};
@@ -21,6 +22,11 @@ pub struct Form {
     /// The text being typed into the selected row.
     pub editing: Option<String>,
     pub error: Option<String>,
+    /// The values an effect table had when it was switched off, as assignments: switching
+    /// it on again (or setting one of its keys) brings them back.
+    stash: BTreeMap<String, Vec<String>>,
+    /// Esc was pressed with edits not yet used by a run: asking whether to drop them.
+    pub confirm_discard: bool,
 }
 
 impl Form {
@@ -43,6 +49,8 @@ impl Form {
             selected: 0,
             editing: None,
             error: None,
+            stash: BTreeMap::new(),
+            confirm_discard: false,
         }
     }
 
@@ -70,19 +78,42 @@ impl Form {
             (self.selected as isize + delta).clamp(0, self.keys.len() as isize - 1) as usize;
     }
 
-    /// Enter on a row: effects toggle, other keys open for typing.
+    /// Enter on a row: effects toggle (keeping their values for switching back on), other
+    /// keys open for typing.
     pub fn begin_edit(&mut self) {
         let def = self.keys[self.selected];
-        if def.ty == Ty::Effect {
-            let v = if self.value_of(def) == "on" {
-                "off"
-            } else {
-                "on"
-            };
-            let _ = self.apply(format!("{}={v}", def.key));
-        } else {
+        if def.ty != Ty::Effect {
             self.editing = Some(self.value_of(def));
+            return;
         }
+        let key = def.key;
+        if self.value_of(def) == "on" {
+            let kept = self.table_assignments(key);
+            if self.apply(vec![format!("{key}=off")]) {
+                self.stash.insert(key.to_string(), kept);
+            }
+        } else {
+            let mut sets = vec![format!("{key}=on")];
+            sets.extend(self.stash.get(key).cloned().unwrap_or_default());
+            if self.apply(sets) {
+                self.stash.remove(key);
+            }
+        }
+    }
+
+    /// The keys set below table `key` in the edited scene, as `--set` assignments.
+    fn table_assignments(&self, key: &str) -> Vec<String> {
+        let prefix = format!("{key}.");
+        self.current
+            .flat
+            .entries
+            .iter()
+            .filter(|(k, _)| k.starts_with(&prefix))
+            .filter_map(|(k, e)| match &e.val {
+                Val::Table => None,
+                v => Some(format!("{k}={v}")),
+            })
+            .collect()
     }
 
     /// Enter while typing: validate the whole scene with this edit; keep it only if valid.
@@ -91,7 +122,7 @@ impl Form {
             return;
         };
         let key = self.keys[self.selected].key;
-        if !self.apply(format!("{key}={}", text.trim())) {
+        if !self.apply_key(key, format!("{key}={}", text.trim())) {
             // Keep what was typed so it can be fixed.
             self.editing = Some(text);
         }
@@ -103,12 +134,42 @@ impl Form {
         if let Some(i) = self.keys.iter().position(|k| k.key == key) {
             self.selected = i;
         }
-        self.apply(assignment.trim().to_string())
+        self.apply_key(key, assignment.trim().to_string())
     }
 
-    fn apply(&mut self, assignment: String) -> bool {
-        let mut sets = self.sets.clone();
+    /// One key's assignment; a key of a switched-off table brings the table's other values
+    /// back with it (`effects.walls.t_left=3` needs the t_right it had).
+    fn apply_key(&mut self, key: &str, assignment: String) -> bool {
+        let table = self
+            .stash
+            .keys()
+            .find(|t| key.starts_with(&format!("{t}.")))
+            .cloned();
+        let Some(table) = table.filter(|t| !self.current.flat.has_table(t)) else {
+            return self.apply(vec![assignment]);
+        };
+        let mut sets: Vec<String> = self.stash[&table]
+            .iter()
+            .filter(|a| a.split('=').next() != Some(key))
+            .cloned()
+            .collect();
         sets.push(assignment);
+        let ok = self.apply(sets);
+        if ok {
+            self.stash.remove(&table);
+        }
+        ok
+    }
+
+    /// Has the form edits that Esc would drop?
+    pub fn dirty(&self) -> bool {
+        !self.sets.is_empty()
+    }
+
+    /// Apply these assignments together (all or none).
+    fn apply(&mut self, assignments: Vec<String>) -> bool {
+        let mut sets = self.sets.clone();
+        sets.extend(assignments);
         match scene::rebuild(&self.base.flat, &self.name, &sets) {
             Ok(l) => {
                 self.sets = sets;
@@ -132,8 +193,36 @@ pub struct FormView<'a> {
 impl Widget for FormView<'_> {
     fn render(self, area: Rect, buf: &mut Buffer) {
         let (f, t) = (self.form, self.theme);
+        let def = f.keys[f.selected];
+        let mut info_lines = vec![
+            Line::raw(def.help.to_string()),
+            Line::styled(
+                format!("accepts {}; default {}", def.ty.accepted(), def.default),
+                t.dim(),
+            ),
+        ];
+        if f.confirm_discard {
+            info_lines.push(Line::styled(
+                format!(
+                    "drop {} unsaved edit(s) and go back? y drops them, n (or Esc) stays",
+                    f.sets.len()
+                ),
+                t.warn(),
+            ));
+        } else if let Some(e) = &f.error {
+            info_lines.push(Line::styled(e.clone(), t.bad()));
+        } else {
+            info_lines.push(Line::styled("scene is valid — r starts the run", t.good()));
+        }
+        // The box grows to show every message in full (the list keeps at least 3 rows).
+        let inner_w = area.width.saturating_sub(2).max(1) as usize;
+        let needed: usize = info_lines
+            .iter()
+            .map(|l| wrapped_rows(&l.to_string(), inner_w))
+            .sum();
+        let info_h = (needed as u16 + 2).clamp(5, area.height.saturating_sub(3).max(5));
         let [list, info] =
-            Layout::vertical([Constraint::Min(3), Constraint::Length(5)]).areas(area);
+            Layout::vertical([Constraint::Min(3), Constraint::Length(info_h)]).areas(area);
         let title = format!(" parameters · {} · {} edit(s) ", f.name, f.sets.len());
         let block = Block::bordered().title(Span::styled(title, t.title()));
         let inner = block.inner(list);
@@ -190,22 +279,31 @@ impl Widget for FormView<'_> {
             .collect();
         Paragraph::new(lines).render(inner, buf);
 
-        let def = f.keys[f.selected];
-        let mut lines = vec![
-            Line::raw(def.help.to_string()),
-            Line::styled(
-                format!("accepts {}; default {}", def.ty.accepted(), def.default),
-                t.dim(),
-            ),
-        ];
-        if let Some(e) = &f.error {
-            lines.push(Line::styled(e.clone(), t.bad()));
-        } else {
-            lines.push(Line::styled("scene is valid — r starts the run", t.good()));
-        }
-        Paragraph::new(lines)
+        Paragraph::new(info_lines)
             .wrap(Wrap { trim: true })
             .block(Block::bordered())
             .render(info, buf);
     }
+}
+
+/// Rows a word-wrapped line takes at this width (greedy, as the paragraph wraps; a word
+/// longer than the width is broken).
+pub fn wrapped_rows(text: &str, width: usize) -> usize {
+    let width = width.max(1);
+    let (mut rows, mut col) = (1, 0usize);
+    for word in text.split_whitespace() {
+        let w = Span::raw(word).width().max(1);
+        if col > 0 && col + 1 + w <= width {
+            col += 1 + w;
+        } else if col == 0 && w <= width {
+            col = w;
+        } else {
+            if col > 0 {
+                rows += 1;
+            }
+            rows += (w - 1) / width;
+            col = (w - 1) % width + 1;
+        }
+    }
+    rows
 }

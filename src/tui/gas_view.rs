@@ -2,7 +2,7 @@
 //! sparklines, the energy ledger, ⟨ρ²⟩, collisions/s and the temperature profile as bars.
 
 use super::columns;
-use super::live::{LiveState, RATES};
+use super::live::LiveState;
 use super::panels::{self, opt};
 use super::series::num;
 use super::theme::Theme;
@@ -39,10 +39,7 @@ impl Widget for GasView<'_> {
         let inner = block.inner(nums);
         block.render(nums, buf);
         let st = &s.status;
-        let rate = match RATES[s.rate] {
-            Some(r) => format!("{}/s", num(r)),
-            None => "max".into(),
-        };
+        let rate = s.speed.short();
         let rows = [
             ("E_inj hot", opt(s.wall_energy("inj", true))),
             ("E_abs hot", opt(s.wall_energy("abs", true))),

@@ -3,6 +3,7 @@
 //! that Status plus the whole-run histories the sparklines draw.
 
 use super::series::History;
+use super::speed::Speed;
 use crate::run::{
     Command, Controller, RunEnd, RunMeta, Simulation, SinkRole, Status, Steer, engines,
 };
@@ -11,6 +12,7 @@ use std::sync::atomic::{AtomicBool, Ordering};
 use std::sync::mpsc::{Sender, channel};
 use std::sync::{Arc, Mutex};
 use std::thread::JoinHandle;
+use std::time::Instant;
 
 /// Builds the simulation for a scene (the engines; a mock in tests).
 pub type SimFactory = Box<dyn Fn(&Scene) -> Result<Box<dyn Simulation>, String>>;
@@ -22,17 +24,6 @@ pub type SinkFactory =
 pub fn meta_for(scene: &Scene) -> RunMeta {
     RunMeta::for_scene(scene)
 }
-
-/// Speeds offered by `+`/`-`, in steps (or events) per second; `None` = as fast as possible.
-pub const RATES: [Option<f64>; 7] = [
-    Some(10.0),
-    Some(100.0),
-    Some(1e3),
-    Some(1e4),
-    Some(1e5),
-    Some(1e6),
-    None,
-];
 
 const HISTORY: usize = 2048;
 
@@ -50,12 +41,17 @@ pub struct LiveState {
     /// Current steerable values (gas), as last sent.
     pub walls: Option<(f64, f64)>,
     pub gamma: Option<f64>,
-    pub rate: usize,
+    /// The pace or cap in force (never `Speed::Auto`).
+    pub speed: Speed,
     /// Drawn from a recording: no throughput or speed cap to show.
     pub replay: bool,
     /// Changes sent this run, newest last (shown, and recorded by the controller's sinks).
     pub changes: Vec<String>,
     prev: Option<(f64, [f64; 3])>,
+    /// Simulated time per wall second as measured: a wall instant and simulated time, and
+    /// the rate over the last half second or more.
+    wall_mark: Option<(Instant, f64)>,
+    sim_rate: Option<f64>,
 }
 
 impl LiveState {
@@ -72,10 +68,32 @@ impl LiveState {
             q_hot: History::new(HISTORY),
             q_cold: History::new(HISTORY),
             dis_rate: History::new(HISTORY),
-            rate: RATES.len() - 1,
+            speed: Speed::Max,
             replay: false,
             changes: Vec::new(),
             prev: None,
+            wall_mark: None,
+            sim_rate: None,
+        }
+    }
+
+    /// Simulated time per wall second, measured over the last half second or more.
+    pub fn sim_per_s(&self) -> Option<f64> {
+        self.sim_rate
+    }
+
+    fn measure(&mut self, t: f64) {
+        let now = Instant::now();
+        match self.wall_mark {
+            Some((_, t0)) if t < t0 => self.wall_mark = Some((now, t)),
+            Some((w, t0)) => {
+                let dt = now.duration_since(w).as_secs_f64();
+                if dt >= 0.5 {
+                    self.sim_rate = Some((t - t0) / dt);
+                    self.wall_mark = Some((now, t));
+                }
+            }
+            None => self.wall_mark = Some((now, t)),
         }
     }
 
@@ -124,6 +142,9 @@ impl LiveState {
     pub fn absorb(&mut self, status: Status) {
         let moved = status.t > self.status.t || self.pulse.is_empty() && self.q_hot.is_empty();
         self.status = status;
+        if !self.replay {
+            self.measure(self.status.t);
+        }
         if !moved {
             return;
         }
@@ -180,17 +201,24 @@ pub struct LiveRun {
 
 impl LiveRun {
     /// Build the simulation and its sinks and start stepping on a new thread.
+    /// `speed` is put in force before the first step (`Speed::Auto` = the scene's pace).
     pub fn start(
         loaded: Loaded,
+        speed: Speed,
         build: &SimFactory,
         sinks: &mut SinkFactory,
     ) -> Result<Self, String> {
+        let speed = speed.resolve(&loaded.scene);
         let sim = build(&loaded.scene)?;
         let mut ctl = Controller::new(sim, meta_for(&loaded.scene));
         for (sink, role) in sinks(&loaded)? {
             ctl.add_sink(sink, role);
         }
         let (tx, rx) = channel();
+        // Queued before the thread starts: read before its first step.
+        for c in speed.commands() {
+            let _ = tx.send(c);
+        }
         let shared = Arc::new(Mutex::new(Status::default()));
         let stop = ctl.stop.clone();
         let st = shared.clone();
@@ -198,8 +226,10 @@ impl LiveRun {
             .name("simulation".into())
             .spawn(move || ctl.run(Some(rx), Some(st)))
             .map_err(|e| format!("cannot start the simulation thread: {e}"))?;
+        let mut state = LiveState::new(loaded);
+        state.speed = speed;
         Ok(LiveRun {
-            state: LiveState::new(loaded),
+            state,
             tx,
             shared,
             stop,
@@ -266,7 +296,6 @@ impl LiveRun {
 
     pub fn send(&mut self, cmd: Command) {
         match &cmd {
-            Command::Rate(_) => {}
             Command::Steer(s) => {
                 match s {
                     Steer::WallTemperatures { t_left, t_right } => {

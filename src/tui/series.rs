@@ -45,9 +45,11 @@ impl History {
         self.samples.is_empty()
     }
 
-    /// One value per time column (the last sample in it, carried forward over gaps), over
-    /// [0, t_last]. Column width is a power of two in time, so columns only move when the run
-    /// doubles in length. Returns the values and the time span covered.
+    /// One value per time column over [0, t_last]: the last sample in it; a column with no
+    /// sample takes the straight line between the samples either side at its own time (a run
+    /// that went faster than the samples came draws a ramp, not a step at the next sample).
+    /// Column width is a power of two in time, so columns only move when the run doubles in
+    /// length. Returns the values and the time span covered.
     pub fn columns(&self, width: usize) -> (Vec<f64>, f64) {
         let Some(&(t_last, _)) = self.samples.last() else {
             return (Vec::new(), 0.0);
@@ -67,18 +69,29 @@ impl History {
             .find(|d| *d >= base)
             .unwrap_or(2.0 * p);
         let n = ((span / dt).floor() as usize + 1).min(width);
-        let mut out = vec![f64::NAN; n];
+        // The sample each column shows, with its time.
+        let mut at: Vec<Option<(f64, f64)>> = vec![None; n];
         for &(t, v) in &self.samples {
             let k = (((t - t0) / dt) as usize).min(n - 1);
-            out[k] = v;
+            at[k] = Some((t, v));
         }
-        let mut prev = self.samples[0].1;
-        for x in &mut out {
-            if x.is_nan() {
-                *x = prev;
-            } else {
-                prev = *x;
+        let mut out = vec![self.samples[0].1; n];
+        let mut before: Option<(f64, f64)> = None;
+        for k in 0..n {
+            if let Some((_, v)) = at[k] {
+                out[k] = v;
+                before = at[k];
+                continue;
             }
+            let after = at[k + 1..].iter().flatten().next().copied();
+            out[k] = match (before, after) {
+                (Some((ta, va)), Some((tb, vb))) if tb > ta => {
+                    let tk = t0 + (k as f64 + 0.5) * dt;
+                    va + (vb - va) * ((tk - ta) / (tb - ta)).clamp(0.0, 1.0)
+                }
+                (Some((_, va)), _) => va,
+                (None, _) => self.samples[0].1,
+            };
         }
         (out, n as f64 * dt)
     }
@@ -207,6 +220,27 @@ mod tests {
         assert!(c.len() <= 40 && span >= 99.9);
         assert!(h.len() <= 64);
         assert!(c.windows(2).all(|w| w[0] <= w[1]));
+    }
+
+    /// Three samples of a ramp (a fast run, few status publishes): the columns between them
+    /// follow the ramp instead of staying flat and jumping.
+    #[test]
+    fn sparse_samples_draw_a_ramp_not_a_step() {
+        let mut h = History::new(64);
+        for t in [0.0, 50.0, 100.0] {
+            h.push(t, t);
+        }
+        let (c, span) = h.columns(20);
+        let dt = span / c.len() as f64;
+        for (k, v) in c.iter().enumerate() {
+            let tk = (k as f64 + 0.5) * dt;
+            // Columns with a sample show it; the rest lie on the line v = t.
+            assert!((v - tk).abs() <= dt, "column {k}: {v} vs t {tk}");
+        }
+        // Not a flat run: as many distinct values as columns.
+        let mut d = c.clone();
+        d.dedup();
+        assert_eq!(d.len(), c.len());
     }
 
     #[test]

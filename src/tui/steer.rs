@@ -4,7 +4,6 @@
 //! restart or the form starts from the parameters as they are now.
 
 use super::app::App;
-use super::live::RATES;
 use crate::run::{Command, Steer};
 use crate::scene;
 
@@ -36,13 +35,6 @@ impl App {
         }
     }
 
-    pub(super) fn set_rate(&mut self, dir: isize) {
-        let Some(run) = &mut self.live else { return };
-        let i = (run.state.rate as isize + dir).clamp(0, RATES.len() as isize - 1) as usize;
-        run.state.rate = i;
-        run.send(Command::Rate(RATES[i]));
-    }
-
     pub(super) fn steer(&mut self, change: Result<Steer, String>) {
         if let Some(why) = self.not_steerable() {
             return self.say(why, true);
@@ -60,7 +52,11 @@ impl App {
                 run.send(Command::Steer(change));
                 self.say(msg, false);
             }
-            Err(e) => self.say(e.to_string(), true),
+            // Quote what was typed, not the `--set` assignment it became.
+            Err(e) => match &self.typed {
+                Some(typed) => self.say(format!("`{typed}`: {}", e.message), true),
+                None => self.say(e.to_string(), true),
+            },
         }
     }
 
@@ -105,57 +101,76 @@ impl App {
         self.say(if on { "recording on" } else { "recording off" }, false);
     }
 
-    /// `t_left=4`, `t_right=6`, `gamma=1e-3`, `rate=1000` (or `rate=max`).
+    /// `t_left=4`, `t_right=6`, `gamma=1e-3`, `pace=4`, `rate=1000` (or `=max`). Keys are
+    /// read case-insensitively (`T_left`, as the gas view spells it), and errors quote what
+    /// was typed.
     pub(super) fn steer_text(&mut self, text: &str) {
+        let chain = self.live.as_ref().is_none_or(|r| r.state.is_chain());
+        let accepted = steer_keys(chain);
         let Some((k, v)) = text.split_once(['=', ' ']) else {
+            return self.say(format!("`{text}`: expected key=value ({accepted})"), true);
+        };
+        let (k, v) = (k.trim(), v.trim());
+        let key = k.to_lowercase();
+        let speed = match key.as_str() {
+            "pace" => Some(super::speed::parse_pace(v)),
+            "rate" => Some(super::speed::parse_rate(v)),
+            _ => None,
+        };
+        if let Some(s) = speed {
+            return match s {
+                Ok(s) => {
+                    self.set_speed(s);
+                    let label = self.live.as_ref().map(|r| r.state.speed);
+                    let unit = if chain { "steps" } else { "events" };
+                    self.say(format!("speed: {}", label.unwrap_or(s).label(unit)), false)
+                }
+                Err(e) => self.say(format!("`{text}`: {}", e.trim_start_matches(&format!("`{v}`: "))), true),
+            };
+        }
+        let target = match key.as_str() {
+            "t_left" | "tleft" | "effects.walls.t_left" => Some(0),
+            "t_right" | "tright" | "effects.walls.t_right" => Some(1),
+            "gamma" | "γ" | "effects.dissipation.gamma" => Some(2),
+            _ => None,
+        };
+        let Some(target) = target else {
+            let known = crate::scene::schema::KEYS.iter().any(|d| d.key == key);
             return self.say(
-                format!("`{text}`: expected key=value (t_left, t_right, gamma, rate)"),
+                if known {
+                    format!("`{k}` cannot change mid-run ({accepted} can); e edits and restarts")
+                } else {
+                    format!("`{k}`: unknown key; accepted here: {accepted}")
+                },
                 true,
             );
         };
-        let (k, v) = (k.trim(), v.trim());
-        if k == "rate" {
-            let r = if v == "max" {
-                Ok(None)
-            } else {
-                v.parse::<f64>()
-                    .ok()
-                    .filter(|r| *r > 0.0)
-                    .map(Some)
-                    .ok_or(())
-            };
-            return match (r, &mut self.live) {
-                (Ok(r), Some(run)) => run.send(Command::Rate(r)),
-                _ => self.say(
-                    format!("`{v}`: expected a number of steps per second > 0, or max"),
-                    true,
-                ),
-            };
-        }
         let Ok(x) = v.parse::<f64>() else {
-            return self.say(format!("`{v}`: expected a number"), true);
+            return self.say(format!("`{text}`: expected a number"), true);
         };
-        let change = match k {
-            "t_left" | "effects.walls.t_left" => {
-                self.walls_now().map(|(_, r)| Steer::WallTemperatures {
-                    t_left: x,
-                    t_right: r,
-                })
-            }
-            "t_right" | "effects.walls.t_right" => {
-                self.walls_now().map(|(l, _)| Steer::WallTemperatures {
-                    t_left: l,
-                    t_right: x,
-                })
-            }
-            "gamma" | "γ" | "effects.dissipation.gamma" => {
-                self.gamma_now().map(|_| Steer::Gamma(x))
-            }
-            _ => Err(format!(
-                "`{k}` cannot change mid-run (t_left, t_right, gamma, rate can); e edits and restarts"
-            )),
+        let change = match target {
+            0 => self.walls_now().map(|(_, r)| Steer::WallTemperatures {
+                t_left: x,
+                t_right: r,
+            }),
+            1 => self.walls_now().map(|(l, _)| Steer::WallTemperatures {
+                t_left: l,
+                t_right: x,
+            }),
+            _ => self.gamma_now().map(|_| Steer::Gamma(x)),
         };
+        self.typed = Some(text.to_string());
         self.steer(change);
+        self.typed = None;
+    }
+}
+
+/// The keys the `:` prompt takes mid-run.
+pub fn steer_keys(chain: bool) -> &'static str {
+    if chain {
+        "pace, rate"
+    } else {
+        "t_left, t_right, gamma, pace, rate"
     }
 }
 

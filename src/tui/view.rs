@@ -43,9 +43,11 @@ impl Widget for &App {
             Mode::Replay => help::REPLAY_HINTS,
         };
         let footer = self.footer(short);
-        // A long message (a scene error, as the CLI words it) wraps onto up to 3 lines.
+        // A long message (a scene error, as the CLI words it) wraps in full (up to a third
+        // of the screen).
         let foot_h = if self.message.is_some() {
-            (footer.width() as u16).div_ceil(area.width).clamp(1, 3)
+            let rows = super::form::wrapped_rows(&footer.to_string(), area.width as usize);
+            (rows as u16).clamp(1, (area.height / 3).max(3))
         } else {
             1
         };
@@ -137,7 +139,14 @@ impl App {
         if let Some(p) = &self.prompt {
             let label = match p.kind {
                 PromptKind::OpenPath => "open scene or .mcap: ",
-                PromptKind::Steer => "change (t_left=, t_right=, gamma=, rate=): ",
+                PromptKind::Steer => {
+                    let chain = self.live.as_ref().is_none_or(|r| r.state.is_chain());
+                    if chain {
+                        "change (pace=, rate=): "
+                    } else {
+                        "change (t_left=, t_right=, gamma=, pace=, rate=): "
+                    }
+                }
                 PromptKind::Jump => "jump to step or t=TIME: ",
                 PromptKind::FormSet => "set key=value: ",
             };
@@ -180,6 +189,7 @@ fn live_header(s: &LiveState, crashed: Option<&str>, t: Theme) -> Line<'static> 
         _ if st.paused => ("⏸ paused".to_string(), t.warn()),
         _ => ("▶ running".to_string(), t.good()),
     };
+    let unit = if s.is_chain() { "steps" } else { "events" };
     let rec = if st.recording {
         "● rec"
     } else {
@@ -188,7 +198,12 @@ fn live_header(s: &LiveState, crashed: Option<&str>, t: Theme) -> Line<'static> 
     Line::from(vec![
         Span::styled(format!(" {} ", s.loaded.scene.name), t.title()),
         Span::styled(state, style),
-        Span::raw(format!(" · t {} · step {} · {rec}", num(st.t), st.index)),
+        Span::raw(format!(
+            " · t {} · {} · step {} · {rec}",
+            num(st.t),
+            s.speed.label(unit),
+            st.index
+        )),
     ])
 }
 
