@@ -1,12 +1,13 @@
 #!/usr/bin/env bash
 # End-to-end test of the TUI: drives the real binary inside tmux (send-keys / capture-pane).
 # Opens the picker, edits and starts a chain preset, watches the pulse position advance,
-# pauses, single-steps, changes the speed cap and switches recording off and on mid-run,
+# pauses, single-steps, halves the pace and switches recording off and on mid-run,
 # restarts with a new B̃, runs a gas preset and changes its wall temperature and γ (an
 # invalid γ is refused with the CLI's message), quits, and checks that the terminal came back
 # (alternate screen off, same stty settings), that every recording verifies, that the gas
 # recording holds the changes as events, and that the replay view shows the chain
-# recording verified with its recording gap. Then: SIGTERM while running, and the tmux pane
+# recording verified with its recording gap; a default chain preset is paced (still running
+# after 10 s) and `:rate=2000` then `-` lowers the rate. Then: SIGTERM while running, and the tmux pane
 # closed under a running TUI (it must exit and finish its recording, not spin).
 # Runs in a scratch directory, so recordings land in its sessions/runs and are removed.
 # Usage: scripts/tui-e2e.sh [path/to/grainline]   (default target/release/grainline)
@@ -96,9 +97,11 @@ keys Right; sleep 0.5; s4=$(step_no)
 [ "$s4" = $((s3 + 1)) ] || fail "→ step went $s3 -> $s4"
 ok "paused, then one step with s and one with → ($s2 -> $s3 -> $s4)"
 
-keys -; wait_for 'speed cap +1e6/s'
+# t_end = 2000: the default pace is 2000 / 30 t/s; - halves it.
+wait_for 'pace 66.67 t/s'
+keys -; wait_for 'speed cap +33.33 t/s'
 keys Space; wait_for '▶ running'
-ok "speed cap changed while running"
+ok "pace halved while paused (66.67 -> 33.33 t/s)"
 
 keys R; wait_for '○ rec off'
 sleep 1; keys R; wait_for '● rec'
@@ -161,6 +164,24 @@ keys l; wait_for 'step 101 '
 keys h; keys h; wait_for 'step 99 '
 keys q; wait_for '^EXIT=0' 10
 ok "replay: verified, the recording gap shown, jump and ±1 frame work"
+
+# A default chain preset in the TUI is paced to last ~30 s: still running after 10 s (at
+# "max" it ends in under 2 s). `:rate=2000` is shown as the cap in force, and - lowers it.
+tmux respawn-pane -k -t "$S" "cd '$TMP/work'; '$BIN' run chain --no-record; echo \"EXIT=\$?\"; sleep 600"
+wait_for 'chain-sonic-b1e-5 ▶ running' 20
+wait_for 'pace 7.333 t/s' 5
+sleep 10
+screen | grep -q '▶ running' || fail "the default chain run is not running any more after 10 s"
+ok "default chain preset paced at 7.333 t/s: still running after 10 s"
+prompt rate=2000; wait_for 'speed cap +2000/s'
+wait_for '2000 steps/s'
+sleep 2; r1=$(field 'steps/s')
+keys -; wait_for 'speed cap +1000/s'
+sleep 2; r2=$(field 'steps/s')
+[ -n "$r1" ] && [ -n "$r2" ] && awk "BEGIN{exit !($r2 < $r1 && $r2 <= 1100)}" ||
+  fail ":rate=2000 then - did not lower the rate ($r1 -> $r2 steps/s)"
+ok ":rate=2000 then - lowers the rate ($r1 -> $r2 steps/s)"
+keys q; wait_for '^EXIT=0' 10
 
 # SIGTERM while running: terminal restored, recording finished.
 tmux respawn-pane -k -t "$S" \

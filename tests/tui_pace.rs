@@ -79,7 +79,7 @@ impl Simulation for Mock {
     }
 }
 
-fn hooks(gas: bool) -> (Hooks, Arc<Mutex<Vec<Arc<Mutex<MemorySink>>>>>) {
+fn mock_hooks(gas: bool) -> (Hooks, Arc<Mutex<Vec<Arc<Mutex<MemorySink>>>>>) {
     let made: Arc<Mutex<Vec<Arc<Mutex<MemorySink>>>>> = Arc::default();
     let m = made.clone();
     let hooks = Hooks {
@@ -160,7 +160,7 @@ fn the_pace_holds_simulated_time_per_wall_second() {
 fn runs_start_at_the_scenes_pace_and_restart_keeps_the_speed() {
     let loaded = scene::load("chain-sonic-b1e-5", &[]).unwrap();
     let t_end = loaded.scene.run.t_end.unwrap();
-    let (hooks, _) = hooks(false);
+    let (hooks, _) = mock_hooks(false);
     let mut app = App::live(loaded, hooks, Theme::plain(), Speed::Auto).unwrap();
     let speed = app.live.as_ref().unwrap().state.speed;
     let Speed::Pace(p) = speed else {
@@ -175,7 +175,10 @@ fn runs_start_at_the_scenes_pace_and_restart_keeps_the_speed() {
     key(&mut app, KeyCode::Char('-'));
     key(&mut app, KeyCode::Char('r'));
     assert_eq!(app.ends.len(), 1, "restarted");
-    assert_eq!(app.live.as_ref().unwrap().state.speed, Speed::Pace(p / 2.0));
+    let Speed::Pace(half) = app.live.as_ref().unwrap().state.speed else {
+        panic!("still paced after a restart")
+    };
+    assert!((half - p / 2.0).abs() < 1e-5 * p, "{half} vs {p}/2");
     app.shutdown();
 }
 
@@ -183,13 +186,14 @@ fn runs_start_at_the_scenes_pace_and_restart_keeps_the_speed() {
 #[test]
 fn plus_and_minus_move_a_typed_rate() {
     let loaded = scene::load("gas-m-3-6", &[]).unwrap();
-    let (hooks, _) = hooks(true);
+    let (hooks, _) = mock_hooks(true);
     let mut app = App::live(loaded, hooks, Theme::plain(), Speed::Max).unwrap();
     prompt(&mut app, "rate=2000");
     let speed = |a: &App| a.live.as_ref().unwrap().state.speed;
     assert_eq!(speed(&app), Speed::Rate(2000.0));
     let screen = render(&app, 80, 24);
-    assert!(screen.contains("speed cap  2000/s"), "{screen}");
+    let row = screen.lines().find(|l| l.contains("speed cap")).unwrap_or("");
+    assert!(row.contains("2000/s"), "{screen}");
     assert!(screen.contains("2000 events/s"), "{screen}");
     key(&mut app, KeyCode::Char('-'));
     assert_eq!(speed(&app), Speed::Rate(1000.0));
@@ -215,7 +219,7 @@ fn plus_and_minus_move_a_typed_rate() {
 #[test]
 fn the_prompt_quotes_what_was_typed_and_knows_its_keys() {
     let loaded = scene::load("gas-m-3-6", &[]).unwrap();
-    let (hooks, sinks) = hooks(true);
+    let (hooks, sinks) = mock_hooks(true);
     let mut app = App::live(loaded, hooks, Theme::plain(), Speed::Max).unwrap();
     prompt(&mut app, "gamma=2");
     let m = message(&app);
@@ -248,8 +252,8 @@ fn the_prompt_quotes_what_was_typed_and_knows_its_keys() {
 
     // A chain run's prompt offers only what a chain can change.
     let loaded = scene::load("chain-sonic-b1e-5", &[]).unwrap();
-    let (hooks, _) = hooks(false);
-    let mut app = App::live(loaded, hooks, Theme::plain(), Speed::Max).unwrap();
+    let (h, _) = mock_hooks(false);
+    let mut app = App::live(loaded, h, Theme::plain(), Speed::Max).unwrap();
     key(&mut app, KeyCode::Char(':'));
     let screen = render(&app, 80, 24);
     let last = screen.lines().last().unwrap();

@@ -1,11 +1,13 @@
 //! Screen snapshots on ratatui's TestBackend: picker, form, chain and gas live views, replay,
-//! help overlay, at 80x24 and 60x20 (and a too-small terminal). Snapshots are plain text in
+//! help overlay, at 80x24, 60x20 and 120x40 (and a too-small terminal). Snapshots are plain text in
 //! tests/snapshots/; `UPDATE_SNAPSHOTS=1 cargo test --test tui_screens` rewrites them.
 
 use crossterm::event::{KeyCode, KeyEvent};
 use grainline::run::{ChainFrame, Frame, GasEventKind, GasFrame, Snapshot, Status, Steer};
 use grainline::scene;
-use grainline::tui::{App, Hooks, LiveRun, LiveState, MemorySource, Mode, Theme, meta_for};
+use grainline::tui::{
+    App, Hooks, LiveRun, LiveState, MemorySource, Mode, Speed, Theme, meta_for,
+};
 use ratatui::style::Color;
 use ratatui::{Terminal, backend::TestBackend};
 
@@ -40,6 +42,7 @@ fn check(name: &str, got: &str) {
 fn both(name: &str, app: &App) {
     check(&format!("{name}_80x24"), &render(app, 80, 24));
     check(&format!("{name}_60x20"), &render(app, 60, 20));
+    check(&format!("{name}_120x40"), &render(app, 120, 40));
 }
 
 fn key(app: &mut App, c: KeyCode) {
@@ -53,6 +56,7 @@ fn preset(name: &str) -> scene::Loaded {
 /// A chain run part-way: the pulse at grain ≈ 0.8 t, a bump of velocities around it.
 pub fn chain_state() -> LiveState {
     let mut s = LiveState::new(preset("chain-sonic-b1e-5"));
+    s.speed = Speed::Pace(7.333);
     for k in 0..=120 {
         let t = k as f64;
         let p = (0.8 * t).floor();
@@ -90,6 +94,7 @@ pub fn chain_state() -> LiveState {
 /// A gas run: wall ledgers growing linearly (no q_* names: the view derives the rates).
 pub fn gas_state() -> LiveState {
     let mut s = LiveState::new(preset("gas-m-3-6"));
+    s.speed = Speed::Rate(2000.0);
     for k in 0..=200u64 {
         let t = k as f64 * 10.0;
         let w = (k as f64 * 0.7).sin();
@@ -171,7 +176,30 @@ fn form_screen_shows_cli_messages() {
 
 #[test]
 fn chain_live_screens() {
-    both("chain_live", &live_app(chain_state()));
+    let mut app = live_app(chain_state());
+    both("chain_live", &app);
+    // The `:` prompt offers only what a chain can change; an unknown key says so in full.
+    key(&mut app, KeyCode::Char(':'));
+    both("chain_prompt", &app);
+    for c in "foo=3".chars() {
+        key(&mut app, KeyCode::Char(c));
+    }
+    key(&mut app, KeyCode::Enter);
+    both("chain_prompt_error", &app);
+}
+
+#[test]
+fn form_asks_before_esc_drops_edits() {
+    let mut app = App::picker(Hooks::default(), Theme::plain());
+    key(&mut app, KeyCode::Char('e'));
+    key(&mut app, KeyCode::Char(':'));
+    for c in "chain.grains=300".chars() {
+        key(&mut app, KeyCode::Char(c));
+    }
+    key(&mut app, KeyCode::Enter);
+    key(&mut app, KeyCode::Esc);
+    assert_eq!(app.mode, Mode::Form);
+    both("form_confirm", &app);
 }
 
 #[test]

@@ -31,20 +31,24 @@ pub const FORM: Keys = &[
         "edit the value / accept it (effects toggle on/off)",
     ),
     ("Esc", "cancel typing, or go back"),
-    (":", "type key=value for any key, as with --set"),
+    (":", "type key=value for any key, as with --set (pace= sets the run's pace)"),
     ("r", "start the run with these parameters"),
 ];
 
 pub const LIVE: Keys = &[
     ("Space / p", "pause / resume"),
     ("s → l / S", "one step / 100 steps (pauses)"),
-    ("+ ↑ k / - ↓ j", "faster / slower (steps per second cap)"),
+    (
+        "+ ↑ k / - ↓ j",
+        "faster / slower: the pace (simulated time per second) or cap ×2 / ÷2",
+    ),
+    ("m", "as fast as possible / back to the pace"),
     ("[ ]", "gas: left wall temperature ÷1.1 / ×1.1"),
     ("{ }", "gas: right wall temperature ÷1.1 / ×1.1"),
     ("g / G", "gas: damping γ ÷2 / ×2"),
     (
         ":",
-        "type a change: t_left=4, t_right=6, gamma=1e-3, rate=1000",
+        "type a change: pace=4 (or max, auto), rate=1000 (steps/s); gas: t_left=4, t_right=6, gamma=1e-3",
     ),
     ("R", "recording on / off"),
     ("r", "restart (with the changes made so far)"),
@@ -80,6 +84,7 @@ pub const CHAIN_HINTS: Keys = &[
     ("Space", "pause"),
     ("s", "step"),
     ("+-", "speed"),
+    ("m", "max"),
     ("R", "rec"),
     ("e", "edit"),
     ("r", "restart"),

@@ -7,13 +7,28 @@
 pub struct History {
     cap: usize,
     samples: Vec<(f64, f64)>,
+    /// Each sample is a rate over the time since the one before (heat flow from a ledger
+    /// difference), not a value at its instant: columns between two samples take the later one.
+    averages: bool,
 }
 
 impl History {
+    /// Values at their instant (the pulse position): gaps between samples are drawn as the
+    /// straight line between them.
     pub fn new(cap: usize) -> Self {
         History {
             cap: cap.max(16),
             samples: Vec::new(),
+            averages: false,
+        }
+    }
+
+    /// Rates over the interval since the previous sample: a gap shows the rate that held
+    /// over it.
+    pub fn of_averages(cap: usize) -> Self {
+        History {
+            averages: true,
+            ..History::new(cap)
         }
     }
     pub fn push(&mut self, t: f64, v: f64) {
@@ -47,7 +62,8 @@ impl History {
 
     /// One value per time column over [0, t_last]: the last sample in it; a column with no
     /// sample takes the straight line between the samples either side at its own time (a run
-    /// that went faster than the samples came draws a ramp, not a step at the next sample).
+    /// that went faster than the samples came draws a ramp, not a step at the next sample),
+    /// or for averages the later sample (the rate that held over the gap).
     /// Column width is a power of two in time, so columns only move when the run doubles in
     /// length. Returns the values and the time span covered.
     pub fn columns(&self, width: usize) -> (Vec<f64>, f64) {
@@ -85,6 +101,7 @@ impl History {
             }
             let after = at[k + 1..].iter().flatten().next().copied();
             out[k] = match (before, after) {
+                (Some(_), Some((_, vb))) if self.averages => vb,
                 (Some((ta, va)), Some((tb, vb))) if tb > ta => {
                     let tk = t0 + (k as f64 + 0.5) * dt;
                     va + (vb - va) * ((tk - ta) / (tb - ta)).clamp(0.0, 1.0)

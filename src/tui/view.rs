@@ -68,7 +68,7 @@ impl Widget for &App {
             ),
             Mode::Live => (
                 self.live.as_ref().map_or(Line::raw(""), |r| {
-                    live_header(&r.state, r.crashed.as_deref(), t)
+                    live_header(&r.state, r.crashed.as_deref(), t, area.width)
                 }),
                 help::LIVE,
             ),
@@ -177,7 +177,7 @@ fn state_view(s: &LiveState, area: Rect, buf: &mut Buffer, t: Theme) {
     }
 }
 
-fn live_header(s: &LiveState, crashed: Option<&str>, t: Theme) -> Line<'static> {
+fn live_header(s: &LiveState, crashed: Option<&str>, t: Theme, width: u16) -> Line<'static> {
     let st = &s.status;
     let (state, style) = match (&st.end, crashed) {
         (_, Some(msg)) => (format!("■ crashed: {msg}"), t.bad()),
@@ -195,15 +195,31 @@ fn live_header(s: &LiveState, crashed: Option<&str>, t: Theme) -> Line<'static> 
     } else {
         "○ rec off"
     };
+    let name = format!(" {} ", s.loaded.scene.name);
+    let rest = |speed: String, step: bool| {
+        let step = if step {
+            format!(" · step {}", st.index)
+        } else {
+            String::new()
+        };
+        format!(" · t {} · {speed}{step} · {rec}", num(st.t))
+    };
+    // Narrow: the speed's short form, then no step number (the readouts have it), so the
+    // recording state still fits.
+    let used = name.chars().count() + state.chars().count();
+    let fits = |s: &String| used + s.chars().count() <= width as usize;
+    let tail = [
+        rest(s.speed.label(unit), true),
+        rest(s.speed.short(), true),
+        rest(s.speed.short(), false),
+    ]
+    .into_iter()
+    .find(fits)
+    .unwrap_or_else(|| rest(s.speed.short(), false));
     Line::from(vec![
-        Span::styled(format!(" {} ", s.loaded.scene.name), t.title()),
+        Span::styled(name, t.title()),
         Span::styled(state, style),
-        Span::raw(format!(
-            " · t {} · {} · step {} · {rec}",
-            num(st.t),
-            s.speed.label(unit),
-            st.index
-        )),
+        Span::raw(tail),
     ])
 }
 
