@@ -55,7 +55,7 @@ wait_for() {
 keys() { tmux send-keys -t "$S" "$@"; }
 typed() { tmux send-keys -t "$S" -l "$1"; }
 prompt() { keys :; typed "$1"; keys Enter; }
-field() { screen | sed -n "s/.*$1 *\([0-9][0-9.e+-]*\).*/\1/p" | head -1; }
+field() { screen | sed -n "s|.*$1 *\([0-9][0-9.e+-]*\).*|\1|p" | head -1; }
 step_no() { screen | sed -n 's/.* step \([0-9]*\) .*/\1/p' | head -1; }
 passed=0
 ok() { echo "ok: $*"; passed=$((passed + 1)); }

@@ -79,8 +79,11 @@ impl Simulation for Mock {
     }
 }
 
-fn mock_hooks(gas: bool) -> (Hooks, Arc<Mutex<Vec<Arc<Mutex<MemorySink>>>>>) {
-    let made: Arc<Mutex<Vec<Arc<Mutex<MemorySink>>>>> = Arc::default();
+/// Every recording sink the runs made, in order.
+type Sinks = Arc<Mutex<Vec<Arc<Mutex<MemorySink>>>>>;
+
+fn mock_hooks(gas: bool) -> (Hooks, Sinks) {
+    let made: Sinks = Arc::default();
     let m = made.clone();
     let hooks = Hooks {
         build: Box::new(move |_| Ok(Box::new(Mock { gas, i: 0 }) as Box<dyn Simulation>)),
@@ -130,7 +133,10 @@ fn render(app: &App, w: u16, h: u16) -> String {
 #[test]
 fn the_pace_holds_simulated_time_per_wall_second() {
     let scene = scene::load("chain-sonic-b1e-5", &[]).unwrap().scene;
-    let ctl = Controller::new(Box::new(Mock { gas: false, i: 0 }), RunMeta::for_scene(&scene));
+    let ctl = Controller::new(
+        Box::new(Mock { gas: false, i: 0 }),
+        RunMeta::for_scene(&scene),
+    );
     let (tx, rx) = channel();
     let status = Arc::new(Mutex::new(Status::default()));
     let st = status.clone();
@@ -192,7 +198,10 @@ fn plus_and_minus_move_a_typed_rate() {
     let speed = |a: &App| a.live.as_ref().unwrap().state.speed;
     assert_eq!(speed(&app), Speed::Rate(2000.0));
     let screen = render(&app, 80, 24);
-    let row = screen.lines().find(|l| l.contains("speed cap")).unwrap_or("");
+    let row = screen
+        .lines()
+        .find(|l| l.contains("speed cap"))
+        .unwrap_or("");
     assert!(row.contains("2000/s"), "{screen}");
     assert!(screen.contains("2000 events/s"), "{screen}");
     key(&mut app, KeyCode::Char('-'));
@@ -227,7 +236,10 @@ fn the_prompt_quotes_what_was_typed_and_knows_its_keys() {
     assert!(!m.contains("--set"), "{m}");
     prompt(&mut app, "foo=3");
     let m = message(&app);
-    assert!(m.contains("`foo`: unknown key") && m.contains("t_left"), "{m}");
+    assert!(
+        m.contains("`foo`: unknown key") && m.contains("t_left"),
+        "{m}"
+    );
     prompt(&mut app, "chain.grains=5");
     assert!(message(&app).contains("cannot change mid-run"));
     prompt(&mut app, "T_left=4");
@@ -266,7 +278,12 @@ fn the_prompt_quotes_what_was_typed_and_knows_its_keys() {
 }
 
 fn walls(f: &Form) -> Option<(f64, f64)> {
-    f.current.scene.gas()?.gas.walls.map(|w| (w.t_left, w.t_right))
+    f.current
+        .scene
+        .gas()?
+        .gas
+        .walls
+        .map(|w| (w.t_left, w.t_right))
 }
 
 fn select(f: &mut Form, key: &str) {

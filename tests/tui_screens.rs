@@ -5,9 +5,7 @@
 use crossterm::event::{KeyCode, KeyEvent};
 use grainline::run::{ChainFrame, Frame, GasEventKind, GasFrame, Snapshot, Status, Steer};
 use grainline::scene;
-use grainline::tui::{
-    App, Hooks, LiveRun, LiveState, MemorySource, Mode, Speed, Theme, meta_for,
-};
+use grainline::tui::{App, Hooks, LiveRun, LiveState, MemorySource, Mode, Speed, Theme, meta_for};
 use ratatui::style::Color;
 use ratatui::{Terminal, backend::TestBackend};
 

@@ -63,7 +63,11 @@ impl Default for TuiOptions {
             fps,
             theme: Theme::from_env(),
             fps_error,
-            speed: PACE_FLAG.get().copied().flatten().unwrap_or(tui::Speed::Auto),
+            speed: PACE_FLAG
+                .get()
+                .copied()
+                .flatten()
+                .unwrap_or(tui::Speed::Auto),
         }
     }
 }
@@ -134,8 +138,8 @@ pub fn live(
         notices,
         ..Hooks::default()
     };
-    let app =
-        App::live(loaded, hooks, opts.theme, opts.speed).map_err(|e| Failure::Input(anyhow::anyhow!("{e}")))?;
+    let app = App::live(loaded, hooks, opts.theme, opts.speed)
+        .map_err(|e| Failure::Input(anyhow::anyhow!("{e}")))?;
     drive(app, opts)
 }
 

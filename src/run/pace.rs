@@ -69,7 +69,9 @@ impl Pacer {
         }
         if t >= allowed {
             let ahead = (t - allowed) / pace;
-            return Gate::Wait(Duration::from_secs_f64(ahead).clamp(Duration::from_micros(200), SLICE));
+            return Gate::Wait(
+                Duration::from_secs_f64(ahead).clamp(Duration::from_micros(200), SLICE),
+            );
         }
         self.steps_for(allowed - t)
     }

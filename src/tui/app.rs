@@ -115,12 +115,7 @@ impl App {
     }
 
     /// Straight into a run (`grainline run SCENE`): Esc quits instead of going to the picker.
-    pub fn live(
-        loaded: Loaded,
-        hooks: Hooks,
-        theme: Theme,
-        speed: Speed,
-    ) -> Result<Self, String> {
+    pub fn live(loaded: Loaded, hooks: Hooks, theme: Theme, speed: Speed) -> Result<Self, String> {
         let mut app = App::with(Mode::Live, hooks, theme);
         app.back = None;
         app.speed = speed;

@@ -4,11 +4,11 @@
 use super::theme::Theme;
 use crate::scene::schema::{self, KeyDef, Scope, Ty};
 use crate::scene::{self, Loaded, value::Val};
-use std::collections::BTreeMap;
 use ratatui::buffer::Buffer;
 use ratatui::layout::{Constraint, Layout, Rect};
 use ratatui::text::{Line, Span};
 use ratatui::widgets::{Block, Paragraph, Widget, Wrap};
+use std::collections::BTreeMap;
 
 pub struct Form {
     pub name: String,

@@ -31,7 +31,10 @@ pub const FORM: Keys = &[
         "edit the value / accept it (effects toggle on/off)",
     ),
     ("Esc", "cancel typing, or go back"),
-    (":", "type key=value for any key, as with --set (pace= sets the run's pace)"),
+    (
+        ":",
+        "type key=value for any key, as with --set (pace= sets the run's pace)",
+    ),
     ("r", "start the run with these parameters"),
 ];
 

@@ -125,7 +125,10 @@ impl App {
                     let unit = if chain { "steps" } else { "events" };
                     self.say(format!("speed: {}", label.unwrap_or(s).label(unit)), false)
                 }
-                Err(e) => self.say(format!("`{text}`: {}", e.trim_start_matches(&format!("`{v}`: "))), true),
+                Err(e) => self.say(
+                    format!("`{text}`: {}", e.trim_start_matches(&format!("`{v}`: "))),
+                    true,
+                ),
             };
         }
         let target = match key.as_str() {
