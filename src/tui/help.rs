@@ -41,17 +41,14 @@ pub const FORM: Keys = &[
 pub const LIVE: Keys = &[
     ("Space / p", "pause / resume"),
     ("s → l / S", "one step / 100 steps (pauses)"),
-    (
-        "+ ↑ k / - ↓ j",
-        "faster / slower: the pace (simulated time per second) or cap ×2 / ÷2",
-    ),
+    ("+ ↑ k / - ↓ j", "faster / slower: the pace or cap ×2 / ÷2"),
     ("m", "as fast as possible / back to the pace"),
     ("[ ]", "gas: left wall temperature ÷1.1 / ×1.1"),
     ("{ }", "gas: right wall temperature ÷1.1 / ×1.1"),
     ("g / G", "gas: damping γ ÷2 / ×2"),
     (
         ":",
-        "type a change: pace=4 (or max, auto), rate=1000 (steps/s); gas: t_left=4, t_right=6, gamma=1e-3",
+        "a change: pace=4 (or max), rate=1000, t_left=4, gamma=1e-3",
     ),
     ("R", "recording on / off"),
     ("r", "restart (with the changes made so far)"),
