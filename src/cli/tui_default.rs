@@ -38,6 +38,7 @@ pub fn main() -> CliResult {
         force: false,
         no_record: false,
         log_every: None,
+        pace: None,
         rerun: Default::default(),
     })
 }

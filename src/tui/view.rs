@@ -43,9 +43,11 @@ impl Widget for &App {
             Mode::Replay => help::REPLAY_HINTS,
         };
         let footer = self.footer(short);
-        // A long message (a scene error, as the CLI words it) wraps onto up to 3 lines.
+        // A long message (a scene error, as the CLI words it) wraps in full (up to a third
+        // of the screen).
         let foot_h = if self.message.is_some() {
-            (footer.width() as u16).div_ceil(area.width).clamp(1, 3)
+            let rows = super::form::wrapped_rows(&footer.to_string(), area.width as usize);
+            (rows as u16).clamp(1, (area.height / 3).max(3))
         } else {
             1
         };
@@ -66,7 +68,7 @@ impl Widget for &App {
             ),
             Mode::Live => (
                 self.live.as_ref().map_or(Line::raw(""), |r| {
-                    live_header(&r.state, r.crashed.as_deref(), t)
+                    live_header(&r.state, r.crashed.as_deref(), t, area.width)
                 }),
                 help::LIVE,
             ),
@@ -137,7 +139,14 @@ impl App {
         if let Some(p) = &self.prompt {
             let label = match p.kind {
                 PromptKind::OpenPath => "open scene or .mcap: ",
-                PromptKind::Steer => "change (t_left=, t_right=, gamma=, rate=): ",
+                PromptKind::Steer => {
+                    let chain = self.live.as_ref().is_none_or(|r| r.state.is_chain());
+                    if chain {
+                        "change (pace=, rate=): "
+                    } else {
+                        "change (t_left=, t_right=, gamma=, pace=, rate=): "
+                    }
+                }
                 PromptKind::Jump => "jump to step or t=TIME: ",
                 PromptKind::FormSet => "set key=value: ",
             };
@@ -170,7 +179,7 @@ fn state_view(s: &LiveState, area: Rect, buf: &mut Buffer, t: Theme) {
     }
 }
 
-fn live_header(s: &LiveState, crashed: Option<&str>, t: Theme) -> Line<'static> {
+fn live_header(s: &LiveState, crashed: Option<&str>, t: Theme, width: u16) -> Line<'static> {
     let st = &s.status;
     let (state, style) = match (&st.end, crashed) {
         (_, Some(msg)) => (format!("■ crashed: {msg}"), t.bad()),
@@ -182,15 +191,37 @@ fn live_header(s: &LiveState, crashed: Option<&str>, t: Theme) -> Line<'static> 
         _ if st.paused => ("⏸ paused".to_string(), t.warn()),
         _ => ("▶ running".to_string(), t.good()),
     };
+    let unit = if s.is_chain() { "steps" } else { "events" };
     let rec = if st.recording {
         "● rec"
     } else {
         "○ rec off"
     };
+    let name = format!(" {} ", s.loaded.scene.name);
+    let rest = |speed: String, step: bool| {
+        let step = if step {
+            format!(" · step {}", st.index)
+        } else {
+            String::new()
+        };
+        format!(" · t {} · {speed}{step} · {rec}", num(st.t))
+    };
+    // Narrow: the speed's short form, then no step number (the readouts have it), so the
+    // recording state still fits.
+    let used = name.chars().count() + state.chars().count();
+    let fits = |s: &String| used + s.chars().count() <= width as usize;
+    let tail = [
+        rest(s.speed.label(unit), true),
+        rest(s.speed.short(), true),
+        rest(s.speed.short(), false),
+    ]
+    .into_iter()
+    .find(fits)
+    .unwrap_or_else(|| rest(s.speed.short(), false));
     Line::from(vec![
-        Span::styled(format!(" {} ", s.loaded.scene.name), t.title()),
+        Span::styled(name, t.title()),
         Span::styled(state, style),
-        Span::raw(format!(" · t {} · step {} · {rec}", num(st.t), st.index)),
+        Span::raw(tail),
     ])
 }
 
