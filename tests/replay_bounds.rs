@@ -23,7 +23,14 @@ fn replay_at_stays_inside_the_recording() {
     let d = tempfile::tempdir().unwrap();
     let path = d.path().join("c.mcap");
     let st = Command::new(BIN)
-        .args(["run", "chain", "--headless", "--json", "--set", "run.t_end=2"])
+        .args([
+            "run",
+            "chain",
+            "--headless",
+            "--json",
+            "--set",
+            "run.t_end=2",
+        ])
         .arg("--record")
         .arg(&path)
         .output()
