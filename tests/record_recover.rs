@@ -241,7 +241,7 @@ fn foreign_rewrites_with_lz4_or_no_compression_read_and_verify() {
     let golden = Path::new(env!("CARGO_MANIFEST_DIR")).join("tests/golden");
     // Written by scripts/foreign-mcap.py (the Python mcap package): see tests/golden/README.md.
     for (name, original) in [
-        ("foreign-chain-lz4.mcap", "chain-small.mcap"),
+        ("foreign-chain-lz4.mcap", "chain-small-v1.mcap"),
         ("foreign-gas-none.mcap", "gas-small.mcap"),
     ] {
         let path = golden.join(name);

@@ -115,7 +115,7 @@ fn sigterm_to_a_headless_chain_run_leaves_a_finished_file_that_verifies() {
 
 #[test]
 fn sigterm_to_a_headless_gas_run_leaves_a_finished_file_that_verifies() {
-    sigterm_finishes_the_file("gas-m-3-6", &["run.t_end=1e9"]);
+    sigterm_finishes_the_file("gas-m-3-6", &["run.t_end=1e8"]);
 }
 
 #[test]

@@ -154,7 +154,7 @@ fn form_screen_shows_cli_messages() {
     let err = app.form.as_ref().unwrap().error.clone().unwrap();
     assert_eq!(
         err,
-        "--set chain.grains=1: `chain.grains` = 1: expected a whole number ≥ 2"
+        "--set chain.grains=1: `chain.grains` = 1: expected a whole number in [2, 1e9]"
     );
     both("form_error", &app);
     assert_eq!(
