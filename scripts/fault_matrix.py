@@ -18,6 +18,7 @@ BIN = os.environ.get("GRAINLINE_BIN", os.path.join(ROOT, "target", "release", "g
 VENV = os.path.join(ROOT, "target", "fault-matrix-venv")
 PACKAGES = ["zstandard", "lz4", "mcap==1.6.0"]
 QUICK = "--quick" in sys.argv
+ONLY = next((a.split("=", 1)[1].split(",") for a in sys.argv if a.startswith("--only=")), None)
 ROWS = []
 
 
@@ -354,12 +355,16 @@ def signals(tmp):
     tried = clean = panics = hangs = 0
     for args in long_cmds:
         for sig, want in ((signal.SIGINT, 130), (signal.SIGTERM, 143)):
-            p = subprocess.Popen([BIN, *args], stdout=subprocess.DEVNULL,
+            # a fresh recording path per try: --record never overwrites (exit 2)
+            cmd = [a.replace("sig-run.mcap", f"sig-run-{sig.name}.mcap") for a in args]
+            p = subprocess.Popen([BIN, *cmd], stdout=subprocess.DEVNULL,
                                  stderr=subprocess.DEVNULL, env={**os.environ,
                                                                  "GRAINLINE_QUIET": "1"})
             time.sleep(0.8)
             if p.poll() is not None:
                 tried += 1
+                print(f"    {' '.join(args[:2])}: ended (exit {p.returncode}) before the signal",
+                      file=sys.stderr)
                 continue  # ended before the signal: counts as not clean
             p.send_signal(sig)
             t0 = time.time()
@@ -385,10 +390,13 @@ def main():
     tmp = tempfile.mkdtemp(prefix="fault-matrix-")
     n = 40 if QUICK else 220
     try:
-        for case in (concurrent_writers, default_name_race, overwrite, disk_full,
-                     lambda t: damage(t, "flip", n), lambda t: damage(t, "cut", n), foreign,
-                     huge_and_endless, signals):
-            case(tmp)
+        cases = {"writers": concurrent_writers, "names": default_name_race,
+                 "overwrite": overwrite, "disk-full": disk_full,
+                 "flips": lambda t: damage(t, "flip", n), "cuts": lambda t: damage(t, "cut", n),
+                 "foreign": foreign, "huge": huge_and_endless, "signals": signals}
+        for name, case in cases.items():
+            if ONLY is None or name in ONLY:
+                case(tmp)
     finally:
         shutil.rmtree(tmp, ignore_errors=True)
     print(f"| case | tried | clean | panics | hangs | data lost | |")
