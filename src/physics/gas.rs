@@ -3,6 +3,7 @@
 //! a time-stepped soft-contact engine, with the same ledger, summary and restartable state.
 
 pub mod bits;
+mod check;
 pub mod collapse;
 pub mod common;
 pub mod ensemble;

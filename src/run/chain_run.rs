@@ -90,12 +90,9 @@ impl ChainRun {
     pub fn restore(scene: &Scene, setup: &ChainSetup, bytes: &[u8]) -> Result<Self, String> {
         let k: Keyframe =
             postcard::from_bytes(bytes).map_err(|e| format!("not a chain keyframe: {e}"))?;
-        if k.state.grains != setup.chain.grains {
-            return Err(format!(
-                "keyframe has {} grains, the scene {}",
-                k.state.grains, setup.chain.grains
-            ));
-        }
+        k.state
+            .check(&setup.chain, &setup.integrator, &setup.observe)
+            .map_err(|e| format!("chain keyframe does not fit the scene: {e}"))?;
         let sim = ChainSim::from_state(&setup.chain, &setup.integrator, &setup.observe, &k.state);
         Ok(ChainRun::with(scene, setup, sim, k.digest))
     }

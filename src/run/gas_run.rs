@@ -44,6 +44,9 @@ impl GasRun {
     pub fn restore(scene: &Scene, setup: &GasSetup, bytes: &[u8]) -> Result<Self, String> {
         let k: Keyframe =
             postcard::from_bytes(bytes).map_err(|e| format!("not a gas keyframe: {e}"))?;
+        k.state
+            .check(&setup.gas, &setup.observe)
+            .map_err(|e| format!("gas keyframe does not fit the scene: {e}"))?;
         let sim = GasSim::from_state(&setup.gas, &setup.observe, &k.state);
         Ok(GasRun {
             sim,

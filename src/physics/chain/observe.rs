@@ -137,6 +137,19 @@ impl Tracker {
 
     /// After a restore: the fit of the settled arrivals, added in grain order as `update`
     /// adds them (grains settle in increasing order), so the same bits as the original run.
+    /// Ok when every grain index the tracker holds fits a chain of `n` grains.
+    pub fn check(&self, n: usize) -> Result<(), String> {
+        let bad = self.arrival.len() != n
+            || self.pulse >= n
+            || self.front >= n
+            || self.open.iter().any(|pk| pk.grain >= n)
+            || self.snapshots.iter().any(|s| s.momenta.len() > n);
+        match bad {
+            true => Err(format!("state's pulse tracker does not fit {n} grains")),
+            false => Ok(()),
+        }
+    }
+
     pub fn rebuild_fit(&mut self, window: (usize, usize)) {
         self.window = window;
         self.fit = LineFit::default();

@@ -2,6 +2,7 @@
 //! step at a time. Stepping cannot fail; `guard` reports instabilities.
 
 mod active;
+mod check;
 mod clock;
 mod frozen;
 mod report;

@@ -35,7 +35,7 @@ pub struct ChainState {
     pub frozen_q: Vec<f64>,
     #[serde(with = "bits::one")]
     pub frozen_kinetic: f64,
-    tracker: Tracker,
+    pub(super) tracker: Tracker,
     #[serde(with = "bits::one")]
     pub e0: f64,
     #[serde(with = "bits::one")]
