@@ -18,6 +18,7 @@ pub mod sweep;
 pub mod tui;
 pub mod tui_default;
 pub mod verify;
+pub mod wave;
 
 use clap::{Parser, Subcommand};
 
@@ -54,6 +55,8 @@ pub enum Command {
     Scenes(scenes::ScenesArgs),
     /// The binary collision approximation alone: pulse speed, residence time, z_max (no simulation).
     Bca(bca::BcaArgs),
+    /// The exact discrete solitary wave: speed, energy, momentum, profiles (PHYSICS.md §4).
+    Wave(wave::WaveArgs),
     /// What accuracy costs in time: error vs wall time per method and step.
     Accuracy(accuracy::AccuracyArgs),
     /// Parameter sweeps and seed ensembles on all cores (resumable; SLURM job arrays).

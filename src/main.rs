@@ -16,6 +16,7 @@ fn main() {
                 | Command::Recover(_)
                 | Command::Scenes(_)
                 | Command::Bca(_)
+                | Command::Wave(_)
         )
     ) {
         quiet_broken_pipe();
@@ -24,6 +25,7 @@ fn main() {
         Some(Command::Run(a)) => cli::run::main(a),
         Some(Command::Scenes(a)) => cli::scenes::main(a),
         Some(Command::Bca(a)) => cli::bca::main(a),
+        Some(Command::Wave(a)) => cli::wave::main(a),
         Some(Command::Accuracy(a)) => cli::accuracy::main(a),
         Some(Command::Sweep(a)) => cli::sweep::main(a),
         Some(Command::Export(a)) => cli::export::main(a),

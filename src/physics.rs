@@ -5,3 +5,4 @@ pub mod bca;
 pub mod chain;
 pub mod gas;
 pub mod integrate;
+pub mod wave;

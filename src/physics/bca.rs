@@ -34,7 +34,7 @@
 //! the complex plane, z = 0) sit at Bernstein parameter ρ ≈ 3.4 or more, so a 48-point rule on
 //! each piece has truncation error ~ρ^{−96}: the result is limited by round-off (≈1e-15).
 
-mod differences;
+pub(crate) mod differences;
 mod quadrature;
 
 use differences::{force_rise, g52, g52_slope, h7, h7_slope};

@@ -1,0 +1,325 @@
+//! The exact discrete solitary wave of the O-ring chain (PHYSICS.md §4): the strain
+//! r(ξ) = d_k(t), ξ = k − c t, with
+//!
+//! ```text
+//! c² r'' = F(r(ξ+1)) − 2F(r(ξ)) + F(r(ξ−1)),   r → δ as |ξ| → ∞,   A = max r − δ
+//! ```
+//!
+//! **Method.** Integrated twice, the equation is c² u = Λ * G(u) (u = r − δ, G(u) = F(δ+u) −
+//! F(δ), Λ the unit tent, symbol sinc²(k/2)): the fixed-point form of English & Pego (2005).
+//! It is solved on a periodic grid by a Petviashvili-type iteration in Fourier space
+//! (Ahnert & Pikovsky, PRE 79, 026209, 2009): the linear part c0² u (c0² = F'(δ)) is
+//! inverted exactly, and instead of Petviashvili's stabilising factor the speed is chosen at
+//! every iteration so that u(0) = A — the amplitude is the input, c the output (`grid.rs`).
+//! The profile is even, the grid symmetric, and each iterate is symmetrised, so the
+//! translation mode never grows. The contact law is evaluated without cancellation about δ
+//! (`law.rs`), so weak pulses (A ≪ δ) keep full relative precision in c² − c0².
+//!
+//! **Convergence.** The iteration converges linearly, typically in 20–80 iterations, to
+//! round-off. The discretisation converges spectrally in the points per grain m (the strain
+//! is analytic in a strip), and the error of the finite box L decays like the tails: super-
+//! exponentially in sonic vacuum (r ~ exp(−C (3/2)^|ξ|)... any L ≥ 32 is enough), like
+//! e^{−κ|ξ|} with c² κ² = 4 c0² sinh²(κ/2) under precompression, so L is chosen with
+//! κ L/2 ≥ 38 (tails below 1e-16 A). Every solve is repeated with 2m and with 2L and the
+//! spread of the three speeds is reported (`Wave::refinement`); it is ≤ 1e-13 relative
+//! wherever tested. The residual of the travelling-wave equation in its differential form
+//! (spectral r'', exact unit shifts) is reported too (`measure.rs`).
+
+mod fft;
+mod grid;
+mod law;
+mod measure;
+
+use law::Law;
+use serde::Serialize;
+use thiserror::Error;
+
+/// Points per grain of the base grid (the refinement doubles it).
+pub const PER_GRAIN: usize = 16;
+/// Most grid points of one solve (2^21: ~100 MB of work arrays at most).
+pub const MAX_POINTS: usize = 1 << 21;
+
+#[derive(Clone, Debug, PartialEq, Error)]
+pub enum WaveError {
+    #[error("b = {0}: expected a finite number ≥ 0")]
+    B(f64),
+    #[error("delta = {0}: expected a finite number ≥ 0")]
+    Delta(f64),
+    #[error("amplitude = {0}: expected a finite number > 0")]
+    Amplitude(f64),
+    #[error("speed = {0}: expected a finite number > the sound speed c0 = √F'(δ) = {1}")]
+    Speed(f64, f64),
+    #[error(
+        "amplitude {amp} is too weak for δ = {delta}: the wave is ~{width:.0} grains wide and needs more than {MAX_POINTS} grid points (accepted: A/δ ≳ 1e-5)"
+    )]
+    TooWide { amp: f64, delta: f64, width: f64 },
+    #[error("the iteration did not converge (b = {b}, δ = {delta}, A = {amp}; grid L = {length}, m = {per_grain})")]
+    NoConvergence {
+        b: f64,
+        delta: f64,
+        amp: f64,
+        length: usize,
+        per_grain: usize,
+    },
+}
+
+/// One refinement level: grid and the speed it gives.
+#[derive(Clone, Debug, PartialEq, Serialize)]
+pub struct Level {
+    /// Box length in grains and points per grain.
+    pub length: usize,
+    pub per_grain: usize,
+    pub speed: f64,
+    pub iterations: usize,
+    /// max |u_{n+1} − u_n| / A at the last iteration.
+    pub last_change: f64,
+}
+
+/// The solitary wave, on the base grid, with its refinement study.
+#[derive(Clone, Debug, PartialEq, Serialize)]
+pub struct Wave {
+    pub b: f64,
+    pub delta: f64,
+    /// A = max r − δ.
+    pub amplitude: f64,
+    /// c, grains per unit time.
+    pub speed: f64,
+    /// √F'(δ): the speed of sound (0 in sonic vacuum).
+    pub sound_speed: f64,
+    /// Energy above the static state: ∫ [V²/2 + V(r) − V(δ) − F(δ)(r − δ)] dξ (equal to the
+    /// sum over grains at any time).
+    pub energy: f64,
+    /// Σ v_k = ∫ V dξ.
+    pub momentum: f64,
+    /// |momentum − c ∫ u| / momentum: an identity of the exact wave.
+    pub momentum_identity: f64,
+    /// Relative residual of c² r'' = Δ₂F(r) on the base grid.
+    pub residual: f64,
+    /// max |u| / A over the outer tenth of the box.
+    pub tail: f64,
+    /// max |Δc| / c over the refinement levels.
+    pub refinement_spread: f64,
+    /// Base grid, 2m, 2L.
+    pub refinement: Vec<Level>,
+    /// Velocity maximum (grain velocity at the wave's centre-of-velocity).
+    pub max_velocity: f64,
+    /// Grid: ξ_i = xi0 + i h, i < strain.len().
+    #[serde(skip)]
+    pub xi0: f64,
+    #[serde(skip)]
+    pub h: f64,
+    /// r(ξ_i) (strain of contact k at ξ = k − ct), increasing ξ.
+    #[serde(skip)]
+    pub strain: Vec<f64>,
+    /// V(ξ_i): velocity of grain k at ξ = k − ct.
+    #[serde(skip)]
+    pub velocity: Vec<f64>,
+}
+
+fn check(b: f64, delta: f64) -> Result<Law, WaveError> {
+    if !(b.is_finite() && b >= 0.0) {
+        return Err(WaveError::B(b));
+    }
+    if !(delta.is_finite() && delta >= 0.0) {
+        return Err(WaveError::Delta(delta));
+    }
+    Ok(Law::new(b, delta))
+}
+
+/// Tail decay rate κ of a wave of speed c: c κ = 2 c0 sinh(κ/2) (∞ in sonic vacuum).
+fn decay_rate(c0: f64, c: f64) -> f64 {
+    if c0 == 0.0 {
+        return f64::INFINITY;
+    }
+    let ratio = c / c0;
+    if ratio <= 1.0 {
+        return 0.0;
+    }
+    // sinh(x)/x = ratio, x = κ/2: Newton from above (the function is convex, increasing).
+    let mut x = (6.0 * (ratio - 1.0)).sqrt().max(2.0 * ratio.ln() + 2.0);
+    for _ in 0..100 {
+        let f = x.sinh() / x - ratio;
+        let d = (x.cosh() * x - x.sinh()) / (x * x);
+        let next = x - f / d;
+        if !(next > 0.0) || (next - x).abs() < 1e-15 * x {
+            x = next.max(1e-300);
+            break;
+        }
+        x = next;
+    }
+    2.0 * x
+}
+
+/// Box length (a power of two ≥ 32) for tails below 1e-16 A at speed estimate c.
+fn box_length(c0: f64, c: f64) -> Option<usize> {
+    let kappa = decay_rate(c0, c);
+    let half = 38.0 / kappa + 8.0;
+    let need = (2.0 * half).max(32.0);
+    if !(need.is_finite()) || need * PER_GRAIN as f64 > MAX_POINTS as f64 {
+        return None;
+    }
+    Some((need.ceil() as usize).next_power_of_two())
+}
+
+fn grid_speed(law: &Law, amp: f64, length: usize, m: usize) -> Result<grid::GridWave, WaveError> {
+    grid::solve(law, amp, length, m).ok_or(WaveError::NoConvergence {
+        b: law.b,
+        delta: law.delta,
+        amp,
+        length,
+        per_grain: m,
+    })
+}
+
+/// Speed of the wave of amplitude A on the automatic base grid only (no refinement): the
+/// fast path for root finding.
+fn quick(law: &Law, amp: f64) -> Result<(f64, usize), WaveError> {
+    let too_wide = || WaveError::TooWide {
+        amp,
+        delta: law.delta,
+        width: (2.0 * law.delta / amp).sqrt(),
+    };
+    let c0 = law.c02.sqrt();
+    let guess = (law.c02 + law.f2.min(1e300) * amp / 3.0).sqrt();
+    let mut length = box_length(c0, guess).ok_or_else(too_wide)?;
+    loop {
+        let w = grid_speed(law, amp, length, PER_GRAIN)?;
+        let c = w.c2.sqrt();
+        let need = box_length(c0, c).ok_or_else(too_wide)?;
+        if need <= length {
+            return Ok((c, length));
+        }
+        length = need;
+    }
+}
+
+/// The solitary wave of amplitude A, with the refinement study.
+pub fn with_amplitude(b: f64, delta: f64, amp: f64) -> Result<Wave, WaveError> {
+    let law = check(b, delta)?;
+    if !(amp.is_finite() && amp > 0.0) {
+        return Err(WaveError::Amplitude(amp));
+    }
+    let (_, length) = quick(&law, amp)?;
+    let base = grid_speed(&law, amp, length, PER_GRAIN)?;
+    let mut levels = vec![Level {
+        length,
+        per_grain: PER_GRAIN,
+        speed: base.c2.sqrt(),
+        iterations: base.iterations,
+        last_change: base.last_change,
+    }];
+    for (l, m) in [(length, 2 * PER_GRAIN), (2 * length, PER_GRAIN)] {
+        if l * m <= MAX_POINTS {
+            let w = grid_speed(&law, amp, l, m)?;
+            levels.push(Level {
+                length: l,
+                per_grain: m,
+                speed: w.c2.sqrt(),
+                iterations: w.iterations,
+                last_change: w.last_change,
+            });
+        }
+    }
+    let c = base.c2.sqrt();
+    let spread = levels
+        .iter()
+        .map(|lv| (lv.speed - c).abs() / c)
+        .fold(0.0, f64::max);
+    let meas = measure::measure(&law, base.c2, amp, &base.u, PER_GRAIN);
+    let n = base.u.len();
+    let h = 1.0 / PER_GRAIN as f64;
+    // FFT order → increasing ξ from −L/2.
+    let sorted = |v: &[f64]| -> Vec<f64> { (0..n).map(|i| v[(i + n / 2) % n]).collect() };
+    let strain: Vec<f64> = sorted(&base.u).into_iter().map(|x| x + delta).collect();
+    let velocity = sorted(&meas.velocity);
+    let max_velocity = velocity.iter().cloned().fold(f64::NEG_INFINITY, f64::max);
+    Ok(Wave {
+        b,
+        delta,
+        amplitude: amp,
+        speed: c,
+        sound_speed: law.c02.sqrt(),
+        energy: meas.energy,
+        momentum: meas.momentum,
+        momentum_identity: (meas.momentum - meas.momentum_from_strain).abs() / meas.momentum,
+        residual: meas.residual,
+        tail: meas.tail,
+        refinement_spread: spread,
+        refinement: levels,
+        max_velocity,
+        xi0: -((n / 2) as f64) * h,
+        h,
+        strain,
+        velocity,
+    })
+}
+
+/// Speed c(A) alone, on the base grid (no refinement, no profile): ~1–10 ms.
+pub fn speed(b: f64, delta: f64, amp: f64) -> Result<f64, WaveError> {
+    let law = check(b, delta)?;
+    if !(amp.is_finite() && amp > 0.0) {
+        return Err(WaveError::Amplitude(amp));
+    }
+    Ok(quick(&law, amp)?.0)
+}
+
+/// The amplitude whose wave has speed `c`: secant iteration in (ln A, ln(c² − c0²)), which
+/// is close to a straight line (slope 1/2 for the 3/2 power, 5 for the 6th, 1 for weak
+/// pulses under precompression).
+pub fn amplitude_for_speed(b: f64, delta: f64, c: f64) -> Result<f64, WaveError> {
+    let law = check(b, delta)?;
+    let c0 = law.c02.sqrt();
+    if !(c.is_finite() && c > c0 && c * c - law.c02 > 0.0) {
+        return Err(WaveError::Speed(c, c0));
+    }
+    let target = (c * c - law.c02).ln();
+    let y = |amp: f64| -> Result<f64, WaveError> {
+        let s = quick(&law, amp)?.0;
+        Ok((s * s - law.c02).ln())
+    };
+    secant(target, y, if delta > 0.0 { 1.0 } else { 0.5 }, {
+        let kdv = 3.0 * (c * c - law.c02) / law.f2;
+        if delta > 0.0 && kdv < delta { kdv } else { (c / 0.9055).powi(4).min(1.0) }
+    })
+}
+
+/// ln A such that y(A) = target, y increasing in ln A, slope guess `k0`, start `a0`.
+fn secant(
+    target: f64,
+    y: impl Fn(f64) -> Result<f64, WaveError>,
+    k0: f64,
+    a0: f64,
+) -> Result<f64, WaveError> {
+    let mut x0 = a0.ln();
+    let mut y0 = y(x0.exp())?;
+    let mut x1 = x0 + (target - y0) / k0;
+    for _ in 0..60 {
+        let y1 = y(x1.exp())?;
+        if (y1 - target).abs() <= 1e-15 || x1 == x0 {
+            return Ok(x1.exp());
+        }
+        let slope = ((y1 - y0) / (x1 - x0)).clamp(0.05, 20.0);
+        let step = ((target - y1) / slope).clamp(-3.0, 3.0);
+        x0 = x1;
+        y0 = y1;
+        x1 += step;
+        if step.abs() <= 1e-15 * x1.abs().max(1.0) {
+            return Ok(x1.exp());
+        }
+    }
+    Ok(x1.exp())
+}
+
+/// The amplitude whose wave carries energy `e` (for a prediction from the kick).
+pub fn amplitude_for_energy(b: f64, delta: f64, e: f64) -> Result<f64, WaveError> {
+    let law = check(b, delta)?;
+    let target = e.ln();
+    let y = |amp: f64| -> Result<f64, WaveError> {
+        let (_, length) = quick(&law, amp)?;
+        let w = grid_speed(&law, amp, length, PER_GRAIN)?;
+        Ok(measure::measure(&law, w.c2, amp, &w.u, PER_GRAIN).energy.ln())
+    };
+    // E ∝ A^{5/2} (3/2 power), A^7 (6th), A^{3/2} (weak KdV pulses).
+    let k0 = if delta > 0.0 { 1.5 } else { 2.5 };
+    secant(target, y, k0, if delta > 0.0 { 0.3 * delta.min(1.0) } else { 0.7 })
+}
