@@ -59,7 +59,12 @@ fn cases() -> Vec<(&'static str, Vec<&'static str>, Vec<&'static str>)> {
         (
             CHAIN,
             vec!["effects.precompression.delta=-0.1"],
-            vec!["effects.precompression.delta", "(0, 1]"],
+            vec!["effects.precompression.delta", "(0, 100]"],
+        ),
+        (
+            CHAIN,
+            vec!["effects.precompression.delta=101"],
+            vec!["effects.precompression.delta", "(0, 100]"],
         ),
         (
             CHAIN,

@@ -39,9 +39,9 @@ pub fn main(a: &BcaArgs) -> CliResult {
         return Err(bad("b", a.b, "a number ≥ 0"));
     }
     if let Some(d) = a.delta
-        && (!d.is_finite() || d <= 0.0 || d > 1.0)
+        && (!d.is_finite() || d <= 0.0 || d > crate::scene::schema::MAX_DELTA)
     {
-        return Err(bad("delta", d, "a number in (0, 1]"));
+        return Err(bad("delta", d, "a number in (0, 100]"));
     }
     if let Some(g) = a.g {
         if !g.is_finite() || g <= 0.0 {

@@ -44,6 +44,11 @@ pub struct KeyDef {
 }
 
 const INF: f64 = f64::INFINITY;
+/// Largest precompression δ a scene accepts. The model has no length scale of its own beyond
+/// the impact's (δ is in units of the sonic-vacuum impact compression), so the bound only keeps
+/// F(δ) and the contact stiffness F'(δ) (which sets the step, warned about) of sane size:
+/// at δ = 100 and B̃ = 20, F'(δ) ≈ 1.2e12.
+pub const MAX_DELTA: f64 = 100.0;
 const fn pos() -> Ty {
     Ty::Float {
         min: 0.0,
@@ -149,7 +154,7 @@ pub const KEYS: &[KeyDef] = &[
         Ty::Float {
             min: 0.0,
             min_open: true,
-            max: 1.0,
+            max: MAX_DELTA,
             max_open: false,
         },
         "(required)",
