@@ -2,6 +2,7 @@
 //! thread, frames and the sinks they go to.
 
 pub mod chain_run;
+pub mod chain_wave;
 pub mod controller;
 pub mod engines;
 pub mod frame;

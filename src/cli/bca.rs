@@ -3,6 +3,7 @@
 
 use super::{CliResult, Failure};
 use crate::physics::bca;
+use crate::physics::wave::predict;
 
 #[derive(Debug, clap::Args)]
 #[command(
@@ -55,8 +56,20 @@ pub fn main(a: &BcaArgs) -> CliResult {
             )));
         }
         let col = bca::gravity(a.b, g, n);
+        let t0 = std::time::Instant::now();
+        let pred = predict::column(a.b, g, n).map_err(|e| Failure::Input(anyhow::anyhow!("{e}")))?;
+        let w = 10usize.min(n);
+        let local: Vec<serde_json::Value> = (0..=n - w)
+            .map(|lo| serde_json::json!({"first": lo, "speed": pred.speed(lo, lo + w)}))
+            .collect();
+        let cost_ms = t0.elapsed().as_secs_f64() * 1e3;
         if a.json {
-            println!("{}", serde_json::to_string_pretty(&col).expect("json"));
+            let mut v = serde_json::to_value(&col).expect("json");
+            v["prediction"] = serde_json::json!({
+                "method": "exact solitary wave carrying the kick's energy 1/2 at the local δ_k",
+                "window": w, "local": local, "hop_speed": pred.hop_speed,
+                "nodes": pred.nodes, "cost_ms": cost_ms});
+            println!("{}", serde_json::to_string_pretty(&v).expect("json"));
         } else {
             println!(
                 "binary collision approximation, column under gravity: B̃ = {}, g = {g}, N = {n}",
@@ -73,6 +86,19 @@ pub fn main(a: &BcaArgs) -> CliResult {
                 );
             }
             println!("total time {:.6}", col.total_time);
+            println!(
+                "prediction (exact solitary wave with the kick's energy at the local δ_k), {w}-grain windows, {cost_ms:.1} ms:"
+            );
+            for lo in (0..=n - w).step_by(w) {
+                let bca_local = col_speed(&col, lo, lo + w);
+                println!(
+                    "  grains {:>6}..{:<6} predicted {:>12.6}   BCA {:>12.6}",
+                    lo + 1,
+                    lo + w,
+                    pred.speed(lo, lo + w).unwrap_or(f64::NAN),
+                    bca_local.unwrap_or(f64::NAN)
+                );
+            }
         }
         return Ok(());
     }
@@ -80,8 +106,15 @@ pub fn main(a: &BcaArgs) -> CliResult {
         Some(d) => bca::precompressed(a.b, d),
         None => bca::sonic(a.b),
     };
+    let t0 = std::time::Instant::now();
+    let p = predict::kicked(a.b, a.delta.unwrap_or(0.0))
+        .map_err(|e| Failure::Input(anyhow::anyhow!("{e}")))?;
+    let cost_ms = t0.elapsed().as_secs_f64() * 1e3;
     if a.json {
-        let v = serde_json::json!({"b": a.b, "delta": a.delta.unwrap_or(0.0), "speed": r.speed, "residence_time": r.time, "z_max": r.z_max});
+        let mut pv = serde_json::to_value(&p).expect("json");
+        pv["cost_ms"] = cost_ms.into();
+        pv["method"] = "exact solitary wave carrying the kick's energy 1/2".into();
+        let v = serde_json::json!({"b": a.b, "delta": a.delta.unwrap_or(0.0), "speed": r.speed, "residence_time": r.time, "z_max": r.z_max, "prediction": pv});
         println!("{}", serde_json::to_string_pretty(&v).expect("json"));
     } else {
         println!(
@@ -92,6 +125,22 @@ pub fn main(a: &BcaArgs) -> CliResult {
         println!("  pulse speed      {:.12} grains per unit time", r.speed);
         println!("  residence time   {:.12}", r.time);
         println!("  max compression  {:.12}", r.z_max);
+        println!("prediction: the exact solitary wave carrying the kick's energy 1/2 ({cost_ms:.1} ms)");
+        println!("  pulse speed      {:.12} grains per unit time", p.speed);
+        println!("  amplitude        {:.12}", p.amplitude);
+        if p.delta > 0.0 {
+            println!("  sound speed      {:.12}", p.sound_speed);
+        }
     }
     Ok(())
+}
+
+/// The BCA's speed over grains [lo, hi) of a column: the fit of grain index against the BCA
+/// arrival times (0-based grains), as the simulation's local speeds are fitted.
+fn col_speed(col: &bca::GravityBca, lo: usize, hi: usize) -> Option<f64> {
+    let pts: Vec<(f64, f64)> = col.grains[lo..hi.min(col.grains.len())]
+        .iter()
+        .map(|r| (r.arrival, (r.grain - 1) as f64))
+        .collect();
+    crate::physics::chain::observe::speed_fit(&pts)
 }

@@ -25,10 +25,12 @@
 //! wherever tested. The residual of the travelling-wave equation in its differential form
 //! (spectral r'', exact unit shifts) is reported too (`measure.rs`).
 
+pub mod compare;
 mod fft;
 mod grid;
 mod law;
 mod measure;
+pub mod predict;
 
 use law::Law;
 use serde::Serialize;
@@ -150,19 +152,67 @@ fn decay_rate(c0: f64, c: f64) -> f64 {
     2.0 * x
 }
 
-/// Box length (a power of two ≥ 32) for tails below 1e-16 A at speed estimate c.
-fn box_length(c0: f64, c: f64) -> Option<usize> {
+/// How finely a wave is resolved: `Full` (tails below 1e-16 A, 16 points a grain: c to
+/// round-off) or `Fast` (tails below 1e-9 A, 8 points a grain: c to ~1e-9, for predictions).
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub enum Precision {
+    Full,
+    Fast,
+}
+
+impl Precision {
+    fn per_grain(self) -> usize {
+        match self {
+            Precision::Full => PER_GRAIN,
+            Precision::Fast => PER_GRAIN / 2,
+        }
+    }
+    /// Points a grain on a box of `length` grains: a fast solve of a wide wave (box > 64
+    /// grains: the wave is many grains wide) needs only 4.
+    fn per_grain_at(self, length: usize) -> usize {
+        match self {
+            Precision::Fast if length > 64 => PER_GRAIN / 4,
+            _ => self.per_grain(),
+        }
+    }
+    fn tol(self) -> f64 {
+        match self {
+            Precision::Full => 1e-14,
+            Precision::Fast => 1e-11,
+        }
+    }
+    fn decades(self) -> f64 {
+        match self {
+            Precision::Full => 38.0,
+            Precision::Fast => 21.0,
+        }
+    }
+}
+
+/// Box length (a power of two ≥ 32) for tails below e^{−decades} A at speed estimate c.
+fn box_length(c0: f64, c: f64, p: Precision) -> Option<usize> {
     let kappa = decay_rate(c0, c);
-    let half = 38.0 / kappa + 8.0;
+    let half = p.decades() / kappa + 8.0;
     let need = (2.0 * half).max(32.0);
-    if !(need.is_finite()) || need * PER_GRAIN as f64 > MAX_POINTS as f64 {
+    if !(need.is_finite()) || need * p.per_grain() as f64 > MAX_POINTS as f64 {
         return None;
     }
     Some((need.ceil() as usize).next_power_of_two())
 }
 
 fn grid_speed(law: &Law, amp: f64, length: usize, m: usize) -> Result<grid::GridWave, WaveError> {
-    grid::solve(law, amp, length, m).ok_or(WaveError::NoConvergence {
+    grid_from(law, amp, length, m, None, Precision::Full)
+}
+
+fn grid_from(
+    law: &Law,
+    amp: f64,
+    length: usize,
+    m: usize,
+    init: Option<(&[f64], f64)>,
+    p: Precision,
+) -> Result<grid::GridWave, WaveError> {
+    grid::solve(law, amp, length, m, init, p.tol()).ok_or(WaveError::NoConvergence {
         b: law.b,
         delta: law.delta,
         amp,
@@ -174,6 +224,20 @@ fn grid_speed(law: &Law, amp: f64, length: usize, m: usize) -> Result<grid::Grid
 /// Speed of the wave of amplitude A on the automatic base grid only (no refinement): the
 /// fast path for root finding.
 fn quick(law: &Law, amp: f64) -> Result<(f64, usize), WaveError> {
+    quick_at(law, amp, Precision::Full).map(|(w, l)| (w.c2.sqrt(), l))
+}
+
+fn quick_at(law: &Law, amp: f64, p: Precision) -> Result<(grid::GridWave, usize), WaveError> {
+    quick_from(law, amp, p, None)
+}
+
+/// As `quick_at`, warm-started from an earlier wave (its profile, amplitude and box).
+fn quick_from(
+    law: &Law,
+    amp: f64,
+    p: Precision,
+    init: Option<(&[f64], f64, usize)>,
+) -> Result<(grid::GridWave, usize), WaveError> {
     let too_wide = || WaveError::TooWide {
         amp,
         delta: law.delta,
@@ -181,13 +245,17 @@ fn quick(law: &Law, amp: f64) -> Result<(f64, usize), WaveError> {
     };
     let c0 = law.c02.sqrt();
     let guess = (law.c02 + law.f2.min(1e300) * amp / 3.0).sqrt();
-    let mut length = box_length(c0, guess).ok_or_else(too_wide)?;
+    let mut length = box_length(c0, guess, p).ok_or_else(too_wide)?;
+    if let Some((_, _, l)) = init {
+        length = length.max(l);
+    }
     loop {
-        let w = grid_speed(law, amp, length, PER_GRAIN)?;
+        let start = init.and_then(|(u, a, l)| (l == length).then_some((u, a)));
+        let w = grid_from(law, amp, length, p.per_grain_at(length), start, p)?;
         let c = w.c2.sqrt();
-        let need = box_length(c0, c).ok_or_else(too_wide)?;
+        let need = box_length(c0, c, p).ok_or_else(too_wide)?;
         if need <= length {
-            return Ok((c, length));
+            return Ok((w, length));
         }
         length = need;
     }
@@ -280,7 +348,7 @@ pub fn amplitude_for_speed(b: f64, delta: f64, c: f64) -> Result<f64, WaveError>
     secant(target, y, if delta > 0.0 { 1.0 } else { 0.5 }, {
         let kdv = 3.0 * (c * c - law.c02) / law.f2;
         if delta > 0.0 && kdv < delta { kdv } else { (c / 0.9055).powi(4).min(1.0) }
-    })
+    }, 1e-15)
 }
 
 /// ln A such that y(A) = target, y increasing in ln A, slope guess `k0`, start `a0`.
@@ -289,13 +357,14 @@ fn secant(
     y: impl Fn(f64) -> Result<f64, WaveError>,
     k0: f64,
     a0: f64,
+    tol: f64,
 ) -> Result<f64, WaveError> {
     let mut x0 = a0.ln();
     let mut y0 = y(x0.exp())?;
     let mut x1 = x0 + (target - y0) / k0;
     for _ in 0..60 {
         let y1 = y(x1.exp())?;
-        if (y1 - target).abs() <= 1e-15 || x1 == x0 {
+        if (y1 - target).abs() <= tol || x1 == x0 {
             return Ok(x1.exp());
         }
         let slope = ((y1 - y0) / (x1 - x0)).clamp(0.05, 20.0);
@@ -303,23 +372,47 @@ fn secant(
         x0 = x1;
         y0 = y1;
         x1 += step;
-        if step.abs() <= 1e-15 * x1.abs().max(1.0) {
+        if step.abs() <= tol * x1.abs().max(1.0) {
             return Ok(x1.exp());
         }
     }
     Ok(x1.exp())
 }
 
-/// The amplitude whose wave carries energy `e` (for a prediction from the kick).
-pub fn amplitude_for_energy(b: f64, delta: f64, e: f64) -> Result<f64, WaveError> {
+/// The amplitude whose wave carries energy `e`, and that wave's speed (for a prediction from
+/// the kick): secant in (ln A, ln E) on grids of precision `p`.
+pub fn for_energy(b: f64, delta: f64, e: f64, p: Precision) -> Result<(f64, f64), WaveError> {
     let law = check(b, delta)?;
+    if !(e.is_finite() && e > 0.0) {
+        return Err(WaveError::Amplitude(e));
+    }
     let target = e.ln();
+    let last = std::cell::Cell::new((f64::NAN, f64::NAN));
+    let warm: std::cell::RefCell<Option<(Vec<f64>, f64, usize)>> = Default::default();
     let y = |amp: f64| -> Result<f64, WaveError> {
-        let (_, length) = quick(&law, amp)?;
-        let w = grid_speed(&law, amp, length, PER_GRAIN)?;
-        Ok(measure::measure(&law, w.c2, amp, &w.u, PER_GRAIN).energy.ln())
+        let prev = warm.borrow_mut().take();
+        let (w, length) = quick_from(&law, amp, p, prev.as_ref().map(|(u, a, l)| (&u[..], *a, *l)))?;
+        last.set((amp, w.c2.sqrt()));
+        let e = measure::measure(&law, w.c2, amp, &w.u, p.per_grain_at(length)).energy;
+        *warm.borrow_mut() = Some((w.u, amp, length));
+        Ok(e.ln())
     };
-    // E ∝ A^{5/2} (3/2 power), A^7 (6th), A^{3/2} (weak KdV pulses).
-    let k0 = if delta > 0.0 { 1.5 } else { 2.5 };
-    secant(target, y, k0, if delta > 0.0 { 0.3 * delta.min(1.0) } else { 0.7 })
+    // E ∝ A^{5/2} (3/2 power), A^7 (6th), A^{3/2} (weak KdV pulses under precompression).
+    let (k0, a0) = if delta > 0.0 {
+        // weak-pulse start: E ≈ (4/3) c0³ A^{3/2} / √F''(δ) (KdV soliton, both energies)
+        let kdv = (e * law.f2.sqrt() / (4.0 / 3.0 * law.c02.powf(1.5))).powf(2.0 / 3.0);
+        (1.5, kdv.min(0.7 * e.powf(0.4) / 0.5f64.powf(0.4)))
+    } else {
+        (2.5, 0.7)
+    };
+    let tol = match p {
+        Precision::Full => 1e-14,
+        Precision::Fast => 1e-10,
+    };
+    let amp = secant(target, y, k0, a0, tol)?;
+    let (a_last, c_last) = last.get();
+    if a_last == amp {
+        return Ok((amp, c_last));
+    }
+    Ok((amp, quick_at(&law, amp, p)?.0.c2.sqrt()))
 }

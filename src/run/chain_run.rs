@@ -239,6 +239,7 @@ impl Simulation for ChainRun {
                     .collect();
                 o.insert("local_speed_table".into(), table.into());
             }
+            super::chain_wave::add(&self.setup, &self.sim, o);
         }
         v
     }

@@ -49,8 +49,17 @@ pub fn wavenumbers(n: usize, length: f64) -> Vec<f64> {
 
 const MAX_ITER: usize = 4000;
 
-/// Solve on the grid; `None` if the iteration did not settle within MAX_ITER.
-pub fn solve(law: &Law, amp: f64, length: usize, per_grain: usize) -> Option<GridWave> {
+/// Solve on the grid; `None` if the iteration did not settle within MAX_ITER. `init`: a
+/// profile on the same grid and its amplitude to start from (rescaled to `amp`); `tol`: the
+/// change per iteration, relative to A, at which to stop.
+pub fn solve(
+    law: &Law,
+    amp: f64,
+    length: usize,
+    per_grain: usize,
+    init: Option<(&[f64], f64)>,
+    tol: f64,
+) -> Option<GridWave> {
     let n = length * per_grain;
     let h = 1.0 / per_grain as f64;
     let fft = Fft::new(n);
@@ -69,6 +78,11 @@ pub fn solve(law: &Law, amp: f64, length: usize, per_grain: usize) -> Option<Gri
             if ch.is_finite() { amp / (ch * ch) } else { 0.0 }
         })
         .collect();
+    if let Some((prev, a0)) = init
+        && prev.len() == n
+    {
+        u = prev.iter().map(|x| x * amp / a0).collect();
+    }
     let mut buf: Vec<C> = vec![[0.0, 0.0]; n];
     let mut wk = vec![0.0; n];
     let mut sgap = law.f2.min(1e300) * amp / 3.0; // c² − c0², KdV guess
@@ -106,7 +120,7 @@ pub fn solve(law: &Law, amp: f64, length: usize, per_grain: usize) -> Option<Gri
         } else {
             since_best += 1;
         }
-        if rel <= 1e-14 || (rel <= 1e-10 && since_best >= 8) {
+        if rel <= tol || (rel <= 1e-10 && since_best >= 8) {
             return Some(GridWave {
                 c2,
                 u,
