@@ -57,7 +57,8 @@ pub fn main(a: &BcaArgs) -> CliResult {
         }
         let col = bca::gravity(a.b, g, n);
         let t0 = std::time::Instant::now();
-        let pred = predict::column(a.b, g, n).map_err(|e| Failure::Input(anyhow::anyhow!("{e}")))?;
+        let pred =
+            predict::column(a.b, g, n).map_err(|e| Failure::Input(anyhow::anyhow!("{e}")))?;
         let w = 10usize.min(n);
         let local: Vec<serde_json::Value> = (0..=n - w)
             .map(|lo| serde_json::json!({"first": lo, "speed": pred.speed(lo, lo + w)}))
@@ -125,7 +126,9 @@ pub fn main(a: &BcaArgs) -> CliResult {
         println!("  pulse speed      {:.12} grains per unit time", r.speed);
         println!("  residence time   {:.12}", r.time);
         println!("  max compression  {:.12}", r.z_max);
-        println!("prediction: the exact solitary wave carrying the kick's energy 1/2 ({cost_ms:.1} ms)");
+        println!(
+            "prediction: the exact solitary wave carrying the kick's energy 1/2 ({cost_ms:.1} ms)"
+        );
         println!("  pulse speed      {:.12} grains per unit time", p.speed);
         println!("  amplitude        {:.12}", p.amplitude);
         if p.delta > 0.0 {

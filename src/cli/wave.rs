@@ -46,9 +46,8 @@ pub fn main(a: &WaveArgs) -> CliResult {
     let w = wave::with_amplitude(a.b, a.delta, amp).map_err(input)?;
     let wall_ms = start.elapsed().as_secs_f64() * 1e3;
     if let Some(path) = &a.profile {
-        write_profile(path, &w).map_err(|e| {
-            Failure::Input(anyhow::anyhow!("--profile {}: {e}", path.display()))
-        })?;
+        write_profile(path, &w)
+            .map_err(|e| Failure::Input(anyhow::anyhow!("--profile {}: {e}", path.display())))?;
     }
     if a.json {
         let mut v = serde_json::to_value(&w).expect("json");

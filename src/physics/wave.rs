@@ -55,7 +55,9 @@ pub enum WaveError {
         "amplitude {amp} is too weak for δ = {delta}: the wave is ~{width:.0} grains wide and needs more than {MAX_POINTS} grid points (accepted: A/δ ≳ 1e-5)"
     )]
     TooWide { amp: f64, delta: f64, width: f64 },
-    #[error("the iteration did not converge (b = {b}, δ = {delta}, A = {amp}; grid L = {length}, m = {per_grain})")]
+    #[error(
+        "the iteration did not converge (b = {b}, δ = {delta}, A = {amp}; grid L = {length}, m = {per_grain})"
+    )]
     NoConvergence {
         b: f64,
         delta: f64,
@@ -322,6 +324,28 @@ pub fn with_amplitude(b: f64, delta: f64, amp: f64) -> Result<Wave, WaveError> {
     })
 }
 
+/// Speed of the wave of amplitude A for F(d) = hertz·d^{3/2} + b d^6 on one given grid
+/// (`length` grains a power of two, `per_grain` points a grain, a power of two): for
+/// convergence and scaling studies. `None`: the grid is not of that form, or no convergence.
+pub fn speed_on_grid(
+    hertz: f64,
+    b: f64,
+    delta: f64,
+    amp: f64,
+    length: usize,
+    per_grain: usize,
+) -> Option<f64> {
+    let n = length.checked_mul(per_grain)?;
+    if !(n.is_power_of_two() && n >= 2 && n <= MAX_POINTS && per_grain >= 2) {
+        return None;
+    }
+    if !(hertz >= 0.0 && b >= 0.0 && delta >= 0.0 && amp > 0.0 && hertz + b > 0.0) {
+        return None;
+    }
+    let law = Law::weighted(hertz, b, delta);
+    grid::solve(&law, amp, length, per_grain, None, 1e-14).map(|w| w.c2.sqrt())
+}
+
 /// Speed c(A) alone, on the base grid (no refinement, no profile): ~1–10 ms.
 pub fn speed(b: f64, delta: f64, amp: f64) -> Result<f64, WaveError> {
     let law = check(b, delta)?;
@@ -345,10 +369,20 @@ pub fn amplitude_for_speed(b: f64, delta: f64, c: f64) -> Result<f64, WaveError>
         let s = quick(&law, amp)?.0;
         Ok((s * s - law.c02).ln())
     };
-    secant(target, y, if delta > 0.0 { 1.0 } else { 0.5 }, {
-        let kdv = 3.0 * (c * c - law.c02) / law.f2;
-        if delta > 0.0 && kdv < delta { kdv } else { (c / 0.9055).powi(4).min(1.0) }
-    }, 1e-15)
+    secant(
+        target,
+        y,
+        if delta > 0.0 { 1.0 } else { 0.5 },
+        {
+            let kdv = 3.0 * (c * c - law.c02) / law.f2;
+            if delta > 0.0 && kdv < delta {
+                kdv
+            } else {
+                (c / 0.9055).powi(4).min(1.0)
+            }
+        },
+        1e-15,
+    )
 }
 
 /// ln A such that y(A) = target, y increasing in ln A, slope guess `k0`, start `a0`.
@@ -391,7 +425,12 @@ pub fn for_energy(b: f64, delta: f64, e: f64, p: Precision) -> Result<(f64, f64)
     let warm: std::cell::RefCell<Option<(Vec<f64>, f64, usize)>> = Default::default();
     let y = |amp: f64| -> Result<f64, WaveError> {
         let prev = warm.borrow_mut().take();
-        let (w, length) = quick_from(&law, amp, p, prev.as_ref().map(|(u, a, l)| (&u[..], *a, *l)))?;
+        let (w, length) = quick_from(
+            &law,
+            amp,
+            p,
+            prev.as_ref().map(|(u, a, l)| (&u[..], *a, *l)),
+        )?;
         last.set((amp, w.c2.sqrt()));
         let e = measure::measure(&law, w.c2, amp, &w.u, p.per_grain_at(length)).energy;
         *warm.borrow_mut() = Some((w.u, amp, length));

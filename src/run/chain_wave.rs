@@ -71,7 +71,9 @@ pub fn add(setup: &ChainSetup, sim: &ChainSim, o: &mut Map<String, Value>) {
             v["speed_rel_diff"] = json!(formed.map(|f| ((f - p.wave_speed) / p.wave_speed).abs()));
             v
         }
-        Ok(_) => json!({"note": format!("the pulse (grain {pulse}) is not yet formed (grain ≥ {FORMED}) or too near the end")}),
+        Ok(_) => {
+            json!({"note": format!("the pulse (grain {pulse}) is not yet formed (grain ≥ {FORMED}) or too near the end")})
+        }
         Err(e) => json!({"error": e.to_string()}),
     };
     o.insert("pulse_vs_wave".into(), cmp);

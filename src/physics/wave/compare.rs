@@ -49,7 +49,9 @@ pub fn compare(
     let (lo, hi) = (pulse - HALF, pulse + HALF);
     let strain = |k: usize| delta + u[k] - u[k + 1];
     let energy: f64 = (lo..=hi).map(|k| 0.5 * v[k] * v[k]).sum::<f64>()
-        + (lo..hi).map(|k| law.potential(strain(k) - delta)).sum::<f64>();
+        + (lo..hi)
+            .map(|k| law.potential(strain(k) - delta))
+            .sum::<f64>();
     let (amplitude, _) = for_energy(b, delta, energy, Precision::Full)?;
     let w = with_amplitude(b, delta, amplitude)?;
     let at = |prof: &[f64], xi: f64| lagrange(prof, (xi - w.xi0) / w.h);

@@ -26,7 +26,11 @@ pub struct GridWave {
 pub fn symbol(n: usize, length: f64, power: i32) -> Vec<f64> {
     (0..n)
         .map(|j| {
-            let jj = if j <= n / 2 { j as f64 } else { j as f64 - n as f64 };
+            let jj = if j <= n / 2 {
+                j as f64
+            } else {
+                j as f64 - n as f64
+            };
             let half = std::f64::consts::PI * jj / length;
             if half == 0.0 {
                 1.0
@@ -41,7 +45,11 @@ pub fn symbol(n: usize, length: f64, power: i32) -> Vec<f64> {
 pub fn wavenumbers(n: usize, length: f64) -> Vec<f64> {
     (0..n)
         .map(|j| {
-            let jj = if j <= n / 2 { j as f64 } else { j as f64 - n as f64 };
+            let jj = if j <= n / 2 {
+                j as f64
+            } else {
+                j as f64 - n as f64
+            };
             2.0 * std::f64::consts::PI * jj / length
         })
         .collect()
@@ -73,7 +81,11 @@ pub fn solve(
     };
     let mut u: Vec<f64> = (0..n)
         .map(|i| {
-            let x = if i <= n / 2 { i as f64 } else { i as f64 - n as f64 } * h;
+            let x = if i <= n / 2 {
+                i as f64
+            } else {
+                i as f64 - n as f64
+            } * h;
             let ch = (x / w).cosh();
             if ch.is_finite() { amp / (ch * ch) } else { 0.0 }
         })
@@ -147,7 +159,11 @@ fn gap(wk: &[f64], s: &[f64], c02: f64, amp: f64, guess: f64) -> Option<f64> {
         }
         (v / n, d / n)
     };
-    let guess = if guess.is_finite() && guess > 0.0 { guess } else { 1.0 };
+    let guess = if guess.is_finite() && guess > 0.0 {
+        guess
+    } else {
+        1.0
+    };
     let (mut lo, mut hi) = (guess, guess);
     let mut k = 0;
     while val(lo).0 <= amp {

@@ -8,6 +8,9 @@ use crate::physics::bca::differences::{binom_tail, g52, h7};
 
 #[derive(Clone, Copy, Debug)]
 pub struct Law {
+    /// Weight of the 3/2 power: 1 for the O-ring law; 0 leaves the d^6 term alone (tests of
+    /// the pure-power scaling).
+    pub hertz: f64,
     pub b: f64,
     pub delta: f64,
     r: f64,
@@ -20,14 +23,25 @@ pub struct Law {
 
 impl Law {
     pub fn new(b: f64, delta: f64) -> Law {
+        Law::weighted(1.0, b, delta)
+    }
+
+    /// F(d) = hertz·d^{3/2} + b d^6.
+    pub fn weighted(hertz: f64, b: f64, delta: f64) -> Law {
         let r = delta.sqrt();
+        let f2 = if hertz == 0.0 {
+            30.0 * b * delta.powi(4)
+        } else {
+            hertz * 0.75 / r + 30.0 * b * delta.powi(4)
+        };
         Law {
+            hertz,
             b,
             delta,
             r,
-            f0: delta * r + b * delta.powi(6),
-            c02: 1.5 * r + 6.0 * b * delta.powi(5),
-            f2: 0.75 / r + 30.0 * b * delta.powi(4),
+            f0: hertz * delta * r + b * delta.powi(6),
+            c02: hertz * 1.5 * r + 6.0 * b * delta.powi(5),
+            f2,
         }
     }
 
@@ -41,7 +55,7 @@ impl Law {
             return -self.f0 - self.c02 * u;
         }
         let t = self.tau(u);
-        t * t * (self.r + t + 0.5 * self.r) + self.b * binom_tail(self.delta, u, 6, 2)
+        self.hertz * t * t * (self.r + t + 0.5 * self.r) + self.b * binom_tail(self.delta, u, 6, 2)
     }
 
     /// G(u) = F(δ+u) − F(δ).
@@ -52,10 +66,10 @@ impl Law {
     /// W(u) = V(δ+u) − V(δ) − F(δ) u, V(d) = (2/5) d^{5/2} + (B̃/7) d^7.
     pub fn potential(&self, u: f64) -> f64 {
         if self.delta + u <= 0.0 {
-            let v0 = 0.4 * self.delta.powf(2.5) + self.b / 7.0 * self.delta.powi(7);
+            let v0 = self.hertz * 0.4 * self.delta.powf(2.5) + self.b / 7.0 * self.delta.powi(7);
             return -v0 - self.f0 * u;
         }
-        0.4 * g52(self.r, self.tau(u)) + self.b / 7.0 * h7(self.delta, u)
+        self.hertz * 0.4 * g52(self.r, self.tau(u)) + self.b / 7.0 * h7(self.delta, u)
     }
 }
 
@@ -67,7 +81,12 @@ mod tests {
     fn forms_match_the_naive_law() {
         let f = |b: f64, d: f64| d.powf(1.5) + b * d.powi(6);
         let v = |b: f64, d: f64| 0.4 * d.powf(2.5) + b / 7.0 * d.powi(7);
-        for &(b, delta, u) in &[(0.0, 0.0, 0.7), (4.0, 0.0, 0.3), (4.0, 0.2, 0.5), (1e-5, 3.0, 0.9)] {
+        for &(b, delta, u) in &[
+            (0.0, 0.0, 0.7),
+            (4.0, 0.0, 0.3),
+            (4.0, 0.2, 0.5),
+            (1e-5, 3.0, 0.9),
+        ] {
             let l = Law::new(b, delta);
             let g = f(b, delta + u) - f(b, delta);
             assert!((l.rise(u) / g - 1.0).abs() < 1e-12);

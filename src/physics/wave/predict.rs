@@ -68,7 +68,8 @@ const NODES_PER_DECADE: f64 = 4.0;
 
 pub fn column(b: f64, g: f64, grains: usize) -> Result<ColumnPrediction, WaveError> {
     let (lo, hi) = (g.ln(), ((grains as f64 + 1.0) * g).ln());
-    let count = (((hi - lo) / std::f64::consts::LN_10 * NODES_PER_DECADE).ceil() as usize).max(3) + 1;
+    let count =
+        (((hi - lo) / std::f64::consts::LN_10 * NODES_PER_DECADE).ceil() as usize).max(3) + 1;
     let mut xs = Vec::with_capacity(count);
     let mut ys = Vec::with_capacity(count);
     for i in 0..count {
