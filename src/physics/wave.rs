@@ -145,7 +145,7 @@ fn decay_rate(c0: f64, c: f64) -> f64 {
         let f = x.sinh() / x - ratio;
         let d = (x.cosh() * x - x.sinh()) / (x * x);
         let next = x - f / d;
-        if !(next > 0.0) || (next - x).abs() < 1e-15 * x {
+        if next.is_nan() || next <= 0.0 || (next - x).abs() < 1e-15 * x {
             x = next.max(1e-300);
             break;
         }
@@ -196,7 +196,7 @@ fn box_length(c0: f64, c: f64, p: Precision) -> Option<usize> {
     let kappa = decay_rate(c0, c);
     let half = p.decades() / kappa + 8.0;
     let need = (2.0 * half).max(32.0);
-    if !(need.is_finite()) || need * p.per_grain() as f64 > MAX_POINTS as f64 {
+    if !need.is_finite() || need * p.per_grain() as f64 > MAX_POINTS as f64 {
         return None;
     }
     Some((need.ceil() as usize).next_power_of_two())
@@ -336,7 +336,7 @@ pub fn speed_on_grid(
     per_grain: usize,
 ) -> Option<f64> {
     let n = length.checked_mul(per_grain)?;
-    if !(n.is_power_of_two() && n >= 2 && n <= MAX_POINTS && per_grain >= 2) {
+    if !(n.is_power_of_two() && (2..=MAX_POINTS).contains(&n) && per_grain >= 2) {
         return None;
     }
     if !(hertz >= 0.0 && b >= 0.0 && delta >= 0.0 && amp > 0.0 && hertz + b > 0.0) {
