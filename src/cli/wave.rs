@@ -63,22 +63,25 @@ pub fn main(a: &WaveArgs) -> CliResult {
         "exact solitary wave: B̃ = {}, δ = {}, A = {}",
         a.b, a.delta, w.amplitude
     );
-    println!("  speed c          {:.15} grains per unit time", w.speed);
+    println!("  speed c          {} grains per unit time", sig(w.speed));
     if a.delta > 0.0 {
         println!(
-            "  sound speed c0   {:.15}   (c/c0 − 1 = {:.6e})",
-            w.sound_speed,
+            "  sound speed c0   {}   (c/c0 − 1 = {:.6e})",
+            sig(w.sound_speed),
             w.speed / w.sound_speed - 1.0
         );
     }
-    println!("  energy           {:.15}", w.energy);
-    println!("  momentum         {:.15}", w.momentum);
-    println!("  max velocity     {:.15}", w.max_velocity);
+    println!("  energy           {}", sig(w.energy));
+    println!("  momentum         {}", sig(w.momentum));
+    println!("  max velocity     {}", sig(w.max_velocity));
     println!("  refinement       (box L grains, m points a grain → c)");
     for lv in &w.refinement {
         println!(
-            "    L = {:>6}, m = {:>3}: c = {:.15}  ({} iterations)",
-            lv.length, lv.per_grain, lv.speed, lv.iterations
+            "    L = {:>6}, m = {:>3}: c = {}  ({} iterations)",
+            lv.length,
+            lv.per_grain,
+            sig(lv.speed),
+            lv.iterations
         );
     }
     println!(
@@ -86,6 +89,20 @@ pub fn main(a: &WaveArgs) -> CliResult {
         w.refinement_spread, w.residual, w.tail, w.momentum_identity, wall_ms
     );
     Ok(())
+}
+
+/// 15 significant digits, plain where the number is of moderate size.
+fn sig(x: f64) -> String {
+    let mag = if x == 0.0 {
+        0.0
+    } else {
+        x.abs().log10().floor()
+    };
+    if (-4.0..15.0).contains(&mag) {
+        format!("{:.*}", (14.0 - mag) as usize, x)
+    } else {
+        format!("{x:.14e}")
+    }
 }
 
 fn write_profile(path: &std::path::Path, w: &wave::Wave) -> std::io::Result<()> {
