@@ -7,11 +7,12 @@ pub mod engines;
 pub mod frame;
 pub mod gas_run;
 pub mod pace;
+pub mod phases;
 pub mod simulation;
 pub mod sink;
 
 pub use controller::{Command, Controller, SinkRole, Status};
-pub use frame::{ChainFrame, Frame, GasEventKind, GasFrame, Live, Snapshot};
+pub use frame::{ChainFrame, Frame, GasEventKind, GasFrame, Live, Snapshot, VIEW_POINTS};
 pub use simulation::{Simulation, Steer, Unstable};
 pub use sink::{EndReason, MemorySink, RunEnd, RunMeta, Sink, SinkError};
 

@@ -117,8 +117,14 @@ pub fn describe_end(end: &RunEnd) -> String {
     } else {
         0.0
     };
+    // Whether the run slowed down as it went (the summary's `phases`, once it has all ten).
+    let drift = end.summary["phases"]["last_over_first"]
+        .as_f64()
+        .map_or(String::new(), |r| {
+            format!("; wall time per step, last tenth / first: {r:.3}")
+        });
     format!(
-        "run {reason} at step {} (t = {}) after {:.3} s wall: {:.4e} steps/s",
+        "run {reason} at step {} (t = {}) after {:.3} s wall: {:.4e} steps/s{drift}",
         end.index, end.t, end.wall_s, rate
     )
 }

@@ -278,6 +278,14 @@ impl GasSim {
     pub fn velocities(&self) -> Vec<f64> {
         each!(self, e => e.velocities())
     }
+    /// Positions and velocities of at most `points` grains spread evenly over the gas
+    /// (grain ⌊k·N/m⌋ for k < m; grains keep their order on the line): O(points), for views
+    /// that cannot show more.
+    pub fn sampled(&self, points: usize) -> (Vec<f64>, Vec<f64>) {
+        let n = each!(self, e => e.grain_count());
+        let m = points.min(n);
+        (0..m).map(|k| each!(self, e => e.grain(k * n / m))).unzip()
+    }
 
     pub fn summary(&self) -> GasSummary {
         match &self.engine {

@@ -175,6 +175,11 @@ impl Simulation for ChainRun {
             None => self.sim.time() >= self.t_end * (1.0 - 1e-12),
         }
     }
+    fn progress(&self) -> Option<(f64, &'static str)> {
+        self.t_end
+            .is_finite()
+            .then(|| (self.sim.time() / self.t_end, "simulated time"))
+    }
     fn guard(&self) -> Result<(), Unstable> {
         self.sim.guard().map_err(|e| Unstable(e.to_string()))
     }
@@ -191,6 +196,18 @@ impl Simulation for ChainRun {
             t: self.sim.time(),
             positions: self.sim.positions(),
             velocities: self.sim.velocities(),
+            profile: Vec::new(),
+            extent: self.setup.chain.grains as f64,
+        }
+    }
+    /// Runs of grains by their fastest one (`ChainSim::decimated`): O(front + points).
+    fn view(&self, points: usize) -> Snapshot {
+        let (positions, velocities) = self.sim.decimated(points);
+        Snapshot {
+            index: self.sim.steps(),
+            t: self.sim.time(),
+            positions,
+            velocities,
             profile: Vec::new(),
             extent: self.setup.chain.grains as f64,
         }

@@ -65,7 +65,8 @@ pub struct Controller {
     pub stop: Arc<AtomicBool>,
     guard_every: u64,
     status_every: Duration,
-    /// Put a full `Snapshot` into every published status (views need it; progress lines don't).
+    /// Put a view's `Snapshot` (at most `VIEW_POINTS` grains: `Simulation::view`) into every
+    /// published status (views need it; progress lines don't).
     pub status_snapshots: bool,
 }
 
@@ -128,10 +129,21 @@ impl Controller {
             .min();
         let mut last_snap = Instant::now() - snap_every.unwrap_or_default();
         let mut speed = (0.0, Instant::now(), self.sim.index());
-        // Nobody takes frames (no sink, no view that steers): let the engine run its own
-        // loop. A status reader alone (headless progress lines) needs no frames: the status
-        // is published between batches, from the state.
-        let frameless = self.slots.is_empty() && commands.is_none();
+        let mut views = self.status_snapshots.then(|| ViewCost {
+            last: Instant::now() - Duration::from_secs(1),
+            cost: Duration::ZERO,
+        });
+        let progress = |sim: &dyn Simulation| sim.progress().map(|p| p.0);
+        let mut phases = super::phases::Phases::new(
+            start,
+            self.sim.index(),
+            progress(&*self.sim).unwrap_or(0.0),
+        );
+        // Nobody takes frames (no sink): let the engine run its own loop. Views (headless
+        // progress lines, the TUI) need no frames: the status is published between batches,
+        // from the state, and commands are applied between batches on either path. (With a
+        // sink that is only switched off the frames go on, so the digest chain stays whole.)
+        let frameless = self.slots.is_empty();
         let mut pending: Vec<Frame> = Vec::with_capacity(FRAME_BATCH);
         let mut reason = None;
         while reason.is_none() {
@@ -230,7 +242,7 @@ impl Controller {
                 publish(
                     st,
                     &*self.sim,
-                    self.status_snapshots,
+                    views.as_mut(),
                     paused && pending_steps == 0,
                     recording,
                     speed.0,
@@ -300,6 +312,7 @@ impl Controller {
             }
             each_frames(&mut self.slots, &mut errors, recording, &mut pending);
             pacer.observed(self.sim.index() - i_before, self.sim.time() - t_before);
+            phases.observe(progress(&*self.sim), self.sim.index());
             pending_steps = pending_steps.saturating_sub(n);
             let el = t0.elapsed();
             if el < Duration::from_millis(2) && batch < 1 << 16 {
@@ -342,12 +355,19 @@ impl Controller {
                 s.keyframe(i, t, &kf)
             });
         }
+        phases.observe(progress(&*self.sim), i);
+        let mut summary = self.sim.summary();
+        if let (Some(o), Some((_, of))) = (summary.as_object_mut(), self.sim.progress())
+            && let Some(p) = phases.json(of)
+        {
+            o.insert("phases".into(), p);
+        }
         let end = RunEnd {
             reason,
             index: i,
             t,
             wall_s: start.elapsed().as_secs_f64(),
-            summary: self.sim.summary(),
+            summary,
         };
         // Finishing is never skipped: a switched-off recording still closes its file.
         for slot in &mut self.slots {
@@ -359,7 +379,7 @@ impl Controller {
             publish(
                 st,
                 &*self.sim,
-                self.status_snapshots,
+                views.as_mut(),
                 true,
                 recording,
                 0.0,
@@ -375,23 +395,40 @@ impl Controller {
 }
 
 #[allow(clippy::too_many_arguments)]
+/// When the last view snapshot was taken and what it cost.
+struct ViewCost {
+    last: Instant,
+    cost: Duration,
+}
+
 fn publish(
     st: &Arc<Mutex<Status>>,
     sim: &dyn Simulation,
-    snapshots: bool,
+    snapshots: Option<&mut ViewCost>,
     paused: bool,
     recording: bool,
     steps_per_s: f64,
     errors: &[String],
     end: Option<RunEnd>,
 ) {
-    let snapshot = if snapshots {
-        sim.snapshot()
-    } else {
-        Snapshot::default()
+    // Decimated by the engine (a status is copied again by every reader, 30 times a
+    // second), and only as often as keeps it under 2 % of the simulation thread: a view of
+    // the front of a 10^6-grain chain reads its 8 MB of velocities.
+    let snapshot = match snapshots {
+        Some(v) if v.last.elapsed() >= v.cost * 50 || end.is_some() => {
+            let t0 = Instant::now();
+            let snap = sim.view(super::frame::VIEW_POINTS);
+            (v.last, v.cost) = (Instant::now(), t0.elapsed());
+            Some(snap)
+        }
+        Some(_) => None,
+        None => Some(Snapshot::default()),
     };
     let live = sim.live();
     let mut s = st.lock().expect("status lock");
+    if let Some(snapshot) = snapshot {
+        s.snapshot = snapshot;
+    }
     s.index = sim.index();
     s.t = sim.time();
     s.paused = paused;
@@ -399,7 +436,6 @@ fn publish(
     s.steps_per_s = steps_per_s;
     s.grain_steps_per_s = steps_per_s * sim.grains() as f64;
     s.live = live;
-    s.snapshot = snapshot;
     s.sink_errors = errors.to_vec();
     if end.is_some() {
         s.end = end;

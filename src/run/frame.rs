@@ -73,6 +73,9 @@ impl Frame {
 }
 
 /// A picture of the whole system for displays (chain strip, gas segment, profile bars).
+/// Views get it decimated to at most [`VIEW_POINTS`] grains (`Simulation::view`): a chain's
+/// entry k then stands for its run of grains [k·N/m, (k+1)·N/m) (N = `extent`, m entries)
+/// by the fastest of them; a gas's entries are every (N/m)-th grain.
 #[derive(Clone, Debug, Default, PartialEq, Serialize, Deserialize)]
 pub struct Snapshot {
     pub index: u64,
@@ -84,6 +87,46 @@ pub struct Snapshot {
     pub profile: Vec<f64>,
     /// Gas: segment length; chain: number of grains.
     pub extent: f64,
+}
+
+/// Most grains (and profile bins) a view's snapshot holds: more than a terminal has
+/// columns, few enough to copy 30 times a second whatever the size of the system.
+pub const VIEW_POINTS: usize = 512;
+
+impl Snapshot {
+    /// At most `points` entries: grains in runs, each given by its fastest grain (position
+    /// and velocity of that grain), a profile in bins merged by their mean. Whole snapshots
+    /// of a smaller system come back unchanged.
+    pub fn decimated(mut self, points: usize) -> Snapshot {
+        let points = points.max(1);
+        let n = self.velocities.len().min(self.positions.len());
+        if n > points {
+            let (mut pos, mut vel) = (Vec::with_capacity(points), Vec::with_capacity(points));
+            for k in 0..points {
+                let (a, b) = (k * n / points, (k + 1) * n / points);
+                let best = (a..b)
+                    .max_by(|&i, &j| {
+                        self.velocities[i]
+                            .abs()
+                            .total_cmp(&self.velocities[j].abs())
+                    })
+                    .unwrap_or(a);
+                pos.push(self.positions[best]);
+                vel.push(self.velocities[best]);
+            }
+            (self.positions, self.velocities) = (pos, vel);
+        }
+        let bins = self.profile.len();
+        if bins > points {
+            self.profile = (0..points)
+                .map(|k| {
+                    let (a, b) = (k * bins / points, (k + 1) * bins / points);
+                    self.profile[a..b].iter().sum::<f64>() / (b - a) as f64
+                })
+                .collect();
+        }
+        self
+    }
 }
 
 /// Live numbers a view shows next to its plots, by name (ordered).

@@ -124,6 +124,13 @@ impl Simulation for GasRun {
             || self.t_end.is_some_and(|t| self.sim.reached(t))
             || self.collisions.is_some_and(|c| self.sim.collisions() >= c)
     }
+    fn progress(&self) -> Option<(f64, &'static str)> {
+        match (self.collisions, self.t_end) {
+            (Some(c), _) => Some((self.sim.collisions() as f64 / c as f64, "collisions")),
+            (None, Some(t)) => Some((self.sim.time() / t, "simulated time")),
+            (None, None) => None,
+        }
+    }
     fn guard(&self) -> Result<(), Unstable> {
         let a = self.sim.accounts();
         if a.iter().all(|x| x.is_finite()) && self.sim.time().is_finite() {
@@ -153,6 +160,20 @@ impl Simulation for GasRun {
             profile: s.temperature_profile,
             extent: self.setup.gas.length,
         }
+    }
+    /// Every (N/points)-th grain and the profile: O(points + bins), no copy of the state.
+    fn view(&self, points: usize) -> Snapshot {
+        let (positions, velocities) = self.sim.sampled(points);
+        let profile = self.sim.summary().temperature_profile;
+        Snapshot {
+            index: self.sim.events(),
+            t: self.sim.time(),
+            positions,
+            velocities,
+            profile,
+            extent: self.setup.gas.length,
+        }
+        .decimated(points)
     }
     fn live(&self) -> Live {
         let s = self.sim.summary();

@@ -46,11 +46,21 @@ pub trait Simulation: Send {
     }
     /// Has the scene's stop condition (t_end, collisions) been reached?
     fn finished(&self) -> bool;
+    /// How far the run is towards its stop condition (0..1), and of what ("simulated
+    /// time", "collisions"); None when it has none.
+    fn progress(&self) -> Option<(f64, &'static str)> {
+        None
+    }
     /// Cheap stability check (finiteness, energy jump), called at a cadence.
     fn guard(&self) -> Result<(), Unstable>;
     /// The full state, serialised: enough to restart bit-exactly.
     fn keyframe(&self) -> Vec<u8>;
     fn snapshot(&self) -> Snapshot;
+    /// The snapshot a live view draws: at most `points` grains (see [`Snapshot`]). Engines
+    /// of big systems override it to build just that, never a copy of the whole state.
+    fn view(&self, points: usize) -> Snapshot {
+        self.snapshot().decimated(points)
+    }
     fn live(&self) -> Live;
     /// Final (or running) results as the JSON object of `grainline run --json`.
     fn summary(&self) -> serde_json::Value;

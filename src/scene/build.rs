@@ -14,10 +14,13 @@ use gas::build_gas;
 /// costs about as much as ~2000 gas events of N = 1000 to write (and its size grows with N):
 /// the gas takes one every 100·N events (≥ 10 000), which keeps keyframes near 2 % of a
 /// recorded run's time and bytes, and a seek re-simulates at most 100 events per grain.
-/// A chain step already costs N grain updates: every 10 000 steps.
+/// A chain step costs only its active grains (a few dozen behind a sonic-vacuum front,
+/// however long the chain) while a keyframe holds all N: every 10·N steps (≥ 10 000), so a
+/// 10^6-grain run writes a 48 MB state every 10^7 steps, not every 10^4 (which made its
+/// recording 100x slower than the run), and a seek re-simulates at most 10 steps per grain.
 pub fn default_keyframe_every(system: &System) -> u64 {
     match system {
-        System::Chain(_) => 10_000,
+        System::Chain(c) => (10 * c.chain.grains as u64).max(10_000),
         System::Gas(g) => (100 * g.gas.grains as u64).max(10_000),
     }
 }

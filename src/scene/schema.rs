@@ -363,7 +363,7 @@ pub const KEYS: &[KeyDef] = &[
         "record.keyframe_every",
         Both,
         count(1, MAX_EVENTS),
-        "chain 10000, gas 100·N (≥ 10000)",
+        "chain 10·N, gas 100·N (both ≥ 10000)",
         "full-state keyframe every this many steps or events",
     ),
     key(

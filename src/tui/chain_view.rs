@@ -57,13 +57,22 @@ impl Widget for ChainView<'_> {
         let rows = if s.replay { &rows[..8] } else { &rows[..] };
         panels::readouts(buf, inner, rows, t);
 
-        strip_view(buf, strip, &st.snapshot.velocities, s.pulse_grain(), t);
+        let n = (st.snapshot.extent as usize).max(grains);
+        strip_view(buf, strip, &st.snapshot.velocities, n, s.pulse_grain(), t);
     }
 }
 
 /// |velocity| along the chain, downsampled to the width (each cell the fastest grain it
-/// covers), the pulse's cell highlighted, grain numbers on the axis row.
-pub fn strip_view(buf: &mut Buffer, area: Rect, velocities: &[f64], pulse: Option<f64>, t: Theme) {
+/// covers), the pulse's cell highlighted, grain numbers on the axis row. `velocities` may be
+/// a decimated snapshot of a chain of `grains` grains (entry k: grains [k·grains/m, …)).
+pub fn strip_view(
+    buf: &mut Buffer,
+    area: Rect,
+    velocities: &[f64],
+    grains: usize,
+    pulse: Option<f64>,
+    t: Theme,
+) {
     let vmax = velocities.iter().fold(
         0.0f64,
         |m, v| if v.is_finite() { m.max(v.abs()) } else { m },
@@ -78,10 +87,13 @@ pub fn strip_view(buf: &mut Buffer, area: Rect, velocities: &[f64], pulse: Optio
             .render(inner, buf);
         return;
     }
-    let n = velocities.len();
+    let m = velocities.len();
+    let n = grains.max(m);
     let cols = columns::downsample_max_abs(velocities, inner.width as usize);
     let cell_w = (inner.width as usize / cols.len()).max(1);
-    let hl = pulse.map(|p| columns::column_of((p as usize).saturating_sub(1), n, cols.len()));
+    // The pulse grain's entry (its run of grains), then that entry's column.
+    let entry = |p: f64| (p as usize).saturating_sub(1) * m / n;
+    let hl = pulse.map(|p| columns::column_of(entry(p), m, cols.len()));
     let bars = Rect {
         height: inner.height - 1,
         ..inner

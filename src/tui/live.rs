@@ -134,7 +134,9 @@ impl LiveState {
                 .iter()
                 .enumerate()
                 .max_by(|a, b| a.1.abs().total_cmp(&b.1.abs()))?;
-            Some(i as f64 + 1.0)
+            // A decimated snapshot: entry i is the run of grains from i·N/m.
+            let n = (self.status.snapshot.extent as usize).max(v.len());
+            Some((i * n / v.len()) as f64 + 1.0)
         })
     }
 

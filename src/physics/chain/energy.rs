@@ -12,10 +12,60 @@
 //! rounding): |E_lanes − E_seq| ≤ 2m·ε·E. The bits are deterministic: the same on every CPU
 //! and vector width (the lanes are fixed, not the machine's).
 
-use crate::physics::integrate::dispatch_simd;
+use crate::physics::integrate::{Contacts, dispatch_simd};
 
 /// Partial sums per kind of term (two AVX2 registers, one AVX-512 register).
 const LANES: usize = 8;
+
+type Lanes<'a> = (
+    &'a mut [f64; LANES],
+    &'a mut [f64; LANES],
+    &'a mut [f64; LANES],
+);
+
+/// Terms of grains and contacts `0..full` (a multiple of LANES) into the lanes, in blocks of
+/// B computed into scratch by plain loops (which vectorise, square roots included), then
+/// added into the lanes in order: the same sums whatever B.
+#[inline(always)]
+fn blocks<C: Contacts, const B: usize>(
+    c: &C,
+    u: &[f64],
+    v: &[f64],
+    inv: f64,
+    j0: usize,
+    full: usize,
+    (ke, pe, pr): Lanes,
+) {
+    let (mut tk, mut tp, mut tq) = ([0.0f64; B], [0.0f64; B], [0.0f64; B]);
+    let mut base = 0;
+    while base < full {
+        let w = (full - base).min(B);
+        let (ub, un, vb) = (
+            &u[base..base + w],
+            &u[base + 1..base + w + 1],
+            &v[base..base + w],
+        );
+        for i in 0..w {
+            let vk = vb[i] * inv;
+            tk[i] = 0.5 * vk * vk;
+            tq[i] = ub[i] * 0.0;
+        }
+        for i in 0..w {
+            tp[i] = c.potential(j0 + base + i, ub[i] - un[i]);
+        }
+        for ((k8, p8), q8) in (tk[..w].chunks_exact(LANES))
+            .zip(tp[..w].chunks_exact(LANES))
+            .zip(tq[..w].chunks_exact(LANES))
+        {
+            for l in 0..LANES {
+                ke[l] += k8[l];
+                pe[l] += p8[l];
+                pr[l] += q8[l];
+            }
+        }
+        base += w;
+    }
+}
 
 dispatch_simd! {
     /// `out = [kinetic, potential, probe]` of grains `u[..m]`, `v[..m]` (velocities are
@@ -30,33 +80,13 @@ dispatch_simd! {
         let (mut ke, mut pe, mut pr) = ([0.0f64; LANES], [0.0f64; LANES], [0.0f64; LANES]);
         let nc = m - 1;
         let full = nc / LANES * LANES;
-        // Blocks of terms computed into scratch by plain loops (which vectorise, square
-        // roots included), then added into the lanes.
-        const B: usize = 256;
-        let (mut tk, mut tp, mut tq) = ([0.0f64; B], [0.0f64; B], [0.0f64; B]);
-        let mut base = 0;
-        while base < full {
-            let w = (full - base).min(B);
-            let (ub, un, vb) = (&u[base..base + w], &u[base + 1..base + w + 1], &v[base..base + w]);
-            for i in 0..w {
-                let vk = vb[i] * inv;
-                tk[i] = 0.5 * vk * vk;
-                tq[i] = ub[i] * 0.0;
-            }
-            for i in 0..w {
-                tp[i] = c.potential(j0 + base + i, ub[i] - un[i]);
-            }
-            for ((k8, p8), q8) in (tk[..w].chunks_exact(LANES))
-                .zip(tp[..w].chunks_exact(LANES))
-                .zip(tq[..w].chunks_exact(LANES))
-            {
-                for l in 0..LANES {
-                    ke[l] += k8[l];
-                    pe[l] += p8[l];
-                    pr[l] += q8[l];
-                }
-            }
-            base += w;
+        // Short spans (the few dozen grains of a sonic-vacuum front) get small scratch
+        // blocks: clearing three 256-term blocks cost more than their terms.
+        let lanes = (&mut ke, &mut pe, &mut pr);
+        if full <= 32 {
+            blocks::<C, 32>(c, u, v, inv, j0, full, lanes);
+        } else {
+            blocks::<C, 256>(c, u, v, inv, j0, full, lanes);
         }
         let tree = |a: [f64; LANES]| {
             ((a[0] + a[4]) + (a[2] + a[6])) + ((a[1] + a[5]) + (a[3] + a[7]))

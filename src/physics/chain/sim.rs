@@ -6,6 +6,7 @@ mod clock;
 mod frozen;
 mod report;
 mod restore;
+mod view;
 
 pub use report::{ActiveStats, ChainSummary, Instability};
 

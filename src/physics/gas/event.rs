@@ -163,6 +163,15 @@ impl<M: CollisionMap> EventEngine<M> {
         self.g.iter().map(|a| a.v).collect()
     }
 
+    pub fn grain_count(&self) -> usize {
+        self.g.len()
+    }
+    /// Position and velocity of grain `i` now.
+    pub fn grain(&self, i: usize) -> (f64, f64) {
+        let a = &self.g[i];
+        (a.at(self.c.time), a.v)
+    }
+
     /// One event, or, where the next one lies past `t_end` (or none is left), the clock
     /// brought to `t_end` instead: the run never passes `t_end`, its last free flight is cut
     /// there. Nothing left and no finite `t_end`: `Idle`.

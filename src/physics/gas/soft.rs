@@ -166,6 +166,13 @@ impl SoftEngine {
     pub fn velocities(&self) -> Vec<f64> {
         self.s.v.clone()
     }
+    pub fn grain_count(&self) -> usize {
+        self.s.x.len()
+    }
+    /// Position and velocity of grain `i` now.
+    pub fn grain(&self, i: usize) -> (f64, f64) {
+        (self.s.x[i], self.s.v[i])
+    }
 
     pub fn set_gamma(&mut self, gamma: f64) {
         self.law = match self.law {

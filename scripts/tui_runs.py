@@ -1,0 +1,124 @@
+#!/usr/bin/env python3
+"""One `grainline run` with the TUI attached in a tmux pane of 80x24, or the same run headless,
+and what it reports: steps (events), the controller's wall time, the summary's `phases`.
+
+A TUI run goes at pace max (`--pace max`, the `m` key); when its screen says `■ finished`
+it is quit with `q`, and the summary table `grainline run` prints once the terminal is
+restored is read back from the pane. Both sides report the simulation thread's own clock
+(`wall_s`: from the controller's start to its end), so start-up and drawing after the end
+are not in either. Shared by bench-tui.sh and scaling.sh.
+"""
+import json, os, re, subprocess, time
+
+
+def sh(*argv):
+    return subprocess.run(argv, capture_output=True, text=True).stdout
+
+
+def threads(pid):
+    """CPU seconds of each thread of `pid` by name (user + sys)."""
+    out = {}
+    try:
+        for task in os.listdir(f"/proc/{pid}/task"):
+            try:
+                comm = open(f"/proc/{pid}/task/{task}/comm").read().strip()
+                f = open(f"/proc/{pid}/task/{task}/stat").read().rsplit(")", 1)[1].split()
+                out[comm] = out.get(comm, 0.0) + (int(f[11]) + int(f[12])) / os.sysconf("SC_CLK_TCK")
+            except OSError:
+                pass
+    except OSError:
+        pass
+    return out
+
+
+def table(text):
+    """The `key value` table of a non-JSON `grainline run`, as a dict of raw strings."""
+    rows = {}
+    for line in text.splitlines():
+        m = re.match(r"^([a-z_0-9]+)\s{2,}(.*\S)\s*$", line)
+        if m:
+            rows[m.group(1)] = m.group(2)
+    return rows
+
+
+def result(steps, wall, phases, extra=None):
+    r = {"steps": steps, "wall_s": wall, "rate": steps / wall if wall > 0 else 0.0,
+         "phases": phases}
+    r.update(extra or {})
+    return r
+
+
+def headless(binary, scene, sets, record=None):
+    argv = [binary, "run", scene, "--headless", "--json"]
+    for s in sets:
+        argv += ["--set", s]
+    argv += ["--record", record, "--force"] if record else ["--no-record"]
+    p = subprocess.run(argv, capture_output=True, text=True,
+                       env=dict(os.environ, GRAINLINE_QUIET="1"))
+    if p.returncode != 0:
+        raise SystemExit(f"FAIL: {' '.join(argv)}: exit {p.returncode}: {p.stderr[-500:]}")
+    d = json.loads(p.stdout)
+    steps = d.get("events", d.get("steps"))
+    return result(steps, d["wall_s"], d.get("phases"))
+
+
+def tui(binary, scene, sets, record=None, session=None, fps_probe=0.0, timeout=1800):
+    """The run in a fresh 80x24 tmux session. `fps_probe` > 0: for that many seconds in the
+    middle of the run, poll the pane at 20 Hz and count how often the screen changed."""
+    session = session or f"grainline-tui-{os.getpid()}"
+    cmd = [binary, "run", scene, "--pace", "max"]
+    for s in sets:
+        cmd += ["--set", s]
+    cmd += ["--record", record, "--force"] if record else ["--no-record"]
+    line = " ".join(f"'{c}'" for c in cmd) + "; echo EXIT=$?; sleep 600"
+    sh("tmux", "kill-session", "-t", session)
+    subprocess.run(["tmux", "new-session", "-d", "-s", session, "-x", "80", "-y", "24", line],
+                   check=True)
+    try:
+        pid = None
+        for _ in range(200):
+            pane = sh("tmux", "display", "-p", "-t", session, "#{pane_pid}").strip()
+            kids = sh("pgrep", "-P", pane, "-x", "grainline").split()
+            if kids:
+                pid = int(kids[0])
+                break
+            time.sleep(0.05)
+        cpu, changes, probed = {}, 0, 0.0
+        start = time.monotonic()
+        while time.monotonic() - start < timeout:
+            screen = sh("tmux", "capture-pane", "-p", "-t", session)
+            if pid:
+                now = threads(pid)
+                if "simulation" in now:
+                    cpu = now
+            if "■ finished" in screen or "EXIT=" in screen or "■ stopped" in screen:
+                break
+            if fps_probe > 0 and probed == 0.0 and time.monotonic() - start > 2.0:
+                t0, last = time.monotonic(), screen
+                while time.monotonic() - t0 < fps_probe:
+                    s = sh("tmux", "capture-pane", "-p", "-t", session)
+                    if s != last:
+                        changes, last = changes + 1, s
+                    time.sleep(0.05)
+                probed = time.monotonic() - t0
+                continue
+            time.sleep(0.5)
+        if "■ finished" not in screen:
+            raise SystemExit(f"FAIL: the TUI run did not finish:\n{screen}")
+        sh("tmux", "send-keys", "-t", session, "q")
+        text = ""
+        for _ in range(100):
+            text = sh("tmux", "capture-pane", "-p", "-J", "-S", "-400", "-t", session)
+            if "EXIT=" in text:
+                break
+            time.sleep(0.1)
+        rows = table(text)
+        steps = float(rows.get("events", rows.get("steps", "0")))
+        phases = json.loads(rows["phases"]) if "phases" in rows else None
+        ui, sim = cpu.get("grainline", 0.0), cpu.get("simulation", 0.0)
+        return result(steps, float(rows["wall_s"]), phases, {
+            "ui_over_sim_cpu": ui / sim if sim > 0 else float("nan"),
+            "screen_changes_per_s": changes / probed if probed > 0 else None,
+        })
+    finally:
+        sh("tmux", "kill-session", "-t", session)
