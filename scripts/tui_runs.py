@@ -48,18 +48,39 @@ def result(steps, wall, phases, extra=None):
     return r
 
 
-def headless(binary, scene, sets, record=None):
+def headless(binary, scene, sets, record=None, session=None, timeout=1800):
+    """The run headless, in a fresh tmux session too: the TUI's runs go in one, and a
+    session is a scheduling group of its own (autogroup), so on a loaded machine a run
+    started from this script's shell would compete differently."""
+    session = session or f"grainline-headless-{os.getpid()}"
+    out = f"/tmp/grainline-headless-{os.getpid()}.json"
     argv = [binary, "run", scene, "--headless", "--json"]
     for s in sets:
         argv += ["--set", s]
     argv += ["--record", record, "--force"] if record else ["--no-record"]
-    p = subprocess.run(argv, capture_output=True, text=True,
-                       env=dict(os.environ, GRAINLINE_QUIET="1"))
-    if p.returncode != 0:
-        raise SystemExit(f"FAIL: {' '.join(argv)}: exit {p.returncode}: {p.stderr[-500:]}")
-    d = json.loads(p.stdout)
+    line = ("GRAINLINE_QUIET=1 " + " ".join(f"'{c}'" for c in argv)
+            + f" >'{out}' 2>'{out}.err'; echo EXIT=$?; sleep 600")
+    sh("tmux", "kill-session", "-t", session)
+    subprocess.run(["tmux", "new-session", "-d", "-s", session, "-x", "80", "-y", "24", line],
+                   check=True)
+    try:
+        start, screen = time.monotonic(), ""
+        while time.monotonic() - start < timeout:
+            screen = sh("tmux", "capture-pane", "-p", "-t", session)
+            if "EXIT=" in screen:
+                break
+            time.sleep(0.2)
+        if "EXIT=0" not in screen:
+            err = open(f"{out}.err").read()[-500:] if os.path.exists(f"{out}.err") else ""
+            raise SystemExit(f"FAIL: {' '.join(argv)}: {screen.strip()[-200:]} {err}")
+        d = json.load(open(out))
+    finally:
+        sh("tmux", "kill-session", "-t", session)
+        for f in (out, f"{out}.err"):
+            if os.path.exists(f):
+                os.remove(f)
     steps = d.get("events", d.get("steps"))
-    return result(steps, d["wall_s"], d.get("phases"))
+    return result(steps, d["wall_s"], d.get("phases"), {"summary": d})
 
 
 def tui(binary, scene, sets, record=None, session=None, fps_probe=0.0, timeout=1800):
@@ -114,11 +135,13 @@ def tui(binary, scene, sets, record=None, session=None, fps_probe=0.0, timeout=1
             time.sleep(0.1)
         rows = table(text)
         steps = float(rows.get("events", rows.get("steps", "0")))
+        active = json.loads(rows["active"]) if "active" in rows else None
         phases = json.loads(rows["phases"]) if "phases" in rows else None
         ui, sim = cpu.get("grainline", 0.0), cpu.get("simulation", 0.0)
         return result(steps, float(rows["wall_s"]), phases, {
             "ui_over_sim_cpu": ui / sim if sim > 0 else float("nan"),
             "screen_changes_per_s": changes / probed if probed > 0 else None,
+            "summary": {"active": active} if active else {},
         })
     finally:
         sh("tmux", "kill-session", "-t", session)
