@@ -51,7 +51,7 @@ echo " which a loaded machine inflates less than wall time; load: $(cut -d' ' -f
 
 # What users run: `grainline run` (headless, progress lines on, recording off and every step
 # recorded) next to the harness and the C peer, same problem, timed from outside, interleaved.
-GL=target/release/grainline
+GL=${CARGO_TARGET_DIR:-target}/release/grainline
 cargo build --release --quiet
 if [ -z "${SKIP_COMMANDS:-}" ]; then
   if [ -n "${QUICK:-}" ]; then T=200; else T=1000; fi

@@ -14,12 +14,12 @@ trap 'rm -rf "$OUT"' EXIT
 
 gcc -O3 -march=native -ffp-contract=off -o "$OUT/gas_event" "$PEERS/gas_event.c" -lm
 cargo build --release --bench gas -q 2>/dev/null || cargo bench --bench gas --no-run -q
-BENCH=$(ls -t target/release/deps/gas-* | grep -v '\.d$' | head -1)
+BENCH=$(ls -t ${CARGO_TARGET_DIR:-target}/release/deps/gas-* | grep -v '\.d$' | head -1)
 
 # What users run, timed from outside next to the C peer and the harness (same problem, same
 # collision count): `grainline run` headless with progress lines, every event recorded.
 cargo build --release --quiet
-GL=target/release/grainline
+GL=${CARGO_TARGET_DIR:-target}/release/grainline
 if [ -z "${SKIP_COMMANDS:-}" ]; then
   for N in 1000 100000; do
     RUN="run gas-m-3-6 --headless --json --set gas.grains=$N --set gas.length=$N --set run.collisions=$COLL"

@@ -35,6 +35,7 @@ for name, scene, sets in cases:
         h, t, ui, fps = [], [], [], []
         for i in range(runs):
             rec = f"{tmp}/run.mcap" if record else None
+            # Headless runs in a tmux session of its own as well (same scheduling group).
             h.append(tui_runs.headless(binary, scene, sets, rec)["rate"])
             if rec:
                 os.remove(rec)

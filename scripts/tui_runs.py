@@ -126,14 +126,17 @@ def tui(binary, scene, sets, record=None, session=None, fps_probe=0.0, timeout=1
             time.sleep(0.5)
         if "■ finished" not in screen:
             raise SystemExit(f"FAIL: the TUI run did not finish:\n{screen}")
-        sh("tmux", "send-keys", "-t", session, "q")
         text = ""
-        for _ in range(100):
+        for k in range(600):
+            if k % 20 == 0:  # a key can be lost while the screen is redrawn: ask again
+                sh("tmux", "send-keys", "-t", session, "q")
+            time.sleep(0.1)
             text = sh("tmux", "capture-pane", "-p", "-J", "-S", "-400", "-t", session)
             if "EXIT=" in text:
                 break
-            time.sleep(0.1)
         rows = table(text)
+        if "wall_s" not in rows:
+            raise SystemExit(f"FAIL: no summary after the TUI quit:\n{text[-3000:]}")
         steps = float(rows.get("events", rows.get("steps", "0")))
         active = json.loads(rows["active"]) if "active" in rows else None
         phases = json.loads(rows["phases"]) if "phases" in rows else None
