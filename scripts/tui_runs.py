@@ -64,12 +64,20 @@ def headless(binary, scene, sets, record=None, session=None, timeout=1800):
     subprocess.run(["tmux", "new-session", "-d", "-s", session, "-x", "80", "-y", "24", line],
                    check=True)
     try:
-        start, screen = time.monotonic(), ""
+        start, screen, pid, cpu = time.monotonic(), "", None, {}
         while time.monotonic() - start < timeout:
             screen = sh("tmux", "capture-pane", "-p", "-t", session)
             if "EXIT=" in screen:
                 break
-            time.sleep(0.2)
+            if pid is None:
+                pane = sh("tmux", "display", "-p", "-t", session, "#{pane_pid}").strip()
+                kids = sh("pgrep", "-P", pane, "-x", "grainline").split() if pane else []
+                pid = int(kids[0]) if kids else None
+            if pid:
+                now = threads(pid)
+                if "simulation" in now:
+                    cpu = now
+            time.sleep(0.1)
         if "EXIT=0" not in screen:
             err = open(f"{out}.err").read()[-500:] if os.path.exists(f"{out}.err") else ""
             raise SystemExit(f"FAIL: {' '.join(argv)}: {screen.strip()[-200:]} {err}")
@@ -80,7 +88,9 @@ def headless(binary, scene, sets, record=None, session=None, timeout=1800):
             if os.path.exists(f):
                 os.remove(f)
     steps = d.get("events", d.get("steps"))
-    return result(steps, d["wall_s"], d.get("phases"), {"summary": d})
+    sim = cpu.get("simulation", 0.0)
+    return result(steps, d["wall_s"], d.get("phases"),
+                  {"summary": d, "sim_cpu_s": sim, "cpu_rate": steps / sim if sim else None})
 
 
 def tui(binary, scene, sets, record=None, session=None, fps_probe=0.0, timeout=1800):
@@ -142,6 +152,7 @@ def tui(binary, scene, sets, record=None, session=None, fps_probe=0.0, timeout=1
         phases = json.loads(rows["phases"]) if "phases" in rows else None
         ui, sim = cpu.get("grainline", 0.0), cpu.get("simulation", 0.0)
         return result(steps, float(rows["wall_s"]), phases, {
+            "sim_cpu_s": sim, "cpu_rate": steps / sim if sim else None,
             "ui_over_sim_cpu": ui / sim if sim > 0 else float("nan"),
             "screen_changes_per_s": changes / probed if probed > 0 else None,
             "summary": {"active": active} if active else {},

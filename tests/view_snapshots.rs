@@ -40,8 +40,16 @@ fn a_chain_view_is_the_whole_snapshot_decimated() {
             let view = run.view(VIEW_POINTS);
             let want = whole.clone().decimated(VIEW_POINTS);
             assert_eq!(view.velocities.len(), VIEW_POINTS);
-            assert_eq!(bits(&view.velocities), bits(&want.velocities), "{active} {steps}");
-            assert_eq!(bits(&view.positions), bits(&want.positions), "{active} {steps}");
+            assert_eq!(
+                bits(&view.velocities),
+                bits(&want.velocities),
+                "{active} {steps}"
+            );
+            assert_eq!(
+                bits(&view.positions),
+                bits(&want.positions),
+                "{active} {steps}"
+            );
             assert_eq!(view.extent, 20000.0);
             // The pulse survives: the fastest grain of the chain is the fastest entry.
             let top = |v: &[f64]| v.iter().fold(0.0f64, |m, x| m.max(x.abs()));
@@ -62,14 +70,23 @@ fn small_systems_come_back_whole() {
     .decimated(500);
     // Profiles merge by the mean of their bins: bins 4k..4k+3 average to 4k + 1.5.
     assert_eq!(s.profile.len(), 500);
-    assert!(s.profile.iter().enumerate().all(|(k, &v)| v == 4.0 * k as f64 + 1.5));
+    assert!(
+        s.profile
+            .iter()
+            .enumerate()
+            .all(|(k, &v)| v == 4.0 * k as f64 + 1.5)
+    );
 }
 
 #[test]
 fn a_gas_view_samples_grains_evenly() {
     let scene = load(
         "gas-m-3-6",
-        &["gas.grains=5000", "gas.length=5000", "run.collisions=200000"],
+        &[
+            "gas.grains=5000",
+            "gas.length=5000",
+            "run.collisions=200000",
+        ],
     );
     let System::Gas(setup) = &scene.system else {
         panic!("a gas scene")
@@ -125,7 +142,10 @@ fn a_view_without_sinks_gets_the_frameless_loop_and_the_same_state() {
     let end = ctl.run(Some(rx), Some(Arc::clone(&status)));
     assert_eq!(end.index, framed.index());
     assert_eq!(end.summary["pulse_speed"], framed.summary()["pulse_speed"]);
-    assert_eq!(end.summary["arrival_times"], framed.summary()["arrival_times"]);
+    assert_eq!(
+        end.summary["arrival_times"],
+        framed.summary()["arrival_times"]
+    );
     let st = status.lock().unwrap();
     assert_eq!(st.snapshot.velocities.len(), VIEW_POINTS);
     assert_eq!(st.snapshot, framed.view(VIEW_POINTS));

@@ -394,13 +394,13 @@ impl Controller {
     }
 }
 
-#[allow(clippy::too_many_arguments)]
 /// When the last view snapshot was taken and what it cost.
 struct ViewCost {
     last: Instant,
     cost: Duration,
 }
 
+#[allow(clippy::too_many_arguments)]
 fn publish(
     st: &Arc<Mutex<Status>>,
     sim: &dyn Simulation,
