@@ -47,8 +47,11 @@ def median_run(mode, scene, sets):
 
 
 def chain_dt(n):
-    # Enough steps to time for the small chains (a crossing at dt = 0.01 is 125 N steps).
-    return 0.001 if n < 100000 else 0.01
+    # dt = 0.01 for every N (a crossing is 125 N steps; 10^3 grains then time a short run,
+    # fixed costs included). At dt = 1e-3 the tail behind the front stops freezing (the
+    # active region's back end stays near grain 50), so the width, and the cost per step,
+    # grow with the run: that is a property of the active region, not of the paths here.
+    return 0.01
 
 
 def chain_sets(n, t_end):
@@ -62,11 +65,15 @@ def gas_sets(n, coll):
 
 
 results = {"chain_n": [], "gas_n": [], "chain_tenths": {}, "gas_tenths": {}}
+# FROM_JSON=OUT/scaling.json redraws the table and figure of an earlier run.
+FROM = os.environ.get("FROM_JSON")
+if FROM:
+    results = json.load(open(FROM))
 
 # Chain against N: a crossing (t = 1.25 N at speed ~0.84; dt = 0.01: 125 N steps), the
 # largest sizes a fixed fraction of it.
 chain_sizes = [1000, 10000, 100000] if QUICK else [1000, 10000, 100000, 1000000]
-for n in chain_sizes:
+for n in chain_sizes if not FROM else []:
     frac = 1.0 if n <= 100000 else 0.2
     if QUICK:
         frac = min(frac, 0.1)
@@ -79,7 +86,7 @@ for n in chain_sizes:
 
 # Mean active width: grain-steps per step of the run's summary (every path runs the same
 # trajectory).
-widths = {}
+widths = {int(k): v for k, v in results.get("widths", {}).items()}
 for r in results["chain_n"]:
     if r["mode"] == "off":
         a = r["summary"]["active"]
@@ -88,7 +95,7 @@ for r in results["chain_n"]:
 # Gas against N: a fixed number of collisions.
 gas_sizes = [100, 1000, 10000, 100000] if QUICK else [100, 1000, 10000, 100000, 1000000]
 coll = 2_000_000 if QUICK else 10_000_000
-for n in gas_sizes:
+for n in gas_sizes if not FROM else []:
     for mode in MODES:
         r = median_run(mode, "gas-m-3-6", gas_sets(n, coll))
         print(f"gas   N={n:>8} {mode}: {r['wall_s'] / r['steps'] * 1e9:8.1f} ns/event "
@@ -97,8 +104,9 @@ for n in gas_sizes:
 
 # Within one run: chain 10^5 to its crossing, gas 10^4 over 10^8 collisions.
 long_chain = chain_sets(100000, 12500 if QUICK else 125000)
-long_gas = gas_sets(10000, 10_000_000 if QUICK else int(os.environ.get("GAS_LONG", "100000000")))
-for mode in MODES:
+long_coll = 10_000_000 if QUICK else int(float(os.environ.get("GAS_LONG", "1e8")))
+long_gas = gas_sets(10000, long_coll)
+for mode in MODES if not FROM else []:
     for key, scene, sets in (("chain_tenths", "chain", long_chain),
                              ("gas_tenths", "gas-m-3-6", long_gas)):
         r = one(mode, scene, sets)
@@ -110,7 +118,8 @@ for mode in MODES:
               f"({r['steps']:.3g} steps in {r['wall_s']:.1f} s)", flush=True)
 
 results["widths"] = widths
-json.dump(results, open(os.path.join(OUT, "scaling.json"), "w"), indent=1)
+if not FROM:
+    json.dump(results, open(os.path.join(OUT, "scaling.json"), "w"), indent=1)
 
 # The table for the README.
 lines = ["| N | chain ns/step: off / rec / TUI | mean active width | ns per active grain-step (off) "
@@ -128,7 +137,7 @@ for n in sorted(set(chain_sizes) | set(gas_sizes)):
 lines += ["", "| one long run: last tenth / first tenth, per step | headless off | headless rec | TUI |",
           "|---|---|---|---|"]
 for key, what in (("chain_tenths", "chain 10^5 to its crossing (1.25e7 steps)"),
-                  ("gas_tenths", f"gas 10^4, {long_gas[-1].split('=')[1]} collisions")):
+                  ("gas_tenths", f"gas 10^4, {long_coll:.0e} collisions")):
     lines.append(f"| {what} | " + " | ".join(
         f"{results[key][m]['last_over_first']:.3f}" for m in MODES) + " |")
 open(os.path.join(OUT, "scaling.md"), "w").write("\n".join(lines) + "\n")
@@ -152,7 +161,7 @@ k = statistics.median(off[n]["wall_s"] / off[n]["steps"] / widths[n] for n in ch
 a.plot(chain_sizes, [k * widths[n] * 1e9 for n in chain_sizes], "k--", lw=1,
        label="∝ mean active width (fit to recording off)")
 a.set(xscale="log", yscale="log", xlabel="grains N", ylabel="wall ns per step",
-      title="chain to the crossing (dt 1e-3 below 10^5, else 1e-2; 10^6: first fifth)")
+      title="chain, dt = 0.01, to the crossing (10^6: first fifth)")
 a.legend(fontsize=7)
 a = ax[0][1]
 for m in MODES:
@@ -169,7 +178,7 @@ a.set(xscale="log", xlabel="grains N", ylabel="wall ns per event",
       title=f"gas model M, {coll:.0e} collisions per run")
 a.legend(fontsize=7)
 for a, key, what in ((ax[1][0], "chain_tenths", "chain 10^5 to its crossing"),
-                     (ax[1][1], "gas_tenths", f"gas 10^4, {float(long_gas[-1].split('=')[1]):.0e} collisions")):
+                     (ax[1][1], "gas_tenths", f"gas 10^4, {long_coll:.0e} collisions")):
     for m in MODES:
         per = results[key][m]["per_step"]
         a.plot(range(1, 11), [p / per[0] for p in per], marker=style[m][1], color=style[m][0],
