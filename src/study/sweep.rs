@@ -112,8 +112,12 @@ pub fn run_task(
         EndReason::Interrupted => Ok(None),
         EndReason::Finished | EndReason::Unstable(_) => {
             let mut summary = end.summary.clone();
-            if let (Some(o), EndReason::Unstable(m)) = (summary.as_object_mut(), &end.reason) {
-                o.insert("unstable".into(), m.clone().into());
+            if let Some(o) = summary.as_object_mut() {
+                // Wall-clock timing (kept as the task's wall time): tables stay deterministic.
+                o.remove("phases");
+                if let EndReason::Unstable(m) = &end.reason {
+                    o.insert("unstable".into(), m.clone().into());
+                }
             }
             Ok(Some((
                 TaskResult {
