@@ -33,6 +33,7 @@ fn main() {
         placement: Placement::Random,
         engine: GasEngine::Event,
         dt: 1e-2,
+        t0: None,
     };
     let observe = GasObserve {
         bins: 20,

@@ -2,6 +2,7 @@
 //! subcommand's behaviour lives in its own file under `cli/`.
 
 pub mod accuracy;
+pub mod accuracy_dilute;
 pub mod bca;
 pub mod export;
 pub mod inspect;

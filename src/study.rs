@@ -2,7 +2,9 @@
 //! accuracy-versus-cost comparison of methods.
 
 pub mod accuracy;
+pub mod accuracy_dilute;
 pub mod accuracy_gas;
+pub mod dilute_report;
 pub mod plan;
 pub mod slurm;
 pub mod svg;

@@ -22,6 +22,9 @@ pub struct AccuracyArgs {
     /// One JSON object on stdout: {"rows": [...], "reference": ..., "orders": [...]}.
     #[arg(long)]
     pub json: bool,
+    /// Gas: the long study (4× the scene's t_end, 32 seeds) instead of the quick one (8 seeds).
+    #[arg(long)]
+    pub full: bool,
 }
 
 pub fn main(args: &AccuracyArgs) -> CliResult {
@@ -32,11 +35,11 @@ pub fn main(args: &AccuracyArgs) -> CliResult {
     let progress = std::cell::RefCell::new(Progress::new("accuracy"));
     let report =
         |i: usize, n: usize, what: &str| progress.borrow_mut().update(i as f64 / n as f64, what);
-    let study = match loaded.scene.kind() {
-        "chain" => accuracy::chain(&args.scene, &args.sets, args.quick, &report),
-        _ => crate::study::accuracy_gas::gas(&args.scene, &args.sets, args.quick, &report),
+    if loaded.scene.kind() == "gas" {
+        return super::accuracy_dilute::main(args, &report, &progress);
     }
-    .map_err(|e| Failure::Input(e.into()))?;
+    let study = accuracy::chain(&args.scene, &args.sets, args.quick, &report)
+        .map_err(|e| Failure::Input(e.into()))?;
     progress.borrow_mut().done();
     if super::signals::stopping() {
         eprintln!("interrupted: the study is incomplete; nothing written");

@@ -90,6 +90,8 @@ macro_rules! each {
 pub struct GasSim {
     engine: Engine,
     gamma: Option<f64>,
+    /// For the diluteness ratio: the scene's parameters (t0, model) and its grain count.
+    params: GasParams,
 }
 
 impl GasSim {
@@ -115,7 +117,11 @@ impl GasSim {
                 }
             }
         };
-        GasSim { engine, gamma }
+        GasSim {
+            engine,
+            gamma,
+            params: gas.clone(),
+        }
     }
 
     /// Continue from a stored state (same `gas` and `observe` as the run that produced it).
@@ -138,6 +144,7 @@ impl GasSim {
         GasSim {
             engine,
             gamma: s.gamma,
+            params: gas.clone(),
         }
     }
 
@@ -279,7 +286,37 @@ impl GasSim {
         each!(self, e => e.velocities())
     }
 
+    /// The contact duration in force: the scene's `gas.t0`, or the thesis' value for the
+    /// current (possibly steered) γ.
+    pub fn contact_time(&self) -> f64 {
+        let d = match (self.params.dissipation, self.gamma) {
+            (Some(d), Some(gamma)) => Some(params::Dissipation { gamma, ..d }),
+            _ => None,
+        };
+        self.params
+            .t0
+            .unwrap_or_else(|| params::unit_contact_time(d))
+    }
+
     pub fn summary(&self) -> GasSummary {
+        let mut s = self.bare_summary();
+        s.t0 = self.contact_time();
+        let rate = if s.window > 0.0 {
+            s.collision_rate
+        } else if s.time > 0.0 {
+            s.collisions as f64 / s.time
+        } else {
+            0.0
+        };
+        if rate > 0.0 {
+            let tau = self.params.grains as f64 / (2.0 * rate);
+            s.tau_free = Some(tau);
+            s.diluteness = Some(s.t0 / tau);
+        }
+        s
+    }
+
+    fn bare_summary(&self) -> GasSummary {
         match &self.engine {
             Engine::Elastic(e) => summary::summarize("event", &e.c, e.ledger(), None),
             Engine::M(e) => summary::summarize("event", &e.c, e.ledger(), Some(&e.collapse)),

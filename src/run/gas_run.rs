@@ -157,7 +157,7 @@ impl Simulation for GasRun {
     fn live(&self) -> Live {
         let s = self.sim.summary();
         let rate = |x: f64| if s.time > 0.0 { x / s.time } else { 0.0 };
-        vec![
+        let mut live = vec![
             ("q_hot", s.q_hot),
             ("q_cold", s.q_cold),
             ("dissipation_rate", s.rates.dis),
@@ -173,7 +173,11 @@ impl Simulation for GasRun {
             ("balance_error", s.balance_error),
             ("t_hot", s.t_hot),
             ("t_cold", s.t_cold),
-        ]
+        ];
+        if let Some(r) = s.diluteness {
+            live.push(("diluteness", r));
+        }
+        live
     }
     fn summary(&self) -> serde_json::Value {
         let mut v = serde_json::to_value(self.sim.summary()).expect("summary serialises");

@@ -63,6 +63,9 @@ pub fn to_toml(scene: &Scene) -> String {
             doc["gas"] = table();
             doc["gas"]["grains"] = value(p.grains as i64);
             doc["gas"]["length"] = value(p.length);
+            if let Some(t0) = p.t0 {
+                doc["gas"]["t0"] = value(t0);
+            }
             let mut fx = Table::new();
             fx.set_implicit(true);
             if let Some(d) = p.dissipation {

@@ -257,6 +257,13 @@ pub const KEYS: &[KeyDef] = &[
         "length L of the segment [0, L]",
     ),
     key(
+        "gas.t0",
+        Gas,
+        pos(),
+        "the thesis': π/√(2 − γ²) (M), 2π/√(8 − γ²) (D), π/√2 (elastic)",
+        "contact duration: the soft engine's contacts get stiffer (s², s = t0_thesis/t0) at fixed γ·t0; the event engine's maps do not change",
+    ),
+    key(
         "effects.dissipation",
         Gas,
         Ty::Effect,

@@ -51,6 +51,7 @@ impl Widget for GasView<'_> {
                 "collisions/s",
                 opt(s.live("collisions_per_s").or(s.live("collision_rate"))),
             ),
+            ("t0/τ_free", opt(s.live("diluteness"))),
             ("sim t", Some(num(st.t))),
             ("events/s", Some(num(st.steps_per_s))),
             (
@@ -60,7 +61,7 @@ impl Widget for GasView<'_> {
             ("γ", s.gamma.map(num).or(Some("0 (elastic)".into()))),
             ("speed cap", Some(rate)),
         ];
-        let rows = if s.replay { &rows[..8] } else { &rows[..] };
+        let rows = if s.replay { &rows[..9] } else { &rows[..] };
         panels::readouts(buf, inner, rows, t);
 
         profile_view(buf, prof, &st.snapshot.profile, s.walls, t);

@@ -22,6 +22,7 @@ pub fn gas(
         placement: Placement::Random,
         engine: GasEngine::Event,
         dt: 1e-2,
+        t0: None,
     }
 }
 

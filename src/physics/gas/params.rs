@@ -111,6 +111,27 @@ pub struct GasParams {
     pub engine: GasEngine,
     /// Time step of the soft engine.
     pub dt: f64,
+    /// Contact duration t0 (`gas.t0`); `None` = the thesis' unit-stiffness contact,
+    /// [`unit_contact_time`]. Only the soft engine reads it: its contacts are the unit ones
+    /// with time compressed by s = t0_unit / t0 (stiffness s², damping γ·s), so γ_eff·t0 =
+    /// γ·t0_unit and the instantaneous maps, which depend on γ·t0 alone, are unchanged.
+    #[serde(default)]
+    pub t0: Option<f64>,
+}
+
+/// Contact duration of the unit-stiffness contact (the thesis'): model M π/√(2 − γ²), model D
+/// 2π/√(8 − γ²), elastic π/√2.
+pub fn unit_contact_time(dissipation: Option<Dissipation>) -> f64 {
+    dissipation.map_or(std::f64::consts::PI / std::f64::consts::SQRT_2, |d| {
+        d.model.contact_time(d.gamma)
+    })
+}
+
+impl GasParams {
+    /// The contact duration t0 in force (the scene's `gas.t0`, or the thesis' value).
+    pub fn contact_time(&self) -> f64 {
+        self.t0.unwrap_or_else(|| unit_contact_time(self.dissipation))
+    }
 }
 
 /// What to measure.

@@ -22,7 +22,7 @@
 use super::bits;
 use super::common::Common;
 use super::ledger::{Ledger, sum};
-use super::params::{DissipationModel, GasParams};
+use super::params::{Dissipation, DissipationModel, GasParams, unit_contact_time};
 use super::{Event, EventKind};
 use serde::{Deserialize, Serialize};
 
@@ -38,16 +38,28 @@ pub struct SoftState {
     pub steps: u64,
 }
 
+/// The contact law with its stiffness k and damping: the unit (thesis) contact with time
+/// compressed by s = t0_unit/t0, i.e. k = s², γ_eff = γ s (k = 1 exactly without `gas.t0`).
 #[derive(Clone, Copy, Debug, PartialEq)]
 enum Law {
-    Elastic,
-    M(f64),
-    D(f64),
+    Elastic(f64),
+    M(f64, f64),
+    D(f64, f64),
+}
+
+impl Law {
+    fn stiffness(self) -> f64 {
+        match self {
+            Law::Elastic(k) | Law::M(k, _) | Law::D(k, _) => k,
+        }
+    }
 }
 
 #[derive(Clone, Debug)]
 pub struct SoftEngine {
     law: Law,
+    /// The scene's `gas.t0` (kept through γ changes), its model and the unit law's source.
+    gas: GasParams,
     dt: f64,
     s: SoftState,
     x0: Vec<f64>,
@@ -57,10 +69,22 @@ pub struct SoftEngine {
 }
 
 fn law(gas: &GasParams, gamma: Option<f64>) -> Law {
-    match (gas.dissipation.map(|d| d.model), gamma) {
-        (Some(DissipationModel::MomentumConserving), Some(g)) => Law::M(g),
-        (Some(DissipationModel::MomentumDissipating), Some(g)) => Law::D(g),
-        _ => Law::Elastic,
+    let d = match (gas.dissipation, gamma) {
+        (Some(d), Some(gamma)) => Some(Dissipation { gamma, ..d }),
+        _ => None,
+    };
+    let s = gas.t0.map_or(1.0, |t0| unit_contact_time(d) / t0);
+    let k = s * s;
+    match d {
+        Some(Dissipation {
+            model: DissipationModel::MomentumConserving,
+            gamma,
+        }) => Law::M(k, gamma * s),
+        Some(Dissipation {
+            model: DissipationModel::MomentumDissipating,
+            gamma,
+        }) => Law::D(k, gamma * s),
+        None => Law::Elastic(k),
     }
 }
 
@@ -69,29 +93,30 @@ fn forces(law: Law, x: &[f64], v: &[f64], a: &mut [f64]) {
     a.iter_mut().for_each(|a| *a = 0.0);
     let n = x.len();
     match law {
-        Law::Elastic => {
+        Law::Elastic(c) => {
             for k in 0..n.saturating_sub(1) {
-                let z = x[k] - x[k + 1];
+                let z = c * (x[k] - x[k + 1]);
                 if z > 0.0 {
                     a[k] -= z;
                     a[k + 1] += z;
                 }
             }
         }
-        Law::M(g) => {
+        Law::M(c, g) => {
             for k in 0..n.saturating_sub(1) {
                 let z = x[k] - x[k + 1];
                 if z > 0.0 {
-                    let f = z + g * (v[k] - v[k + 1]);
+                    let f = c * z + g * (v[k] - v[k + 1]);
                     a[k] -= f;
                     a[k + 1] += f;
                 }
             }
         }
-        Law::D(g) => {
+        Law::D(c, g) => {
             for k in 0..n.saturating_sub(1) {
                 let z = x[k] - x[k + 1];
                 if z > 0.0 {
+                    let z = c * z;
                     a[k] -= z + g * v[k];
                     a[k + 1] += z - g * v[k + 1];
                 }
@@ -100,10 +125,50 @@ fn forces(law: Law, x: &[f64], v: &[f64], a: &mut [f64]) {
     }
 }
 
-fn contact_energy(x: &[f64]) -> f64 {
+/// The damping force jumps from 0 to γ·Δv when a contact closes (and back when it opens),
+/// at a point inside the step that the trapezoidal velocity update cannot see: it weighs the
+/// jump by h = dt/2 whatever the fraction f of the step spent in contact, an O(γ dt) error
+/// per collision that would make the scheme first order. Locating the crossing of z = 0 by
+/// linear interpolation (f = z_on / (z_on − z_off)) and replacing h by f·dt for the damping
+/// impulse of that step restores second order (the spring force is continuous there: its
+/// kink costs O(dt²) per collision). Only the two grains of a contact that changed state in
+/// this step are touched.
+fn jump_corrections(law: Law, x0: &[f64], v0: &[f64], x: &[f64], v: &mut [f64], dt: f64) {
+    let g = match law {
+        Law::Elastic(_) => return,
+        Law::M(_, g) | Law::D(_, g) => g,
+    };
+    for k in 0..x.len().saturating_sub(1) {
+        let (z0, z1) = (x0[k] - x0[k + 1], x[k] - x[k + 1]);
+        let (on0, on1) = (z0 > 0.0, z1 > 0.0);
+        if on0 == on1 {
+            continue;
+        }
+        // Closing: the trapezoid used the end-of-step damping; opening: the start-of-step one.
+        let (f, va, vb) = if on1 {
+            (z1 / (z1 - z0), v[k], v[k + 1])
+        } else {
+            (z0 / (z0 - z1), v0[k], v0[k + 1])
+        };
+        let w = f * dt - 0.5 * dt;
+        match law {
+            Law::M(..) => {
+                let d = g * (va - vb) * w;
+                v[k] -= d;
+                v[k + 1] += d;
+            }
+            _ => {
+                v[k] -= g * va * w;
+                v[k + 1] -= g * vb * w;
+            }
+        }
+    }
+}
+
+fn contact_energy(k: f64, x: &[f64]) -> f64 {
     sum(x.windows(2).map(|w| {
         let z = (w[0] - w[1]).max(0.0);
-        0.5 * z * z
+        0.5 * k * z * z
     }))
 }
 
@@ -123,6 +188,7 @@ impl SoftEngine {
         };
         let mut e = SoftEngine {
             law,
+            gas: gas.clone(),
             dt: gas.dt,
             s,
             x0: vec![0.0; n],
@@ -139,6 +205,7 @@ impl SoftEngine {
         let n = s.x.len();
         SoftEngine {
             law: law(gas, gamma),
+            gas: gas.clone(),
             dt: gas.dt,
             s: s.clone(),
             x0: vec![0.0; n],
@@ -153,7 +220,7 @@ impl SoftEngine {
     }
 
     fn mechanical_energy(&self) -> f64 {
-        0.5 * sum(self.s.v.iter().map(|v| v * v)) + contact_energy(&self.s.x)
+        0.5 * sum(self.s.v.iter().map(|v| v * v)) + contact_energy(self.law.stiffness(), &self.s.x)
     }
 
     pub fn ledger(&self) -> Ledger {
@@ -168,11 +235,7 @@ impl SoftEngine {
     }
 
     pub fn set_gamma(&mut self, gamma: f64) {
-        self.law = match self.law {
-            Law::Elastic => Law::Elastic,
-            Law::M(_) => Law::M(gamma),
-            Law::D(_) => Law::D(gamma),
-        };
+        self.law = law(&self.gas, Some(gamma));
         forces(self.law, &self.s.x, &self.s.v, &mut self.s.a);
     }
 
@@ -186,7 +249,7 @@ impl SoftEngine {
             s.x[k] += dt * s.v[k];
         }
         // Predictor: the damping term needs the end-of-step velocity.
-        if self.law == Law::Elastic {
+        if let Law::Elastic(_) = self.law {
             forces(self.law, &s.x, &s.v, &mut s.a);
             for (v, a) in s.v.iter_mut().zip(&s.a) {
                 *v += h * a;
@@ -201,14 +264,16 @@ impl SoftEngine {
                 }
             }
         }
+        jump_corrections(self.law, &self.x0, &self.v0, &s.x, &mut s.v, dt);
         let dke = sum(s
             .v
             .iter()
             .zip(&self.v0)
             .map(|(v, v0)| 0.5 * (v - v0) * (v + v0)));
+        let k = self.law.stiffness();
         let du = sum(s.x.windows(2).zip(self.x0.windows(2)).map(|(w, w0)| {
             let (z, z0) = ((w[0] - w[1]).max(0.0), (w0[0] - w0[1]).max(0.0));
-            0.5 * (z - z0) * (z + z0)
+            0.5 * k * (z - z0) * (z + z0)
         }));
         self.c.acc.dis.add(-(dke + du));
         for (k, w) in s.x.windows(2).enumerate() {
@@ -239,7 +304,7 @@ impl SoftEngine {
 
     fn wall(&mut self, k: usize) {
         let left = k == 0;
-        let u_before = contact_energy(&self.s.x);
+        let u_before = contact_energy(self.law.stiffness(), &self.s.x);
         let old = self.s.v[k];
         let l = self.c.length;
         let (speed, x) = match self.c.walls.emit(left, &mut self.c.rng) {
@@ -271,7 +336,7 @@ impl SoftEngine {
         if self.c.walls.emit_is_thermal() {
             abs.add(0.5 * old * old);
         }
-        let u_after = contact_energy(&self.s.x);
+        let u_after = contact_energy(self.law.stiffness(), &self.s.x);
         abs.add(u_before - u_after);
         self.c.wall_hits += 1;
         forces(self.law, &self.s.x, &self.s.v, &mut self.s.a);

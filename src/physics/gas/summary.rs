@@ -125,6 +125,18 @@ pub struct GasSummary {
     pub collision_rate: f64,
     pub wall_hit_rate: f64,
     pub collapse: CollapseReport,
+    /// Contact duration t0 of the scene (`gas.t0` or the thesis' value): what the soft engine
+    /// integrates, and what the event engine's instantaneous maps assume is negligible.
+    #[serde(default)]
+    pub t0: f64,
+    /// Measured mean time between a grain's collisions, N / (2 × collision rate) (each
+    /// collision involves two grains): over the window, or the whole run before the window
+    /// starts; `None` (null) before the first collision.
+    #[serde(default)]
+    pub tau_free: Option<f64>,
+    /// The diluteness ratio t0 / τ_free: ≪ 1 where the instantaneous maps hold.
+    #[serde(default)]
+    pub diluteness: Option<f64>,
     /// Start of the window (end of the warm-up) and its length.
     pub warmup: f64,
     pub window: f64,

@@ -93,10 +93,9 @@ pub(super) fn build_gas(
         }
     };
     let dt = r.f64("integrator.dt")?.unwrap_or(1e-2);
+    let t0_key = r.f64("gas.t0")?;
+    let t0 = t0_key.unwrap_or_else(|| unit_contact_time(dissipation));
     if engine == GasEngine::Soft {
-        let t0 = dissipation.map_or(std::f64::consts::PI / std::f64::consts::SQRT_2, |d| {
-            d.model.contact_time(d.gamma)
-        });
         if dt > t0 / 10.0 {
             warnings.push(format!(
                 "integrator.dt = {dt} resolves the contact duration t0 = {t0:.3} with fewer than 10 steps"
@@ -118,6 +117,7 @@ pub(super) fn build_gas(
         },
         engine,
         dt,
+        t0: t0_key,
     };
     let observe = GasObserve {
         bins: r.int("observe.bins")?.unwrap_or(20) as usize,
