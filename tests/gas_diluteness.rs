@@ -132,3 +132,22 @@ fn diluteness_ratio_matches_kinetic_theory_on_an_elastic_gas() {
         "mean τ_free {mean} vs kinetic theory {tau_kt}"
     );
 }
+
+#[test]
+fn the_event_engine_warns_where_the_study_finds_it_off() {
+    let g = grainline::scene::presets::find("gas-m-3-6").unwrap();
+    let load = |sets: &[&str]| {
+        let sets: Vec<String> = sets.iter().map(|s| s.to_string()).collect();
+        grainline::scene::from_text(g.text, "g", "g", &sets)
+            .unwrap()
+            .warnings
+    };
+    let dilute = |w: &Vec<String>| w.iter().any(|w| w.contains("t0/τ_free"));
+    // The thesis' t0 = 2.22 at density 1, T_cold = 3: t0/τ_free ≈ 4.3.
+    assert!(dilute(&load(&[])));
+    // 1e-3 is ~0.002 free times; the soft engine integrates the contacts and is not warned.
+    assert!(!dilute(&load(&["gas.t0=1e-3"])));
+    assert!(!dilute(&load(&["integrator.method=soft"])));
+    // Elastic maps are not what the study measured.
+    assert!(!dilute(&load(&["effects.dissipation=off"])));
+}

@@ -98,5 +98,9 @@ fn transport_condition_warns() {
         l.warnings
     );
     let ok = scene::from_text(g.text, "g", "g", &[]).unwrap();
-    assert!(ok.warnings.is_empty(), "{:?}", ok.warnings);
+    assert!(
+        !ok.warnings.iter().any(|w| w.contains("transport bound")),
+        "{:?}",
+        ok.warnings
+    );
 }

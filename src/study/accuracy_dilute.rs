@@ -54,6 +54,9 @@ pub struct ModelStudy {
     /// t0/τ_free below which every row agrees within 2 standard errors (the largest ratio of
     /// an agreeing row with only agreeing rows below it); `None`: not reached.
     pub agrees_below: Option<f64>,
+    /// The same for Q_cold alone and for the mean T alone.
+    pub q_cold_agrees_below: Option<f64>,
+    pub mean_t_agrees_below: Option<f64>,
 }
 
 #[derive(Clone, Debug, Serialize)]
@@ -141,12 +144,12 @@ fn soft_row(event: &Measured, soft: Measured, t0: f64, dt: f64) -> SoftRow {
 }
 
 /// The largest ratio with agreement there and at every smaller ratio.
-fn threshold(rows: &[SoftRow]) -> Option<f64> {
+fn threshold(rows: &[SoftRow], agrees: &dyn Fn(&SoftRow) -> bool) -> Option<f64> {
     let mut by: Vec<&SoftRow> = rows.iter().collect();
     by.sort_by(|a, b| a.soft.diluteness.mean.total_cmp(&b.soft.diluteness.mean));
     let mut best = None;
     for r in by {
-        if !r.agrees {
+        if !agrees(r) {
             break;
         }
         best = Some(r.soft.diluteness.mean);
@@ -214,6 +217,8 @@ pub fn study(
             rows: Vec::new(),
             integrator_check: None,
             agrees_below: None,
+            q_cold_agrees_below: None,
+            mean_t_agrees_below: None,
         };
         g.engine = GasEngine::Soft;
         let mut streak = 0;
@@ -245,7 +250,9 @@ pub fn study(
             }
             done += 1;
         }
-        ms.agrees_below = threshold(&ms.rows);
+        ms.agrees_below = threshold(&ms.rows, &|r| r.agrees);
+        ms.q_cold_agrees_below = threshold(&ms.rows, &|r| r.rel_q_cold.abs() <= 2.0 * r.rel_q_cold_se);
+        ms.mean_t_agrees_below = threshold(&ms.rows, &|r| r.rel_mean_t.abs() <= 2.0 * r.rel_mean_t_se);
         out.models.push(ms);
     }
     for name in &opts.presets {

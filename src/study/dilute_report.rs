@@ -59,13 +59,18 @@ pub fn text(s: &DiluteStudy) -> String {
             );
             row(&mut out, &label, &r.soft, &m.event, &extra);
         }
-        let _ = match m.agrees_below {
-            Some(r) => writeln!(
-                out,
-                "\nwithin 2 SE (Q_cold and mean T) for t0/τ_free ≤ {r:.3} (and at every smaller ratio studied)"
-            ),
-            None => writeln!(out, "\nnot within 2 SE at any ratio studied"),
+        let say = |r: Option<f64>| {
+            r.map_or("at no ratio studied".to_string(), |r| {
+                format!("for t0/τ_free ≤ {r:.3}")
+            })
         };
+        let _ = writeln!(
+            out,
+            "\nwithin 2 SE (there and at every smaller ratio studied): Q_cold and mean T {}; Q_cold {}; mean T {}",
+            say(m.agrees_below),
+            say(m.q_cold_agrees_below),
+            say(m.mean_t_agrees_below)
+        );
     }
     if !s.presets.is_empty() {
         let _ = writeln!(out, "\nthesis presets (event engine, measured t0/τ_free):");

@@ -5,6 +5,10 @@ use crate::physics::gas::params::*;
 use crate::scene::error::SceneError;
 use crate::scene::types::*;
 
+/// t0/τ_free above which `grainline accuracy gas-dilute` (quick, 8 seeds) finds the soft
+/// engine's Q_cold more than 2 standard errors from the event engine's for either model.
+pub const DILUTE_LIMIT: f64 = 0.02;
+
 pub(super) fn build_gas(
     r: &Reader,
     run: &RunSettings,
@@ -99,6 +103,18 @@ pub(super) fn build_gas(
         if dt > t0 / 10.0 {
             warnings.push(format!(
                 "integrator.dt = {dt} resolves the contact duration t0 = {t0:.3} with fewer than 10 steps"
+            ));
+        }
+    }
+    if let (GasEngine::Event, Some(_)) = (engine, dissipation) {
+        // Kinetic theory: τ_free = √π / (2ρ√T); T the coldest wall (or the start temperature).
+        let temp = walls.map_or(r.f64("initial.temperature")?.unwrap_or(1.0), |w| {
+            w.t_left.min(w.t_right)
+        });
+        let ratio = t0 * 2.0 * (grains as f64 / length) * (temp / std::f64::consts::PI).sqrt();
+        if ratio > DILUTE_LIMIT {
+            warnings.push(format!(
+                "contacts last t0 = {t0:.3}, about {ratio:.2} free times (t0/τ_free, kinetic theory at T = {temp}): the diluteness study (`grainline accuracy gas-dilute`) finds the event engine's fluxes off by more than their error bars above t0/τ_free ≈ {DILUTE_LIMIT}; lower gas.t0 or run integrator.method = \"soft\""
             ));
         }
     }
