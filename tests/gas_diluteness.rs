@@ -125,7 +125,8 @@ fn diluteness_ratio_matches_kinetic_theory_on_an_elastic_gas() {
     // Kinetic theory at the nominal temperature: each seed's sample of N velocities moves
     // ⟨|g|⟩ by ~0.6/√N ≈ 2 % (sd); the mean of 4 seeds within 3 of its sd.
     let rho = n as f64 / l;
-    let tau_kt = std::f64::consts::PI.sqrt() / (2.0 * rho * temp.sqrt()) * n as f64 / (n - 1) as f64;
+    let tau_kt =
+        std::f64::consts::PI.sqrt() / (2.0 * rho * temp.sqrt()) * n as f64 / (n - 1) as f64;
     let mean = taus.iter().sum::<f64>() / taus.len() as f64;
     assert!(
         (mean / tau_kt - 1.0).abs() < 3.0 * 0.02 / 2.0,

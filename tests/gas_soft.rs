@@ -65,3 +65,47 @@ fn event_and_soft_engines_agree_on_a_dilute_gas() {
     s.run_until(Some(500.0), None);
     assert!(s.summary().balance_error.abs() < 1e-12);
 }
+
+/// Density 1 (the thesis' own), contacts shortened with `gas.t0` to t0/τ_free ≈ 0.02: the soft
+/// engine agrees with the event engine within 3 combined standard errors plus the systematic
+/// the diluteness study measured (Q_cold ≈ −4 × t0/τ_free relative, README "How dilute");
+/// at the thesis' t0 (ratio ≈ 0.6 in the soft gas) the same comparison fails, so the
+/// agreement is the diluteness, not loose error bars.
+#[test]
+fn soft_engine_agrees_with_event_engine_once_contacts_are_short() {
+    let mut g = gas(20, 20.0, Some((M, 1e-3)), Some((3.0, 6.0)));
+    g.initial_temperature = 4.5;
+    let o = GasObserve {
+        bins: 4,
+        warmup_fraction: 0.25,
+        sample_dt: Some(0.5),
+    };
+    let seeds: Vec<u64> = (1..=16).collect();
+    let t_end = 400.0;
+    let ev = ensemble(&g, &o, &seeds, Some(t_end), None, 2, &|_| {});
+    g.engine = GasEngine::Soft;
+    let soft_at = |t0: f64| {
+        let mut g = g.clone();
+        g.t0 = Some(t0);
+        g.dt = t0 / 20.0;
+        ensemble(&g, &o, &seeds, Some(t_end), None, 2, &|_| {})
+    };
+    let dilute = soft_at(0.0111);
+    let ratio = 2.0 * 0.0111 * dilute.collision_rate.mean / 20.0;
+    assert!(ratio < 0.03, "t0/τ_free = {ratio}");
+    let off = |s: &grainline::physics::gas::EnsembleSummary| {
+        let (a, b) = (s.q_cold, ev.q_cold);
+        let tol = 3.0 * (a.stderr.powi(2) + b.stderr.powi(2)).sqrt() + 4.0 * ratio * b.mean.abs();
+        eprintln!(
+            "q_cold: event {:.4} ± {:.4}, soft {:.4} ± {:.4} (allowed {tol:.4})",
+            b.mean, b.stderr, a.mean, a.stderr
+        );
+        (a.mean - b.mean).abs() > tol
+    };
+    assert!(!off(&dilute), "short contacts disagree");
+    assert!(dilute.max_balance_error < 1e-12);
+    assert!(
+        off(&soft_at(std::f64::consts::PI / (2.0f64 - 1e-6).sqrt())),
+        "thesis t0 agrees"
+    );
+}

@@ -111,7 +111,9 @@ fn measure(gas: &GasParams, obs: &GasObserve, seeds: u64, t_end: f64) -> Option<
         })
         .collect();
     let runs: Vec<(GasSummary, f64)> = runs.into_iter().collect::<Option<_>>()?;
-    let stat = |f: &dyn Fn(&GasSummary) -> f64| Stat::of(&runs.iter().map(|r| f(&r.0)).collect::<Vec<_>>());
+    let stat = |f: &dyn Fn(&GasSummary) -> f64| {
+        Stat::of(&runs.iter().map(|r| f(&r.0)).collect::<Vec<_>>())
+    };
     let bins = runs[0].0.temperature_profile.len();
     Some(Measured {
         q_hot: stat(&|s| s.q_hot),
@@ -123,7 +125,10 @@ fn measure(gas: &GasParams, obs: &GasObserve, seeds: u64, t_end: f64) -> Option<
             .collect(),
         diluteness: stat(&|s| s.diluteness.unwrap_or(f64::NAN)),
         tau_free: stat(&|s| s.tau_free.unwrap_or(f64::NAN)),
-        max_balance_error: runs.iter().map(|r| r.0.balance_error.abs()).fold(0.0, f64::max),
+        max_balance_error: runs
+            .iter()
+            .map(|r| r.0.balance_error.abs())
+            .fold(0.0, f64::max),
         wall_per_time: runs.iter().map(|r| r.1).sum::<f64>() / (runs.len() as f64 * t_end),
     })
 }
@@ -176,7 +181,9 @@ pub fn study(
         .gas()
         .ok_or_else(|| format!("{base} is not a gas scene"))?;
     let d = setup.gas.dissipation.ok_or_else(|| {
-        format!("{base} is elastic: the study compares the dissipative maps (add [effects.dissipation])")
+        format!(
+            "{base} is elastic: the study compares the dissipative maps (add [effects.dissipation])"
+        )
     })?;
     let scale = if opts.full { 4.0 } else { 1.0 };
     let t_end = loaded.scene.run.t_end.unwrap_or(1000.0) * scale;
@@ -199,11 +206,18 @@ pub fn study(
     let obs = setup.observe.clone();
     'models: for model in models {
         let mut g = setup.gas.clone();
-        g.dissipation = Some(crate::physics::gas::params::Dissipation { model, gamma: d.gamma });
+        g.dissipation = Some(crate::physics::gas::params::Dissipation {
+            model,
+            gamma: d.gamma,
+        });
         g.t0 = None;
         let unit = unit_contact_time(g.dissipation);
         g.engine = GasEngine::Event;
-        progress(done, total, &format!("{}: event-driven ensemble", model.name()));
+        progress(
+            done,
+            total,
+            &format!("{}: event-driven ensemble", model.name()),
+        );
         let Some(event) = measure(&g, &obs, seeds, t_end) else {
             out.interrupted = true;
             break;
@@ -226,7 +240,11 @@ pub fn study(
             let t0 = unit / 2f64.powi(k as i32);
             g.t0 = Some(t0);
             g.dt = t0 / STEPS_PER_CONTACT;
-            progress(done, total, &format!("{}: soft, t0 = {t0:.4}", model.name()));
+            progress(
+                done,
+                total,
+                &format!("{}: soft, t0 = {t0:.4}", model.name()),
+            );
             let Some(m) = measure(&g, &obs, seeds, t_end) else {
                 out.interrupted = true;
                 out.models.push(ms);
@@ -244,15 +262,21 @@ pub fn study(
             let (t0, dt) = (last.t0, last.dt / 2.0);
             g.t0 = Some(t0);
             g.dt = dt;
-            progress(done, total, &format!("{}: soft, t0 = {t0:.4}, dt/2", model.name()));
+            progress(
+                done,
+                total,
+                &format!("{}: soft, t0 = {t0:.4}, dt/2", model.name()),
+            );
             if let Some(m) = measure(&g, &obs, seeds, t_end) {
                 ms.integrator_check = Some(soft_row(&ms.event, m, t0, dt));
             }
             done += 1;
         }
         ms.agrees_below = threshold(&ms.rows, &|r| r.agrees);
-        ms.q_cold_agrees_below = threshold(&ms.rows, &|r| r.rel_q_cold.abs() <= 2.0 * r.rel_q_cold_se);
-        ms.mean_t_agrees_below = threshold(&ms.rows, &|r| r.rel_mean_t.abs() <= 2.0 * r.rel_mean_t_se);
+        ms.q_cold_agrees_below =
+            threshold(&ms.rows, &|r| r.rel_q_cold.abs() <= 2.0 * r.rel_q_cold_se);
+        ms.mean_t_agrees_below =
+            threshold(&ms.rows, &|r| r.rel_mean_t.abs() <= 2.0 * r.rel_mean_t_se);
         out.models.push(ms);
     }
     for name in &opts.presets {

@@ -44,7 +44,11 @@ pub fn text(s: &DiluteStudy) -> String {
         let _ = writeln!(out, "|---|---|---|---|---|---|---|---|---|");
         row(&mut out, "event", &m.event, &m.event, "—");
         for r in m.rows.iter().chain(&m.integrator_check) {
-            let label = if m.integrator_check.as_ref().is_some_and(|c| std::ptr::eq(c, r)) {
+            let label = if m
+                .integrator_check
+                .as_ref()
+                .is_some_and(|c| std::ptr::eq(c, r))
+            {
                 format!("soft {:.4} (dt/2)", r.t0)
             } else {
                 format!("soft {:.4}", r.t0)
@@ -109,7 +113,11 @@ pub fn svg(s: &DiluteStudy) -> String {
     };
     let mut lo_hi = (f64::INFINITY, 0.0f64);
     for m in &s.models {
-        let short = if m.model.starts_with("momentum-c") { "M" } else { "D" };
+        let short = if m.model.starts_with("momentum-c") {
+            "M"
+        } else {
+            "D"
+        };
         let pts = |f: &dyn Fn(&super::accuracy_dilute::SoftRow) -> (f64, f64)| {
             m.rows.iter().map(f).collect::<Vec<_>>()
         };
@@ -126,7 +134,10 @@ pub fn svg(s: &DiluteStudy) -> String {
         });
         errs.push(m.rows.iter().map(|r| 2.0 * r.rel_mean_t_se).collect());
         for r in &m.rows {
-            lo_hi = (lo_hi.0.min(r.soft.diluteness.mean), lo_hi.1.max(r.soft.diluteness.mean));
+            lo_hi = (
+                lo_hi.0.min(r.soft.diluteness.mean),
+                lo_hi.1.max(r.soft.diluteness.mean),
+            );
         }
         cost.series.push(Series {
             label: format!("{short}: soft"),
@@ -135,10 +146,17 @@ pub fn svg(s: &DiluteStudy) -> String {
         });
     }
     for m in &s.models {
-        let short = if m.model.starts_with("momentum-c") { "M" } else { "D" };
+        let short = if m.model.starts_with("momentum-c") {
+            "M"
+        } else {
+            "D"
+        };
         cost.series.push(Series {
             label: format!("{short}: event"),
-            points: vec![(lo_hi.0, m.event.wall_per_time), (lo_hi.1, m.event.wall_per_time)],
+            points: vec![
+                (lo_hi.0, m.event.wall_per_time),
+                (lo_hi.1, m.event.wall_per_time),
+            ],
             line: true,
         });
     }

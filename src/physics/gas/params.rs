@@ -130,7 +130,8 @@ pub fn unit_contact_time(dissipation: Option<Dissipation>) -> f64 {
 impl GasParams {
     /// The contact duration t0 in force (the scene's `gas.t0`, or the thesis' value).
     pub fn contact_time(&self) -> f64 {
-        self.t0.unwrap_or_else(|| unit_contact_time(self.dissipation))
+        self.t0
+            .unwrap_or_else(|| unit_contact_time(self.dissipation))
     }
 }
 

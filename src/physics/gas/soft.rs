@@ -8,6 +8,10 @@
 //! - elastic: ∓z. The dashpot may pull slightly near the end of a contact, exactly as in the
 //!   ODE behind the maps (contact ends when the overlap returns to zero).
 //!
+//! Stiffness: the unit contact (force z) unless the scene sets `gas.t0`; then the contact is
+//! the unit one with time compressed by s = t0_unit/t0 (force s²z, damping γs), so it lasts
+//! t0 and gives the same map (γ·t0 unchanged).
+//!
 //! Integrator: velocity Verlet with the velocity-dependent force evaluated at a predicted
 //! end-of-step velocity (one predictor pass): second order, two force sweeps per step.
 //! Bookkeeping: a grain with zero force at both ends of a step keeps its velocity bit for bit,
