@@ -99,12 +99,10 @@ pub(super) fn build_gas(
     let dt = r.f64("integrator.dt")?.unwrap_or(1e-2);
     let t0_key = r.f64("gas.t0")?;
     let t0 = t0_key.unwrap_or_else(|| unit_contact_time(dissipation));
-    if engine == GasEngine::Soft {
-        if dt > t0 / 10.0 {
-            warnings.push(format!(
-                "integrator.dt = {dt} resolves the contact duration t0 = {t0:.3} with fewer than 10 steps"
-            ));
-        }
+    if engine == GasEngine::Soft && dt > t0 / 10.0 {
+        warnings.push(format!(
+            "integrator.dt = {dt} resolves the contact duration t0 = {t0:.3} with fewer than 10 steps"
+        ));
     }
     if let (GasEngine::Event, Some(_)) = (engine, dissipation) {
         // Kinetic theory: τ_free = √π / (2ρ√T); T the coldest wall (or the start temperature).
