@@ -14,6 +14,7 @@ pub mod salvage;
 pub mod scan;
 pub mod schema;
 pub mod sink;
+pub mod space;
 pub mod write;
 
 pub use create::Target;
@@ -99,6 +100,8 @@ pub fn sink_for(target: &Target, meta: &RunMeta) -> Result<McapSink, RecordError
 
 /// Prefix of a recording sink's errors: the TUI shows them in red, the run fails.
 pub const RECORDING_FAILED: &str = "recording failed";
+/// Prefix of the error of a recording stopped before its disk filled up (shown in red too).
+pub const RECORDING_STOPPED: &str = "recording stopped";
 
 #[derive(Debug, thiserror::Error)]
 pub enum RecordError {

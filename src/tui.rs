@@ -4,6 +4,7 @@
 pub mod app;
 pub mod chain_view;
 pub mod columns;
+pub mod footer;
 pub mod form;
 pub mod gas_view;
 pub mod help;
@@ -19,8 +20,8 @@ pub mod theme;
 pub mod tty;
 pub mod view;
 
-pub use app::{App, Hooks, Mode, Notices, OpenRecording};
-pub use live::{LiveRun, LiveState, SimFactory, SinkFactory, meta_for};
+pub use app::{App, Hooks, Mode, Notices, OpenRecording, Recordings};
+pub use live::{LiveRun, LiveState, RecLine, SimFactory, SinkFactory, meta_for};
 pub use replay::{FrameSource, MemorySource, Replay};
 pub use speed::Speed;
 pub use theme::Theme;

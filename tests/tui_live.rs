@@ -115,6 +115,7 @@ fn hooks(gas: bool, panic_at: Option<u64>) -> (Hooks, Sinks) {
         }),
         open_recording: None,
         notices: Default::default(),
+        recordings: Default::default(),
     };
     (hooks, made)
 }

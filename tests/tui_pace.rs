@@ -97,6 +97,7 @@ fn mock_hooks(gas: bool) -> (Hooks, Sinks) {
         }),
         open_recording: None,
         notices: Default::default(),
+        recordings: Default::default(),
     };
     (hooks, made)
 }

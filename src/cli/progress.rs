@@ -68,6 +68,16 @@ impl Progress {
         let _ = err.flush();
     }
 
+    /// A line of its own (a warning), above the updating line.
+    pub fn note(&mut self, line: &str) {
+        let mut err = std::io::stderr().lock();
+        if self.tty {
+            let _ = write!(err, "\r\x1b[2K");
+        }
+        let _ = writeln!(err, "{line}");
+        self.last = None;
+    }
+
     pub fn done(&mut self) {
         if self.tty && !self.quiet && self.last.is_some() {
             let _ = write!(std::io::stderr(), "\r\x1b[2K");

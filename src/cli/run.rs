@@ -93,8 +93,9 @@ pub fn main(args: &RunArgs) -> CliResult {
         );
         let mut opts = super::tui::TuiOptions::default();
         opts.speed = args.pace.unwrap_or(opts.speed);
-        let ends = super::tui::live(loaded, sinks, notices, &opts)?;
+        let ends = super::tui::live(loaded, sinks, notices, healths.clone(), &opts)?;
         let healths = healths.lock().expect("healths lock").clone();
+        super::tui::print_recordings(&healths);
         return match ends.last() {
             Some(end) => report(end, false, healths.last()).and(recordings_failed(&healths)),
             None => recordings_failed(&healths),
@@ -121,7 +122,7 @@ pub fn main(args: &RunArgs) -> CliResult {
         ctl.add_sink(sink, run::SinkRole::Stream);
     }
     install_signals(&ctl.stop)?;
-    let end = headless(ctl, &loaded.scene)?;
+    let end = headless(ctl, &loaded.scene, health.as_ref())?;
     if let Some(h) = &health {
         eprintln!("recording: {}", h.path.display());
     }
@@ -189,7 +190,11 @@ pub fn install_signals(stop: &Arc<AtomicBool>) -> Result<(), Failure> {
 }
 
 /// Run on a worker thread while this thread reports progress.
-pub fn headless(mut ctl: Controller, scene: &Scene) -> Result<RunEnd, Failure> {
+pub fn headless(
+    mut ctl: Controller,
+    scene: &Scene,
+    health: Option<&RecordingHealth>,
+) -> Result<RunEnd, Failure> {
     ctl.status_snapshots = false;
     let status = Arc::new(Mutex::new(Status::default()));
     let st = Arc::clone(&status);
@@ -203,9 +208,18 @@ pub fn headless(mut ctl: Controller, scene: &Scene) -> Result<RunEnd, Failure> {
         })
         .map_err(|e| Failure::Input(anyhow::anyhow!("cannot start the simulation thread: {e}")))?;
     let mut progress = Progress::new(&scene.name);
+    let mut warned = false;
     while let Err(std::sync::mpsc::RecvTimeoutError::Timeout) =
         ended.recv_timeout(Duration::from_millis(100))
     {
+        // Once, when the recording's disk runs low (it stops at the reserve, saying so).
+        if let Some(h) = health
+            && !warned
+            && let Some(sp) = h.space().filter(|s| s.low())
+        {
+            warned = true;
+            progress.note(&format!("warning: {}", sp.warning(&h.path)));
+        }
         let s = status.lock().expect("status lock").clone();
         let (frac, detail) = fraction(scene, &s);
         progress.update(frac, &detail);

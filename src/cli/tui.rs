@@ -98,11 +98,41 @@ pub fn picker(opts: &TuiOptions, hooks: Hooks) -> CliResult {
     let mut app = App::picker(hooks, opts.theme);
     app.speed = opts.speed;
     app.picker.add_dir(std::path::Path::new("sessions"));
+    let recordings = app.hooks.recordings.clone();
     let ends = drive(app, opts)?;
     for end in &ends {
         eprintln!("{}", describe_end(end));
     }
+    print_recordings(&recordings.lock().unwrap_or_else(|e| e.into_inner()));
     Ok(())
+}
+
+/// After the TUI: where every recording of the session went, its size and state (stderr).
+pub fn print_recordings(recs: &[crate::record::RecordingHealth]) {
+    if recs.is_empty() {
+        return;
+    }
+    let n = recs.len();
+    eprintln!(
+        "{n} recording{} (one per start or restart):",
+        if n == 1 { "" } else { "s" }
+    );
+    for h in recs {
+        let state = match h.error() {
+            Some(e) if e.starts_with(crate::record::RECORDING_STOPPED) => {
+                "stopped early (disk nearly full), finished".to_string()
+            }
+            Some(_) if h.finished() => "FAILED, finished with what it holds".to_string(),
+            Some(_) => "FAILED, readable up to its last chunk".to_string(),
+            None if h.finished() => "finished".to_string(),
+            None => "unfinished".to_string(),
+        };
+        eprintln!(
+            "  {}  {}  {state}",
+            h.path.display(),
+            crate::record::estimate::human(h.bytes() as f64)
+        );
+    }
 }
 
 /// One line per finished run, printed after the terminal is restored (scripts read it).
@@ -130,12 +160,14 @@ pub fn live(
     loaded: Loaded,
     sinks: SinkFactory,
     notices: Notices,
+    recordings: tui::Recordings,
     opts: &TuiOptions,
 ) -> Result<Vec<RunEnd>, Failure> {
     need_terminal(opts)?;
     let hooks = Hooks {
         sinks,
         notices,
+        recordings,
         ..Hooks::default()
     };
     let app = App::live(loaded, hooks, opts.theme, opts.speed)

@@ -8,14 +8,16 @@ use std::io::IsTerminal;
 pub fn main() -> CliResult {
     if std::io::stdout().is_terminal() && std::io::stdin().is_terminal() {
         let notices = crate::tui::Notices::default();
+        let recordings = crate::tui::Recordings::default();
         let hooks = Hooks {
             sinks: run::recording_factory(
                 Default::default(),
                 false,
-                Default::default(),
+                recordings.clone(),
                 notices.clone(),
             ),
             notices,
+            recordings,
             open_recording: Some(Box::new(|path: &str| {
                 super::mcap_source::McapSource::open(std::path::Path::new(path))
                     .map(|s| Box::new(s) as Box<dyn crate::tui::FrameSource>)

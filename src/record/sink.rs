@@ -9,7 +9,8 @@ use super::create::{Created, Pending, Target};
 use super::schema::{self, MessageDef};
 use super::write::{McapWriter, Shared};
 use super::{
-    METADATA_NAME, RECORDING_FAILED, RecordError, TOPIC_END, TOPIC_KEYFRAME, TOPIC_SCENE,
+    METADATA_NAME, RECORDING_FAILED, RECORDING_STOPPED, RecordError, TOPIC_END, TOPIC_KEYFRAME,
+    TOPIC_SCENE,
     TOPIC_STEER, frame_topic,
 };
 use crate::run::{EndReason, Frame, RunEnd, RunMeta, Sink, SinkError, Steer};
@@ -38,6 +39,8 @@ pub struct RecordingHealth {
     pub path: PathBuf,
     shared: Arc<Shared>,
     error: Arc<Mutex<Option<String>>>,
+    /// Free space on the recording's disk at the last check, and the level it stops at.
+    space: Arc<Mutex<Option<super::space::Space>>>,
 }
 
 impl RecordingHealth {
@@ -58,6 +61,16 @@ impl RecordingHealth {
     /// The file was closed with its summary and footer (after a failure: what it holds).
     pub fn finished(&self) -> bool {
         self.shared.finished.load(Ordering::Relaxed)
+    }
+
+    /// Bytes in the file now (0 if it cannot be read).
+    pub fn bytes(&self) -> u64 {
+        std::fs::metadata(&self.path).map_or(0, |m| m.len())
+    }
+
+    /// Free space on its disk at the sink's last check (about once a second).
+    pub fn space(&self) -> Option<super::space::Space> {
+        *self.space.lock().unwrap_or_else(|p| p.into_inner())
     }
 
     /// `{"path", "ok", "frames"}` plus `"error"` when it failed: the run's JSON.
@@ -92,6 +105,8 @@ pub struct McapSink {
     seq: u32,
     /// Index and time of the last frame, for the end message if the run never finishes.
     last: (u64, f64),
+    /// Frames since free space was last checked.
+    unchecked: u64,
 }
 
 /// Simulated time as MCAP log time (nanoseconds), so plots and timelines show sim time.
@@ -153,6 +168,7 @@ impl McapSink {
             path: path.clone(),
             shared: w.shared(),
             error: Arc::default(),
+            space: Arc::default(),
         };
         Ok(McapSink {
             path,
@@ -162,6 +178,7 @@ impl McapSink {
             ids,
             seq: 0,
             last: (0, 0.0),
+            unchecked: 0,
         })
     }
 
@@ -228,6 +245,34 @@ impl McapSink {
         e.double(5, wall_s);
         e.string(6, summary);
         self.write(self.ids.end, t, &out)
+    }
+
+    /// Free space on the disk: noted for the screens; below the reserve the recording
+    /// ends here, finished and readable, and says so (the run goes on unrecorded).
+    fn check_space(&mut self) -> Result<(), SinkError> {
+        self.unchecked = 0;
+        let Some(space) = super::space::Space::of(&self.path) else {
+            return Ok(());
+        };
+        *self.health.space.lock().unwrap_or_else(|p| p.into_inner()) = Some(space);
+        if !space.exhausted() || self.writer.is_none() {
+            return Ok(());
+        }
+        let (index, t) = self.last;
+        let detail = format!(
+            "{} free on its disk, below the reserve of {}",
+            super::estimate::human(space.free as f64),
+            super::estimate::human(space.reserve as f64)
+        );
+        let ended = self.write_end("interrupted", &detail, index, t, 0.0, "null");
+        let closed = self.close();
+        ended.and(closed)?;
+        let msg = format!(
+            "{RECORDING_STOPPED} at step {index}: {detail}; {} is finished and readable",
+            self.path.display()
+        );
+        self.health.note(&msg);
+        Err(SinkError(msg))
     }
 
     fn close(&mut self) -> Result<(), SinkError> {
@@ -307,7 +352,13 @@ impl Sink for McapSink {
         );
         self.seq = self.seq.wrapping_add(frames.len() as u32);
         self.last = (last.index(), last.time());
-        result.map_err(|e| self.failed(e))
+        result.map_err(|e| self.failed(e))?;
+        // About every 200 kB of frames, between the ticks.
+        self.unchecked += frames.len() as u64;
+        if self.unchecked >= 4096 {
+            self.check_space()?;
+        }
+        Ok(())
     }
 
     fn keyframe(&mut self, index: u64, t: f64, state: &[u8]) -> Result<(), SinkError> {
@@ -327,7 +378,8 @@ impl Sink for McapSink {
             Some(w) => w.sync(),
             None => Ok(()),
         };
-        r.map_err(|e| self.failed(e))
+        r.map_err(|e| self.failed(e))?;
+        self.check_space()
     }
 
     fn finish(&mut self, end: &RunEnd) -> Result<(), SinkError> {

@@ -22,10 +22,14 @@ pub struct Hooks {
     /// Warnings the sink factory leaves for the screen (e.g. no Rerun viewer here: the run
     /// goes on without the stream); shown in the footer once a run has started.
     pub notices: Notices,
+    /// Every recording the sink factory made, in order (the latest is the current run's).
+    pub recordings: Recordings,
 }
 
 /// Shared between the App and whoever builds its sinks.
 pub type Notices = std::sync::Arc<std::sync::Mutex<Vec<String>>>;
+/// The recordings made by the runs of one TUI session.
+pub type Recordings = std::sync::Arc<std::sync::Mutex<Vec<crate::record::RecordingHealth>>>;
 
 impl Default for Hooks {
     fn default() -> Self {
@@ -34,6 +38,7 @@ impl Default for Hooks {
             sinks: Box::new(|_| Ok(Vec::new())),
             open_recording: None,
             notices: Notices::default(),
+            recordings: Recordings::default(),
         }
     }
 }
@@ -141,7 +146,26 @@ impl App {
     /// Start (or restart) a run; the previous one is stopped and its recording finished.
     pub fn start(&mut self, loaded: Loaded) -> Result<(), String> {
         self.stop_run();
-        let run = LiveRun::start(loaded, self.speed, &self.hooks.build, &mut self.hooks.sinks)?;
+        let lock = |r: &Recordings| r.lock().unwrap_or_else(|e| e.into_inner()).clone();
+        let before = lock(&self.hooks.recordings).len();
+        let mut run =
+            LiveRun::start(loaded, self.speed, &self.hooks.build, &mut self.hooks.sinks)?;
+        let made = lock(&self.hooks.recordings);
+        let new = (made.len() > before).then(|| made.last().cloned()).flatten();
+        let said = new.as_ref().map(|h| {
+            let again = if made.len() > 1 {
+                format!(" ({} this session)", made.len())
+            } else {
+                String::new()
+            };
+            format!(
+                "new recording {}{again}: every start and r make a new file; R pauses it",
+                h.path.display()
+            )
+        });
+        if let Some(h) = new {
+            run.watch(h);
+        }
         self.live = Some(run);
         self.mode = Mode::Live;
         let notes: Vec<String> = self
@@ -153,6 +177,8 @@ impl App {
             .collect();
         if !notes.is_empty() {
             self.say(notes.join("; "), true);
+        } else if let Some(m) = said {
+            self.say(m, false);
         }
         Ok(())
     }

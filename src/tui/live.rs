@@ -187,9 +187,24 @@ impl LiveState {
     }
 }
 
+/// What the footer says about a run's recording (refreshed about once a second).
+#[derive(Clone, Debug, Default, PartialEq)]
+pub struct RecLine {
+    pub path: String,
+    pub bytes: u64,
+    /// Free space on its disk and the reserve the recording stops at.
+    pub space: Option<crate::record::space::Space>,
+    /// Stopped or failed (the sink's message).
+    pub error: Option<String>,
+}
+
 /// A running (or finished) controller thread and the view of it.
 pub struct LiveRun {
     pub state: LiveState,
+    /// This run's recording (None: not recorded).
+    pub rec: Option<RecLine>,
+    health: Option<crate::record::RecordingHealth>,
+    rec_at: Option<Instant>,
     tx: Sender<Command>,
     shared: Arc<Mutex<Status>>,
     stop: Arc<AtomicBool>,
@@ -230,6 +245,9 @@ impl LiveRun {
         state.speed = speed;
         Ok(LiveRun {
             state,
+            rec: None,
+            health: None,
+            rec_at: None,
             tx,
             shared,
             stop,
@@ -245,6 +263,9 @@ impl LiveRun {
         let shared = Arc::new(Mutex::new(state.status.clone()));
         LiveRun {
             state,
+            rec: None,
+            health: None,
+            rec_at: None,
             tx,
             shared,
             stop: Arc::new(AtomicBool::new(false)),
@@ -262,6 +283,7 @@ impl LiveRun {
     /// thread once it has ended.
     pub fn poll(&mut self) {
         self.absorb_latest();
+        self.refresh_rec(false);
         if self.handle.as_ref().is_some_and(|h| h.is_finished()) {
             self.join();
         }
@@ -282,6 +304,30 @@ impl LiveRun {
             }
             self.absorb_latest();
         }
+    }
+
+    /// Follow this recording in the footer.
+    pub fn watch(&mut self, health: crate::record::RecordingHealth) {
+        self.health = Some(health);
+        self.refresh_rec(true);
+    }
+
+    /// The recording's size and its disk's free space, at most once a second.
+    fn refresh_rec(&mut self, now: bool) {
+        let Some(h) = &self.health else { return };
+        if !now && self.rec_at.is_some_and(|t| t.elapsed().as_secs_f64() < 1.0) {
+            return;
+        }
+        self.rec_at = Some(Instant::now());
+        let space = h
+            .space()
+            .or_else(|| crate::record::space::Space::of(&h.path));
+        self.rec = Some(RecLine {
+            path: h.path.display().to_string(),
+            bytes: h.bytes(),
+            space,
+            error: h.error(),
+        });
     }
 
     /// Takes in the controller's latest Status.
@@ -325,6 +371,7 @@ impl LiveRun {
         let _ = self.tx.send(Command::Stop);
         self.stop.store(true, Ordering::Relaxed);
         self.join();
+        self.refresh_rec(true);
         self.end.clone()
     }
 }

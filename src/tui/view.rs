@@ -51,12 +51,21 @@ impl Widget for &App {
         } else {
             1
         };
-        let [head, body, foot] = Layout::vertical([
+        // A live run: the recording's line above the hints.
+        let rec = match (self.mode, &self.live) {
+            (Mode::Live, Some(r)) => Some(super::footer::rec_line(r, area.width, t)),
+            _ => None,
+        };
+        let [head, body, rec_row, foot] = Layout::vertical([
             Constraint::Length(1),
             Constraint::Min(0),
+            Constraint::Length(rec.is_some() as u16),
             Constraint::Length(foot_h),
         ])
         .areas(area);
+        if let Some(line) = rec {
+            Paragraph::new(line).render(rec_row, buf);
+        }
         let (title, keys): (Line, help::Keys) = match self.mode {
             Mode::Picker => (
                 Line::styled(" grainline · choose a scene", t.title()),
@@ -164,7 +173,8 @@ impl App {
             .and_then(|r| r.state.status.sink_errors.last())
         {
             // A recording that stopped is data lost: red, not the yellow of a warning.
-            let failed = e.contains(crate::record::RECORDING_FAILED);
+            let failed = e.contains(crate::record::RECORDING_FAILED)
+                || e.contains(crate::record::RECORDING_STOPPED);
             return Line::styled(e.clone(), if failed { t.bad() } else { t.warn() });
         }
         help::hints(keys, t)
