@@ -72,7 +72,7 @@ keys o; typed chain-sonic-b1e-5; keys Enter
 wait_for '▸ chain-sonic-b1e-5'
 keys e; wait_for 'parameters · chain-sonic-b1e-5'
 prompt chain.grains=1
-wait_for 'expected a whole number ≥ 2'
+wait_for 'expected a whole number (≥ 2|in \[2, 1e9\])'
 ok "the form rejects chain.grains=1 with the CLI's message"
 prompt chain.grains=1000
 prompt run.t_end=2000
@@ -81,6 +81,9 @@ wait_for 'scene is valid'
 keys r
 wait_for 'chain-sonic-b1e-5 ▶ running' 20
 ok "chain run started"
+# The footer names the recording: its file, its size and the free space of its disk.
+wait_for '● rec (sessions/runs/)?chain-sonic-b1e-5-[0-9TZ]+\.mcap · [0-9.]+ [kMG]?B · [0-9.]+ [kMGT]?B free' 5
+ok "the footer names the recording file, its size and the disk's free space"
 
 # The first status can take a moment (the engine's first BCA evaluation).
 wait_for 'pulse grain +[0-9]' 30
@@ -182,6 +185,93 @@ sleep 2; r2=$(field 'steps/s')
   fail ":rate=2000 then - did not lower the rate ($r1 -> $r2 steps/s)"
 ok ":rate=2000 then - lowers the rate ($r1 -> $r2 steps/s)"
 keys q; wait_for '^EXIT=0' 10
+
+# The default chain preset, paced: its pulse chart fills in as it goes (no flat line and a
+# jump): after 10 s the chart box has ≥ 30 distinct columns.
+distinct_columns() { # the pulse-position box of the screen on stdin: distinct non-empty columns
+  python3 -c '
+import sys
+rows = sys.stdin.read().split("\n")
+top = next(i for i, r in enumerate(rows) if "┌ pulse position" in r)
+right = rows[top].index("┐")
+box = []
+for r in rows[top + 2:]:
+    if r.startswith("└"):
+        break
+    box.append(r[1:right].ljust(right - 1))
+cols = {"".join(r[x] for r in box) for x in range(right - 1)}
+print(len({c for c in cols if c.strip()}))'
+}
+tmux respawn-pane -k -t "$S" "cd '$TMP/work'; '$BIN' run chain --no-record; echo \"EXIT=\$?\"; sleep 600"
+wait_for 'chain-sonic-b1e-5 ▶ running' 20
+sleep 10
+screen | grep -q '▶ running' || fail "the default chain run is not running after 10 s"
+cols=$(screen | distinct_columns)
+[ "$cols" -ge 30 ] || fail "the pulse chart shows $cols distinct columns after 10 s (want ≥ 30)"
+ok "default chain preset after 10 s: still running, pulse chart with $cols distinct columns"
+# Nothing essential cut at 80x24: the chain footer keeps back, the recording line is there.
+screen | grep -q 'Esc back' || fail "the chain footer lost 'Esc back' at 80x24"
+screen | grep -q 'this run is not recorded' || fail "no recording line at 80x24"
+keys q; wait_for '^EXIT=0' 10
+
+# The gas view at 80x24: footer keeps e edit, r restart, Esc back; the ledger the wall
+# temperatures and γ.
+tmux respawn-pane -k -t "$S" "cd '$TMP/work'; '$BIN' run gas-m-3-6 --set run.t_end=1e7 --no-record; echo \"EXIT=\$?\"; sleep 600"
+wait_for 'gas-m-3-6 ▶ running' 20
+for want in 'e edit' 'r restart' 'Esc back' 'T_left \| T_right' 'γ ' 'events / wall s' 'coll. / sim t'; do
+  screen | grep -Eq -- "$want" || fail "the gas view at 80x24 lost '$want'"
+done
+ok "gas view at 80x24: e edit, r restart, Esc back, wall temperatures, γ, both rates labelled"
+keys q; wait_for '^EXIT=0' 10
+
+# TUI replay and `replay --headless --at` print the same pulse speed (one estimator).
+"$BIN" run chain --headless --record "$TMP/same.mcap" >/dev/null 2>&1 || fail "recording a chain run failed"
+tmux respawn-pane -k -t "$S" "cd '$TMP/work'; '$BIN' replay '$TMP/same.mcap'; echo \"EXIT=\$?\"; sleep 600"
+wait_for 'replay chain-sonic-b1e-5' 30
+prompt 100000; wait_for 'step 100000 ' 20
+sleep 1
+tui_speed=$(screen | sed -n 's/.*│speed  *\([0-9][0-9.e+-]*\) .*/\1/p' | head -1)
+tui_err=$(screen | sed -n 's/.*rel\. error  *\([0-9][0-9.e+-]*\) %.*/\1/p' | head -1)
+tui_drift=$(screen | sed -n 's/.*│drift  *\([0-9-][0-9.e+-]*\) .*/\1/p' | head -1)
+screen | grep -q 'fr/s' || fail "the replay header lost fr/s at 80x24"
+keys q; wait_for '^EXIT=0' 10
+"$BIN" replay "$TMP/same.mcap" --headless --at 100000 >"$TMP/at.txt" || fail "replay --headless --at failed"
+head_speed=$(sed -n 's/^  pulse_speed  *\([^ ]*\).*/\1/p' "$TMP/at.txt")
+head_drift=$(sed -n 's/^  energy_drift  *\([^ ]*\).*/\1/p' "$TMP/at.txt")
+head_err=$(sed -n 's/^  rel_error  *\([^ ]*\).*/\1/p' "$TMP/at.txt")
+head_err_pct=$(python3 -c "
+import sys; sys.path.insert(0, '')
+x = float('$head_err') * 100
+import math
+d = max(3 - math.floor(math.log10(abs(x))), 0)
+s = f'{x:.{d}f}'.rstrip('0').rstrip('.') if '.' in f'{x:.{d}f}' else f'{x:.{d}f}'
+print(s)")
+[ -n "$tui_speed" ] && [ "$tui_speed" = "$head_speed" ] && [ "$tui_drift" = "$head_drift" ] &&
+  [ "$tui_err" = "$head_err_pct" ] ||
+  { cat "$TMP/at.txt"; fail "TUI replay (speed $tui_speed, error $tui_err %, drift $tui_drift) and replay --headless --at ($head_speed, $head_err_pct %, $head_drift) disagree"; }
+ok "TUI replay and replay --headless --at agree at step 100000: speed $tui_speed, error $tui_err %, drift $tui_drift"
+
+# Bytes per second to the terminal at 80x24 (script(1) logs every byte written to the pty):
+# within chain 2.5 kB/s, gas 9 kB/s.
+bytes_rate() { # preset sets...: bytes/s over 5 s of a paced run
+  local preset=$1; shift
+  local sets=() s
+  for s in "$@"; do sets+=(--set "$s"); done
+  rm -f "$TMP/typescript"
+  tmux respawn-pane -k -t "$S" "cd '$TMP/work'; script -q -f -c \"'$BIN' run $preset ${sets[*]} --no-record\" '$TMP/typescript'; echo \"EXIT=\$?\"; sleep 600"
+  wait_for "$preset ▶ running" 20
+  sleep 2
+  local b0 b1
+  b0=$(stat -c %s "$TMP/typescript"); sleep 5; b1=$(stat -c %s "$TMP/typescript")
+  screen | grep -q '▶ running' || fail "$preset ended during the byte count"
+  keys q; wait_for '^EXIT=0' 10
+  echo $(((b1 - b0) / 5))
+}
+chain_bps=$(bytes_rate chain-sonic-b1e-5)
+gas_bps=$(bytes_rate gas-m-3-6 run.t_end=1e7)
+[ "$chain_bps" -le 2500 ] || fail "chain view writes $chain_bps bytes/s to the terminal (want ≤ 2500)"
+[ "$gas_bps" -le 9000 ] || fail "gas view writes $gas_bps bytes/s to the terminal (want ≤ 9000)"
+ok "bytes to the terminal at 80x24: chain $chain_bps B/s (≤ 2500), gas $gas_bps B/s (≤ 9000)"
 
 # SIGTERM while running: terminal restored, recording finished.
 tmux respawn-pane -k -t "$S" \

@@ -14,6 +14,7 @@ pub mod rerun_args;
 pub mod run;
 pub mod scenes;
 pub mod signals;
+pub mod summary;
 pub mod sweep;
 pub mod tui;
 pub mod tui_default;
@@ -36,7 +37,7 @@ pub struct Cli {
     pub command: Option<Command>,
     /// The TUI draws at most this many frames per second (default 15; 0.5 to 120). Also
     /// `GRAINLINE_FPS`; the flag wins.
-    #[arg(long, global = true, value_name = "FPS", value_parser = tui::parse_fps)]
+    #[arg(long, value_name = "FPS", value_parser = tui::parse_fps)]
     pub fps: Option<f64>,
     /// The TUI paces runs at this much simulated time per wall second (default: the scene's
     /// t_end / 30, so a run lasts about 30 s); `max` = as fast as possible. Also `run --pace`.

@@ -5,7 +5,13 @@ use grainline::cli::{self, Cli, Command};
 
 fn main() {
     let cli = Cli::parse();
-    cli::tui::set_fps_flag(cli.fps);
+    // `--fps` where a TUI can open: bare `grainline`, `run`, `replay`.
+    let fps = match &cli.command {
+        Some(Command::Run(a)) => a.fps,
+        Some(Command::Replay(a)) => a.fps,
+        _ => None,
+    };
+    cli::tui::set_fps_flag(cli.fps.or(fps));
     cli::tui::set_pace_flag(cli.pace);
     if matches!(
         cli.command,

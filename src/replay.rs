@@ -3,10 +3,12 @@
 //! compare every recorded frame bit for bit).
 
 pub mod seek;
+pub mod track;
 pub mod verify;
 
 pub use crate::record::{Recording, SteerEntry};
 pub use seek::{seek, seek_with, steers_after};
+pub use track::{TrackPoint, track};
 pub use verify::{Mismatch, VerifyOptions, VerifyReport, verify, verify_with};
 
 use crate::run::Simulation;

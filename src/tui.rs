@@ -4,6 +4,7 @@
 pub mod app;
 pub mod chain_view;
 pub mod columns;
+pub mod complete;
 pub mod footer;
 pub mod form;
 pub mod gas_view;

@@ -3,7 +3,9 @@
 //! tests/snapshots/; `UPDATE_SNAPSHOTS=1 cargo test --test tui_screens` rewrites them.
 
 use crossterm::event::{KeyCode, KeyEvent};
+use grainline::replay::TrackPoint;
 use grainline::run::{ChainFrame, Frame, GasEventKind, GasFrame, Snapshot, Status, Steer};
+use std::sync::Arc;
 use grainline::scene;
 use grainline::tui::{App, Hooks, LiveRun, LiveState, MemorySource, Mode, Speed, Theme, meta_for};
 use ratatui::style::Color;
@@ -154,7 +156,7 @@ fn form_screen_shows_cli_messages() {
     let err = app.form.as_ref().unwrap().error.clone().unwrap();
     assert_eq!(
         err,
-        "--set chain.grains=1: `chain.grains` = 1: expected a whole number ≥ 2"
+        "--set chain.grains=1: `chain.grains` = 1: expected a whole number in [2, 1e9]"
     );
     both("form_error", &app);
     assert_eq!(
@@ -262,12 +264,33 @@ pub fn chain_source(verified: Option<Vec<bool>>) -> MemorySource {
             ..Snapshot::default()
         },
     );
+    // What a re-simulation reads from the engine at each frame's step.
+    let track = (1..=400u64)
+        .map(|i| {
+            let t = i as f64 * 0.25;
+            let c = 0.8405 + 1e-4 / t;
+            TrackPoint {
+                index: i,
+                t,
+                live: vec![
+                    ("pulse_grain", (0.8 * t).floor()),
+                    ("max_velocity", 0.6),
+                    ("pulse_speed", c),
+                    ("bca_speed", 0.8201),
+                    ("rel_error", (0.8201 - c).abs() / 0.8201),
+                    ("energy", 0.5 + 1e-9 * t),
+                    ("energy_drift", 2e-9 * t),
+                ],
+            }
+        })
+        .collect();
     MemorySource {
         meta: meta_for(&loaded.scene),
         frames,
         snapshots,
         verified,
         steers: vec![],
+        track: Some(Arc::new(track)),
     }
 }
 
@@ -290,10 +313,9 @@ fn replay_screens() {
     both("replay_chain", &app);
 }
 
-#[test]
-fn gas_replay_derives_rates() {
-    let loaded = preset("gas-m-3-6");
-    let frames = (1..=100u64)
+/// Gas frames with a ledger whose differences are noisy, and a track of the engine's rates.
+fn gas_frames(n: u64) -> Vec<Frame> {
+    (1..=n)
         .map(|i| {
             let t = i as f64;
             Frame::Gas(GasFrame {
@@ -303,31 +325,61 @@ fn gas_replay_derives_rates() {
                 grain: 0,
                 e_inj_left: 3.0 * t,
                 e_abs_left: 2.0 * t,
-                e_inj_right: t,
+                e_inj_right: t + (i % 2) as f64,
                 e_abs_right: 2.0 * t,
                 e_dis: 0.1 * t,
                 digest: 0,
             })
         })
-        .collect();
-    let src = MemorySource {
+        .collect()
+}
+
+fn gas_track(n: u64) -> Vec<TrackPoint> {
+    (1..=n)
+        .filter(|i| i % 10 == 0)
+        .map(|i| TrackPoint {
+            index: i,
+            t: i as f64,
+            live: vec![
+                ("q_hot", 2.0 + 1.0 / i as f64),
+                ("q_cold", 1.5),
+                ("dissipation_rate", 0.1),
+            ],
+        })
+        .collect()
+}
+
+#[test]
+fn gas_replay_charts_are_the_engines_rates() {
+    let loaded = preset("gas-m-3-6");
+    let src = |track: Option<Vec<TrackPoint>>| MemorySource {
         meta: meta_for(&loaded.scene),
-        frames,
+        frames: gas_frames(100),
         snapshots: Default::default(),
         verified: None,
         steers: vec![],
+        track: track.map(Arc::new),
     };
-    let mut app = App::replay(Box::new(src), Hooks::default(), Theme::plain()).unwrap();
+    // No track yet: no rate from frame differences (another estimator, and spiky).
+    let mut app = App::replay(Box::new(src(None)), Hooks::default(), Theme::plain()).unwrap();
     key(&mut app, KeyCode::End);
     let r = app.replay.as_ref().unwrap();
-    let (_, q_hot) = r.view.q_hot.last().unwrap();
-    let (_, q_cold) = r.view.q_cold.last().unwrap();
-    let (_, dis) = r.view.dis_rate.last().unwrap();
-    // Walls 3 | 6, so the right wall is hot. Q_hot: into the gas there (1 - 2);
-    // Q_cold: out of the gas at the cold left wall (2 - 3).
-    assert!((q_hot + 1.0).abs() < 1e-9, "{q_hot}");
-    assert!((q_cold + 1.0).abs() < 1e-9, "{q_cold}");
-    assert!((dis - 0.1).abs() < 1e-9, "{dis}");
+    assert!(r.view.q_hot.is_empty() && !r.tracked());
+    // With it: the chart holds exactly the engine's numbers up to the frame shown.
+    let mut app =
+        App::replay(Box::new(src(Some(gas_track(100)))), Hooks::default(), Theme::plain()).unwrap();
+    key(&mut app, KeyCode::End);
+    let r = app.replay.as_ref().unwrap();
+    assert!(r.tracked());
+    assert_eq!(r.view.q_hot.last(), Some((100.0, 2.0 + 1.0 / 100.0)));
+    assert_eq!(r.view.q_cold.last(), Some((100.0, 1.5)));
+    assert_eq!(r.view.dis_rate.last(), Some((100.0, 0.1)));
+    key(&mut app, KeyCode::Home);
+    for _ in 0..45 {
+        key(&mut app, KeyCode::Right);
+    }
+    let r = app.replay.as_ref().unwrap();
+    assert_eq!(r.view.q_hot.last(), Some((40.0, 2.0 + 1.0 / 40.0)));
     let screen = render(&app, 80, 24);
     assert!(screen.contains("not verified"), "{screen}");
 }
@@ -393,6 +445,30 @@ fn gas_source_with_changes() -> MemorySource {
                 },
             ),
         ],
+        track: Some(Arc::new(
+            (1..=300u64)
+                .filter(|i| i % 5 == 0)
+                .map(|i| {
+                    let t = i as f64;
+                    TrackPoint {
+                        index: i,
+                        t,
+                        live: vec![
+                            ("q_hot", 0.95 + 3.0 / t),
+                            ("q_cold", 0.85 - 1.0 / t),
+                            ("dissipation_rate", 0.05),
+                            ("e_inj_hot", 6.0 * t),
+                            ("e_abs_hot", 6.05 * t),
+                            ("e_inj_cold", 3.0 * t),
+                            ("e_abs_cold", 2.9 * t),
+                            ("e_dis", 0.05 * t),
+                            ("rho2", 1.02),
+                            ("collision_rate", 5.64e5),
+                        ],
+                    }
+                })
+                .collect(),
+        )),
     }
 }
 

@@ -3,11 +3,18 @@
 //! running on a background thread while the replay is shown.
 
 use crate::record::Recording;
-use crate::replay::{self, Engines};
-use crate::run::{Frame, RunMeta, Snapshot, Steer};
+use crate::replay::{self, Engines, TrackPoint};
+use crate::run::{Frame, Live, RunMeta, Snapshot, Steer};
 use crate::tui::FrameSource;
 use std::cell::RefCell;
+use std::sync::atomic::AtomicBool;
 use std::sync::{Arc, Mutex};
+
+/// Points of the live numbers read along the whole run for the replay's charts.
+pub const TRACK_POINTS: usize = 1024;
+
+/// The track being computed (None), computed, or why it could not be.
+type TrackSlot = Arc<Mutex<Option<Result<Arc<Vec<TrackPoint>>, String>>>>;
 
 #[derive(Debug, Default)]
 struct Verdict {
@@ -21,7 +28,16 @@ pub struct McapSource {
     rec: Arc<Recording>,
     frames: Vec<Frame>,
     verdict: Arc<Mutex<Verdict>>,
-    cache: RefCell<Option<(usize, Snapshot)>>,
+    /// The state at one frame, re-simulated: its picture and live numbers.
+    cache: RefCell<Option<(usize, Snapshot, Live)>>,
+    track: TrackSlot,
+    stop: Arc<AtomicBool>,
+}
+
+impl Drop for McapSource {
+    fn drop(&mut self) {
+        self.stop.store(true, std::sync::atomic::Ordering::Relaxed);
+    }
 }
 
 impl McapSource {
@@ -43,12 +59,52 @@ impl McapSource {
             }
             v.done = true;
         });
+        // The charts: the live numbers along the run, from one re-simulation.
+        let track = TrackSlot::default();
+        let stop = Arc::new(AtomicBool::new(false));
+        let steps = replay::track::spread(
+            &frames.iter().map(|f| f.index()).collect::<Vec<_>>(),
+            TRACK_POINTS,
+        );
+        let (r, slot, st) = (Arc::clone(&rec), Arc::clone(&track), Arc::clone(&stop));
+        std::thread::spawn(move || {
+            let out = replay::track(&r, &Engines, &steps, &st)
+                .map(Arc::new)
+                .map_err(|e| e.to_string());
+            *slot.lock().expect("track lock") = Some(out);
+        });
         Ok(McapSource {
             rec,
             frames,
             verdict,
             cache: RefCell::new(None),
+            track,
+            stop,
         })
+    }
+
+    /// Blocks until the track is computed (tests, headless checks).
+    pub fn wait_track(&self) -> Result<Arc<Vec<TrackPoint>>, String> {
+        loop {
+            if let Some(t) = self.track.lock().expect("track lock").clone() {
+                return t;
+            }
+            std::thread::sleep(std::time::Duration::from_millis(10));
+        }
+    }
+
+    /// Frame `i`'s state re-simulated (nearest keyframe + steps): picture and live numbers.
+    fn state_at(&self, i: usize) -> Option<(Snapshot, Live)> {
+        if let Some((j, s, l)) = &*self.cache.borrow()
+            && *j == i
+        {
+            return Some((s.clone(), l.clone()));
+        }
+        let step = self.frames.get(i)?.index();
+        let sim = replay::seek_with(&self.rec, &Engines, step).ok()?;
+        let (snap, live) = (sim.snapshot(), sim.live());
+        *self.cache.borrow_mut() = Some((i, snap.clone(), live.clone()));
+        Some((snap, live))
     }
 }
 
@@ -63,16 +119,13 @@ impl FrameSource for McapSource {
         self.frames[i.min(self.frames.len().saturating_sub(1))]
     }
     fn snapshot_at(&self, i: usize) -> Option<Snapshot> {
-        if let Some((j, s)) = &*self.cache.borrow()
-            && *j == i
-        {
-            return Some(s.clone());
-        }
-        let step = self.frames.get(i)?.index();
-        let sim = replay::seek_with(&self.rec, &Engines, step).ok()?;
-        let snap = sim.snapshot();
-        *self.cache.borrow_mut() = Some((i, snap.clone()));
-        Some(snap)
+        self.state_at(i).map(|s| s.0)
+    }
+    fn live_at(&self, i: usize) -> Option<Live> {
+        self.state_at(i).map(|s| s.1)
+    }
+    fn track(&self) -> Option<Arc<Vec<TrackPoint>>> {
+        self.track.lock().expect("track lock").clone()?.ok()
     }
     fn verified(&self, i: usize) -> Option<bool> {
         let v = self.verdict.lock().expect("verdict lock");

@@ -21,9 +21,27 @@ pub struct ReplayArgs {
     /// simulated time (default: the last step recorded).
     #[arg(long, value_name = "STEP|t=TIME")]
     pub at: Option<String>,
+    /// The TUI draws at most this many frames per second (default 15; 0.5 to 120). Also
+    /// `GRAINLINE_FPS`; the flag wins.
+    #[arg(long, value_name = "FPS", value_parser = super::tui::parse_fps)]
+    pub fps: Option<f64>,
 }
 
 pub fn main(args: &ReplayArgs) -> CliResult {
+    let terminal = {
+        use std::io::IsTerminal;
+        std::io::stdout().is_terminal() && std::io::stdin().is_terminal()
+    };
+    if !args.headless && !terminal {
+        return Err(Failure::Input(anyhow::anyhow!(
+            "the replay TUI needs a terminal; without one: `grainline replay {} --headless{}` prints the state there",
+            args.file.display(),
+            match &args.at {
+                Some(a) => format!(" --at {a}"),
+                None => " --at STEP".into(),
+            }
+        )));
+    }
     if !args.headless {
         // Every frame is decoded before the TUI opens: say why a large file takes a moment.
         eprintln!("reading {}…", args.file.display());
@@ -105,8 +123,18 @@ pub fn main(args: &ReplayArgs) -> CliResult {
             sim.time(),
             snap.positions.len()
         );
+        // The TUI's formatting (~4 significant digits), so both print the same digits.
         for (k, val) in &live {
-            println!("  {k:<16} {val}");
+            let x = val.as_f64().unwrap_or(f64::NAN);
+            let text = crate::tui::series::num(x);
+            if k == "pulse_grain" {
+                println!(
+                    "  {k:<16} {text} (0-based: grain {} counting from 1, as the TUI)",
+                    crate::tui::series::num(x + 1.0)
+                );
+            } else {
+                println!("  {k:<16} {text}");
+            }
         }
         if let Some(m) = matches {
             println!("  matches the recording: {m}");

@@ -52,6 +52,10 @@ pub struct RunArgs {
     /// 30 s); `max` = as fast as possible. Headless runs always go as fast as possible.
     #[arg(long, value_name = "PACE", value_parser = super::tui::parse_pace)]
     pub pace: Option<crate::tui::Speed>,
+    /// The TUI draws at most this many frames per second (default 15; 0.5 to 120). Also
+    /// `GRAINLINE_FPS`; the flag wins.
+    #[arg(long, value_name = "FPS", value_parser = super::tui::parse_fps)]
+    pub fps: Option<f64>,
     #[command(flatten)]
     pub rerun: super::rerun_args::RerunArgs,
 }
@@ -93,11 +97,12 @@ pub fn main(args: &RunArgs) -> CliResult {
         );
         let mut opts = super::tui::TuiOptions::default();
         opts.speed = args.pace.unwrap_or(opts.speed);
+        let name = loaded.scene.name.clone();
         let ends = super::tui::live(loaded, sinks, notices, healths.clone(), &opts)?;
         let healths = healths.lock().expect("healths lock").clone();
         super::tui::print_recordings(&healths);
         return match ends.last() {
-            Some(end) => report(end, false, healths.last()).and(recordings_failed(&healths)),
+            Some(end) => report(end, false, healths.last(), &name).and(recordings_failed(&healths)),
             None => recordings_failed(&healths),
         };
     }
@@ -126,7 +131,7 @@ pub fn main(args: &RunArgs) -> CliResult {
     if let Some(h) = &health {
         eprintln!("recording: {}", h.path.display());
     }
-    report(&end, args.json, health.as_ref())
+    report(&end, args.json, health.as_ref(), &loaded.scene.name)
 }
 
 /// The recordings of the runs started from one TUI, for the exit status.
@@ -251,7 +256,12 @@ fn fraction(scene: &Scene, s: &Status) -> (f64, String) {
 
 /// Print the results and pick the exit status: 1 if the run was unstable or its recording
 /// failed (a batch job must not take a lost recording for a good one).
-pub fn report(end: &RunEnd, json: bool, recording: Option<&RecordingHealth>) -> CliResult {
+pub fn report(
+    end: &RunEnd,
+    json: bool,
+    recording: Option<&RecordingHealth>,
+    name: &str,
+) -> CliResult {
     let mut out = end.summary.clone();
     if let Some(obj) = out.as_object_mut() {
         if let Some(h) = recording {
@@ -283,7 +293,9 @@ pub fn report(end: &RunEnd, json: bool, recording: Option<&RecordingHealth>) -> 
             serde_json::to_string_pretty(&out).expect("serialisable")
         );
     } else {
-        print_table(&out);
+        for line in super::summary::lines(name, &out) {
+            println!("{line}");
+        }
     }
     if let Some((h, e)) = recording.and_then(|h| Some((h, h.error()?))) {
         let kept = if h.finished() {
@@ -314,19 +326,6 @@ pub fn report(end: &RunEnd, json: bool, recording: Option<&RecordingHealth>) -> 
             Ok(())
         }
         EndReason::Finished => Ok(()),
-    }
-}
-
-fn print_table(v: &serde_json::Value) {
-    let Some(obj) = v.as_object() else { return };
-    for (k, val) in obj {
-        match val {
-            serde_json::Value::Array(a) if a.len() > 8 => {
-                println!("{k:<22} [{} values; --json prints them]", a.len())
-            }
-            serde_json::Value::Object(_) => println!("{k:<22} {}", val),
-            _ => println!("{k:<22} {val}"),
-        }
     }
 }
 

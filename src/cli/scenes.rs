@@ -27,14 +27,22 @@ pub fn main(args: &ScenesArgs) -> CliResult {
             loaded.scene.description.clone(),
         ));
     }
+    let files = scene_files(std::path::Path::new("sessions"));
     if args.json {
+        let files: Vec<_> = files
+            .iter()
+            .map(|(path, r)| match r {
+                Ok((k, d)) => serde_json::json!({"path": path, "kind": k, "description": d}),
+                Err(e) => serde_json::json!({"path": path, "error": e}),
+            })
+            .collect();
         let list: Vec<_> = rows
             .iter()
             .map(|(n, k, d)| serde_json::json!({"name": n, "kind": k, "description": d}))
             .collect();
         println!(
             "{}",
-            serde_json::json!({ "presets": list, "default_chain": presets::DEFAULT_CHAIN, "default_gas": presets::DEFAULT_GAS })
+            serde_json::json!({ "presets": list, "files": files, "default_chain": presets::DEFAULT_CHAIN, "default_gas": presets::DEFAULT_GAS })
         );
         return Ok(());
     }
@@ -43,6 +51,23 @@ pub fn main(args: &ScenesArgs) -> CliResult {
         for (n, _, d) in rows.iter().filter(|r| r.1 == kind) {
             println!("  {n:<22} {d}");
         }
+        for (path, r) in &files {
+            if let Ok((k, d)) = r
+                && *k == kind
+            {
+                println!("  {path:<22} {d}");
+            }
+        }
+    }
+    let bad: Vec<_> = files
+        .iter()
+        .filter_map(|(p, r)| r.as_ref().err().map(|e| (p, e)))
+        .collect();
+    if !bad.is_empty() {
+        println!("not valid (the picker shows them too, with the error):");
+        for (p, e) in bad {
+            println!("  {p:<22} {e}");
+        }
     }
     println!(
         "\n`grainline run NAME` runs a preset; `chain` and `gas` name the defaults ({}, {}).",
@@ -50,6 +75,29 @@ pub fn main(args: &ScenesArgs) -> CliResult {
         presets::DEFAULT_GAS
     );
     Ok(())
+}
+
+/// Scene files in `dir` the picker lists too (a copy of a preset, unchanged, is left out):
+/// path, and kind and description, or why it does not load.
+type SceneFile = (String, Result<(&'static str, String), String>);
+
+fn scene_files(dir: &std::path::Path) -> Vec<SceneFile> {
+    let mut picker = crate::tui::picker::Picker {
+        entries: Vec::new(),
+        selected: 0,
+    };
+    picker.add_dir(dir);
+    picker
+        .entries
+        .iter()
+        .map(|e| {
+            let r = match &e.loaded {
+                Ok(l) => Ok((l.scene.kind(), l.scene.description.clone())),
+                Err(err) => Err(err.clone()),
+            };
+            (e.name.clone(), r)
+        })
+        .collect()
 }
 
 fn keys(json: bool) -> CliResult {

@@ -167,7 +167,15 @@ pub fn main(args: &SweepArgs) -> CliResult {
         );
         return Ok(());
     }
-    eprintln!("{ran} runs done in {}", out.display());
+    if ran == 0 && args.task.is_none() {
+        eprintln!(
+            "the sweep in {} was already complete ({} runs): nothing to run; its results below",
+            out.display(),
+            n_points as u64 * plan.seeds
+        );
+    } else {
+        eprintln!("{ran} runs done in {}", out.display());
+    }
     if args.task.is_some() {
         return Ok(());
     }
@@ -182,23 +190,12 @@ fn print(table: &crate::study::table::Table, json: bool, dir: &std::path::Path) 
             serde_json::to_string_pretty(&table.to_json()).expect("json")
         );
     } else {
-        println!(
-            "{:<5} {:<40} {:<28} {:>4} {:>14} {:>11}",
-            "point", "sets", "field", "n", "mean", "stderr"
-        );
-        for r in table.rows.iter().filter(|r| !r.field.contains('[')) {
-            println!(
-                "{:<5} {:<40} {:<28} {:>4} {:>14.6e} {:>11.3e}",
-                r.point,
-                r.sets.join(" "),
-                r.field,
-                r.n,
-                r.mean,
-                r.stderr
-            );
-        }
+        print_points(table);
         print_profiles(table);
-        eprintln!("full table (profiles too): {}/results.csv", dir.display());
+        eprintln!(
+            "the full table (every field, profiles too): {}/results.csv",
+            dir.display()
+        );
     }
     if table.missing_tasks > 0 {
         eprintln!(
@@ -207,6 +204,97 @@ fn print(table: &crate::study::table::Table, json: bool, dir: &std::path::Path) 
         );
     }
     Ok(())
+}
+
+/// The headline observables a sweep row shows, whichever the table has.
+const HEADLINE: [(&str, &str); 8] = [
+    ("pulse_speed", "pulse speed"),
+    ("bca_speed", "BCA speed"),
+    ("rel_error", "error vs BCA"),
+    ("energy_drift", "energy drift"),
+    ("q_hot", "Q_hot"),
+    ("q_cold", "Q_cold"),
+    ("rates.dis", "dissipation"),
+    ("balance_error", "balance error"),
+];
+
+/// One row per point: the varied keys' values, then each headline observable as
+/// mean ± standard error over the seeds (~4 significant digits).
+fn print_points(table: &crate::study::table::Table) {
+    use crate::tui::series::num;
+    let points: std::collections::BTreeSet<usize> = table.rows.iter().map(|r| r.point).collect();
+    let sets = |p: usize| {
+        table
+            .rows
+            .iter()
+            .find(|r| r.point == p)
+            .map_or(Vec::new(), |r| r.sets.clone())
+    };
+    let keys: Vec<String> = points
+        .iter()
+        .next()
+        .map(|&p| sets(p))
+        .unwrap_or_default()
+        .iter()
+        .map(|s| s.split_once('=').map_or(s.clone(), |(k, _)| k.to_string()))
+        .collect();
+    let fields: Vec<(&str, &str)> = HEADLINE
+        .iter()
+        .copied()
+        .filter(|(f, _)| points.iter().any(|&p| table.get(p, f).is_some()))
+        .collect();
+    let seeds = points
+        .iter()
+        .find_map(|&p| table.rows.iter().find(|r| r.point == p).map(|r| r.n))
+        .unwrap_or(0);
+    let mut rows: Vec<Vec<String>> = vec![
+        std::iter::once("point".to_string())
+            .chain(keys.iter().cloned())
+            .chain(fields.iter().map(|(_, label)| format!("{label} ± s.e.")))
+            .collect(),
+    ];
+    for &p in &points {
+        let mut row = vec![p.to_string()];
+        row.extend(
+            sets(p)
+                .iter()
+                .map(|s| s.split_once('=').map_or(s.clone(), |(_, v)| v.to_string())),
+        );
+        for (f, _) in &fields {
+            row.push(table.get(p, f).map_or("–".into(), |r| {
+                if r.n > 1 {
+                    format!("{} ± {}", num(r.mean), num(r.stderr))
+                } else {
+                    num(r.mean)
+                }
+            }));
+        }
+        rows.push(row);
+    }
+    let cols = rows.iter().map(Vec::len).max().unwrap_or(0);
+    let widths: Vec<usize> = (0..cols)
+        .map(|c| {
+            rows.iter()
+                .filter_map(|r| r.get(c))
+                .map(|s| s.chars().count())
+                .max()
+                .unwrap_or(0)
+        })
+        .collect();
+    for r in &rows {
+        let line: Vec<String> = r
+            .iter()
+            .zip(&widths)
+            .map(|(s, w)| format!("{s}{}", " ".repeat(w - s.chars().count())))
+            .collect();
+        println!("{}", line.join("  ").trim_end());
+    }
+    println!(
+        "({} point{}, {seeds} seed{} each; rel. error as a fraction)",
+        points.len(),
+        if points.len() == 1 { "" } else { "s" },
+        if seeds == 1 { "" } else { "s" }
+    );
 }
 
 /// Gas points: the time-averaged ensemble temperature (and density) profile per bin with its

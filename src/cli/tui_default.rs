@@ -41,6 +41,7 @@ pub fn main() -> CliResult {
         no_record: false,
         log_every: None,
         pace: None,
+        fps: None,
         rerun: Default::default(),
     })
 }

@@ -245,6 +245,22 @@ pub fn chain_ladder(dt: f64, quick: bool) -> Vec<ChainConfig> {
 /// too coarse for that reading even when the integration itself is converged.
 pub const REFERENCE_SCALES: [f64; 2] = [0.25, 0.125];
 
+/// A ladder row's work relative to one run at the scene's step `dt`: force evaluations
+/// per step × steps (DOP853's steps are not known ahead: counted as at `dt`).
+fn work_of(c: &ChainConfig, dt: f64) -> f64 {
+    let method = c
+        .sets
+        .iter()
+        .find_map(|s| s.strip_prefix("integrator.method="))
+        .unwrap_or("gear6");
+    let evals = match method {
+        "rk4" => 4.0,
+        "dop853" => 12.0,
+        _ => 1.0,
+    };
+    evals * dt / c.dt.unwrap_or(dt)
+}
+
 /// The chain study: the reference (see [`REFERENCE_SCALES`]), then every ladder row, then
 /// the BCA as a row.
 pub fn chain(
@@ -261,9 +277,17 @@ pub fn chain(
     let dt = c.integrator.dt;
     let ladder = chain_ladder(dt, quick);
     let with = |extra: &[String]| -> Vec<String> { sets.iter().chain(extra).cloned().collect() };
-    let total = ladder.len() + 2;
-    let rk4 = |h: f64| with(&["integrator.method=rk4".into(), format!("integrator.dt={h}")]);
+    // Progress in units of work (force evaluations, ×1000 of one run at the scene's dt),
+    // so the ETA weighs the two fine reference runs for what they cost.
     let [loose_scale, ref_scale] = REFERENCE_SCALES;
+    let work: Vec<u64> = [4.0 / loose_scale, 4.0 / ref_scale]
+        .into_iter()
+        .chain(ladder.iter().map(|c| work_of(c, dt)))
+        .map(|w| (w * 1000.0).round().max(1.0) as u64)
+        .collect();
+    let done = |i: usize| work[..i].iter().sum::<u64>() as usize;
+    let total = done(work.len());
+    let rk4 = |h: f64| with(&["integrator.method=rk4".into(), format!("integrator.dt={h}")]);
     progress(
         0,
         total,
@@ -271,7 +295,7 @@ pub fn chain(
     );
     let (loose, ..) = run_variant(base, &rk4(dt * loose_scale))?;
     progress(
-        1,
+        done(1),
         total,
         &format!("reference (rk4, dt = {:.3e})", dt * ref_scale),
     );
@@ -303,7 +327,7 @@ pub fn chain(
             (_, Some(t)) => format!("tolerance = {t:.0e}"),
             _ => String::new(),
         };
-        progress(i + 2, total, &format!("{} {setting}", cfg.label));
+        progress(done(i + 2), total, &format!("{} {setting}", cfg.label));
         let (s, steps, wall, unstable) = run_variant(base, &with(&cfg.sets))?;
         let v = num(&s, "pulse_speed").unwrap_or(f64::NAN);
         // The work actually done: grain-steps of the active region where it is on.

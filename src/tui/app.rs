@@ -90,6 +90,8 @@ pub struct App {
     pub(super) before_max: Speed,
     /// The `:` prompt text behind a change being checked (its errors quote it).
     pub(super) typed: Option<String>,
+    /// Above the `o` prompt: the newest recordings, or what Tab matched.
+    pub listing: Option<String>,
 }
 
 impl App {
@@ -112,6 +114,7 @@ impl App {
             speed: Speed::Auto,
             before_max: Speed::Auto,
             typed: None,
+            listing: None,
         }
     }
 
@@ -278,7 +281,8 @@ impl App {
                 self.prompt = Some(Prompt {
                     kind: PromptKind::OpenPath,
                     text: String::new(),
-                })
+                });
+                self.listing = Some(super::complete::listing());
             }
             KeyCode::Esc => self.quit = true,
             _ => {}
@@ -421,7 +425,19 @@ impl App {
     fn prompt_key(&mut self, key: KeyEvent) {
         let Some(p) = &mut self.prompt else { return };
         match key.code {
-            KeyCode::Esc => self.prompt = None,
+            KeyCode::Tab if p.kind == PromptKind::OpenPath => {
+                let (text, matches) = super::complete::complete(&p.text);
+                p.text = text;
+                self.listing = match matches.len() {
+                    0 => Some("nothing there matches (folders, .toml, .mcap)".into()),
+                    1 => None,
+                    n => Some(format!("{n} match: {}", matches.join("  "))),
+                };
+            }
+            KeyCode::Esc => {
+                self.prompt = None;
+                self.listing = None;
+            }
             KeyCode::Backspace => {
                 p.text.pop();
             }
@@ -429,6 +445,7 @@ impl App {
             KeyCode::Enter => {
                 let p = self.prompt.take().expect("prompt is open");
                 self.message = None;
+                self.listing = None;
                 self.run_prompt(p);
             }
             _ => {}

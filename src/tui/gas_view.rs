@@ -40,7 +40,14 @@ impl Widget for GasView<'_> {
         block.render(nums, buf);
         let st = &s.status;
         let rate = s.speed.short();
+        // What is steered first (a short terminal keeps it); rates say their clock:
+        // collisions per unit of simulated time, events per wall second.
         let rows = [
+            (
+                "T_left | T_right",
+                s.walls.map(|(l, r)| format!("{} | {}", num(l), num(r))),
+            ),
+            ("γ", s.gamma.map(num).or(Some("0 (elastic)".into()))),
             ("E_inj hot", opt(s.wall_energy("inj", true))),
             ("E_abs hot", opt(s.wall_energy("abs", true))),
             ("E_inj cold", opt(s.wall_energy("inj", false))),
@@ -48,19 +55,14 @@ impl Widget for GasView<'_> {
             ("E_dis", opt(s.live("e_dis"))),
             ("⟨ρ²⟩", opt(s.live("rho2"))),
             (
-                "collisions/s",
+                "coll. / sim t",
                 opt(s.live("collisions_per_s").or(s.live("collision_rate"))),
             ),
             ("sim t", Some(num(st.t))),
-            ("events/s", Some(num(st.steps_per_s))),
-            (
-                "T_left | T_right",
-                s.walls.map(|(l, r)| format!("{} | {}", num(l), num(r))),
-            ),
-            ("γ", s.gamma.map(num).or(Some("0 (elastic)".into()))),
+            ("events / wall s", Some(num(st.steps_per_s))),
             ("speed cap", Some(rate)),
         ];
-        let rows = if s.replay { &rows[..8] } else { &rows[..] };
+        let rows = if s.replay { &rows[..10] } else { &rows[..] };
         panels::readouts(buf, inner, rows, t);
 
         profile_view(buf, prof, &st.snapshot.profile, s.walls, t);
@@ -112,11 +114,13 @@ pub fn profile_view(
         Some((l, r)) => (format!("x=0 T={}", num(l)), format!("T={} x=L", num(r))),
         None => ("x=0".into(), "x=L".into()),
     };
+    // The bars fill whole cells: the right label ends under the last bar, not the edge.
+    let cell_w = (inner.width as usize / profile.len()).max(1);
+    let used = (cell_w * profile.len()).min(inner.width as usize) as u16;
+    let rw = r.chars().count() as u16;
+    let rx = (inner.x + used.saturating_sub(rw)).max(inner.x + l.chars().count() as u16 + 1);
     buf.set_string(inner.x, y, &l, t.dim());
-    buf.set_string(
-        inner.x + inner.width.saturating_sub(r.chars().count() as u16),
-        y,
-        &r,
-        t.dim(),
-    );
+    if rx + rw <= inner.x + inner.width {
+        buf.set_string(rx, y, &r, t.dim());
+    }
 }

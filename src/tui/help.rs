@@ -18,9 +18,9 @@ pub const GLOBAL: Keys = &[
 pub const PICKER: Keys = &[
     ("↑↓ / k j", "select a scene"),
     ("Tab ←→ / h l", "jump between the chain and gas groups"),
-    ("Enter", "run the selected scene"),
+    ("Enter", "run the selected scene (each run records a new file)"),
     ("e", "edit its parameters before running"),
-    ("o", "open a scene file (or a .mcap recording) by path"),
+    ("o", "open a scene file or a .mcap recording (Tab completes, lists)"),
     ("Esc", "quit"),
 ];
 
@@ -50,8 +50,8 @@ pub const LIVE: Keys = &[
         ":",
         "a change: pace=4 (or max), rate=1000, t_left=4, gamma=1e-3",
     ),
-    ("R", "recording on / off"),
-    ("r", "restart (with the changes made so far)"),
+    ("R", "recording on / off (the footer names the file)"),
+    ("r", "restart (with the changes so far): a new recording"),
     ("e", "edit parameters, then r restarts"),
     ("Esc", "stop and go back to the picker"),
 ];
@@ -90,14 +90,18 @@ pub const CHAIN_HINTS: Keys = &[
     ("r", "restart"),
     ("Esc", "back"),
 ];
+/// At 80 columns the line keeps edit, restart and back (step, `:` and R are in the help;
+/// R is also named on the recording line above).
 pub const GAS_HINTS: Keys = &[
     ("Space", "pause"),
-    ("s", "step"),
     ("+-", "speed"),
     ("[]{}", "walls"),
     ("gG", "γ"),
+    ("e", "edit"),
+    ("r", "restart"),
+    ("Esc", "back"),
     (":", "set"),
-    ("R", "rec"),
+    ("s", "step"),
 ];
 pub const REPLAY_HINTS: Keys = &[
     ("Space", "play"),

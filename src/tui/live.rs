@@ -165,8 +165,9 @@ impl LiveState {
                 .map(|(a, i)| a - i),
             self.live("e_dis"),
         ];
+        // A replay never makes rates from ledger differences (they come from the engine).
         let derived = match (self.prev, cum) {
-            (Some((t0, c0)), [Some(h), Some(c), Some(d)]) if t > t0 => {
+            (Some((t0, c0)), [Some(h), Some(c), Some(d)]) if t > t0 && !self.replay => {
                 let dt = t - t0;
                 Some([(h - c0[0]) / dt, (c - c0[1]) / dt, (d - c0[2]) / dt])
             }

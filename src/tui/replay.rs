@@ -2,8 +2,10 @@
 //! behind it), playback state, and the live views fed from recorded frames.
 
 use super::live::LiveState;
-use crate::run::{Frame, RunMeta, Snapshot, Status, Steer};
+use crate::replay::TrackPoint;
+use crate::run::{Frame, Live, RunMeta, Snapshot, Status, Steer};
 use crate::scene;
+use std::sync::Arc;
 
 /// What the replay view needs from a recording.
 pub trait FrameSource {
@@ -15,6 +17,15 @@ pub trait FrameSource {
     fn frame(&self, i: usize) -> Frame;
     /// The full picture at frame `i` if the recording can give it (keyframe, re-simulation).
     fn snapshot_at(&self, i: usize) -> Option<Snapshot>;
+    /// The engine's live numbers at frame `i` (the state re-simulated): what the live view
+    /// showed at that step. `None`: the source cannot re-simulate.
+    fn live_at(&self, _i: usize) -> Option<Live> {
+        None
+    }
+    /// The live numbers along the whole run (ascending steps), once computed.
+    fn track(&self) -> Option<Arc<Vec<TrackPoint>>> {
+        None
+    }
     /// Whether frame `i` matched a fresh re-simulation (`None` = not checked).
     fn verified(&self, i: usize) -> Option<bool>;
     /// Parameters changed during the run: (after frame index, t, change).
@@ -65,6 +76,8 @@ pub struct MemorySource {
     pub snapshots: std::collections::BTreeMap<usize, Snapshot>,
     pub verified: Option<Vec<bool>>,
     pub steers: Vec<(u64, f64, Steer)>,
+    /// The live numbers at some steps, as a re-simulation would give them.
+    pub track: Option<Arc<Vec<TrackPoint>>>,
 }
 
 impl FrameSource for MemorySource {
@@ -86,6 +99,14 @@ impl FrameSource for MemorySource {
     fn steers(&self) -> Vec<(u64, f64, Steer)> {
         self.steers.clone()
     }
+    fn live_at(&self, i: usize) -> Option<Live> {
+        let k = self.frames.get(i)?.index();
+        let t = self.track.as_ref()?;
+        t.iter().find(|p| p.index == k).map(|p| p.live.clone())
+    }
+    fn track(&self) -> Option<Arc<Vec<TrackPoint>>> {
+        self.track.clone()
+    }
 }
 
 /// Playback speeds offered by `+`/`-`, in frames per second.
@@ -100,12 +121,8 @@ pub struct Replay {
     acc: f64,
     /// The live view's state, rebuilt from frames up to `pos`.
     pub view: LiveState,
-    shown: Option<usize>,
-    first_energy: Option<f64>,
-    /// Chain: the BCA speed of the recorded scene and the grains the pulse speed is fitted
-    /// over (the scene's fit window), as in the live run.
-    bca: Option<f64>,
-    fit: Option<(usize, usize)>,
+    /// The frame shown, and whether the track was in when it was drawn.
+    shown: Option<(usize, bool)>,
     /// Stretches where recording was off.
     pub gaps: Vec<Gap>,
 }
@@ -115,19 +132,7 @@ impl Replay {
         let m = source.meta();
         let loaded = scene::from_text(&m.scene_toml, "<recorded scene>", &m.scene_name, &[])
             .map_err(|e| format!("the recorded scene does not load: {e}"))?;
-        let first_energy = match (source.is_empty(), source.len()) {
-            (false, _) => match source.frame(0) {
-                Frame::Chain(f) => Some(f.energy),
-                Frame::Gas(_) => None,
-            },
-            _ => None,
-        };
         let gaps = gaps(&*source);
-        let bca = crate::run::engines::bca_speed(&loaded.scene);
-        let fit = loaded
-            .scene
-            .chain()
-            .map(|c| c.observe.fit_window(c.chain.grains));
         let mut r = Replay {
             source,
             pos: 0,
@@ -136,9 +141,6 @@ impl Replay {
             acc: 0.0,
             view: LiveState::new(loaded),
             shown: None,
-            first_energy,
-            bca,
-            fit,
             gaps,
         };
         r.refresh();
@@ -188,12 +190,14 @@ impl Replay {
         Ok(())
     }
 
-    /// Rebuild the view for the current frame (only when it changed).
+    /// Rebuild the view for the current frame (only when it or the track changed).
     pub fn refresh(&mut self) {
-        if self.shown == Some(self.pos) || self.source.is_empty() {
+        let track = self.source.track();
+        let key = (self.pos, track.is_some());
+        if self.shown == Some(key) || self.source.is_empty() {
             return;
         }
-        self.shown = Some(self.pos);
+        self.shown = Some(key);
         let mut view = LiveState::new(self.view.loaded.clone());
         view.replay = true;
         // Parameters and recording gaps up to the frame shown, in the order they happened.
@@ -228,55 +232,65 @@ impl Replay {
         }
         changes.sort_by_key(|c| c.0);
         view.changes = changes.into_iter().map(|c| c.1).collect();
-        let k = SAMPLES.min(self.pos + 1);
-        let mut track = Vec::with_capacity(k);
-        for j in 0..k {
-            let i = if k == 1 {
-                self.pos
-            } else {
-                j * self.pos / (k - 1)
-            };
-            let st = self.status_at(i, false);
-            if let Some(Frame::Chain(c)) = st.last_frame {
-                track.push((c.t, c.pulse_grain as f64));
+        match &track {
+            // The charts from the engine's own live numbers along the run: the live ones.
+            Some(points) => {
+                for p in points.iter().take_while(|p| p.index <= now) {
+                    view.absorb(Status {
+                        index: p.index,
+                        t: p.t,
+                        paused: true,
+                        live: p.live.clone(),
+                        ..Status::default()
+                    });
+                }
             }
-            view.absorb(st);
+            // Until it is in: the chain's pulse position from the frames (the same number);
+            // no gas rates (a frame difference is another estimator).
+            None => {
+                let k = SAMPLES.min(self.pos + 1);
+                for j in 0..k {
+                    let i = if k == 1 {
+                        self.pos
+                    } else {
+                        j * self.pos / (k - 1)
+                    };
+                    view.absorb(self.status_at(i, false));
+                }
+            }
         }
         let mut last = self.status_at(self.pos, true);
-        if let Some(b) = self.bca {
-            last.live.push(("bca_speed", b));
-        }
-        if let Some(c) = self.fit.and_then(|(lo, hi)| pulse_speed(&track, lo, hi)) {
-            last.live.push(("pulse_speed", c));
-            if let Some(b) = self.bca {
-                last.live.push(("rel_error", ((b - c) / b).abs()));
-            }
+        if let Some(live) = self.source.live_at(self.pos) {
+            last.live = live;
         }
         view.absorb(last);
         self.view = view;
     }
 
+    /// Whether the charts are from the re-simulated run yet.
+    pub fn tracked(&self) -> bool {
+        self.shown.is_some_and(|s| s.1)
+    }
+
+    /// Frame `i` as a Status: the numbers a frame holds (the chain's pulse grain, energy
+    /// and fastest speed; the gas' cumulative ledger for the frame shown only, so no rate
+    /// is ever made from frame differences: the rates come from the engine).
     fn status_at(&self, i: usize, with_snapshot: bool) -> Status {
         let f = self.source.frame(i);
         let live: Vec<(&'static str, f64)> = match f {
-            Frame::Chain(c) => {
-                let mut v = vec![
-                    ("pulse_grain", c.pulse_grain as f64),
-                    ("energy", c.energy),
-                    ("max_velocity", c.max_velocity),
-                ];
-                if let Some(e0) = self.first_energy.filter(|e| *e != 0.0) {
-                    v.push(("energy_drift", (c.energy - e0) / e0.abs()));
-                }
-                v
-            }
-            Frame::Gas(g) => vec![
+            Frame::Chain(c) => vec![
+                ("pulse_grain", c.pulse_grain as f64),
+                ("energy", c.energy),
+                ("max_velocity", c.max_velocity),
+            ],
+            Frame::Gas(g) if with_snapshot => vec![
                 ("e_inj_left", g.e_inj_left),
                 ("e_abs_left", g.e_abs_left),
                 ("e_inj_right", g.e_inj_right),
                 ("e_abs_right", g.e_abs_right),
                 ("e_dis", g.e_dis),
             ],
+            Frame::Gas(_) => Vec::new(),
         };
         let snapshot = if with_snapshot {
             self.source.snapshot_at(i).unwrap_or_default()
@@ -293,29 +307,6 @@ impl Replay {
             ..Status::default()
         }
     }
-}
-
-/// The pulse speed from recorded frames: the least-squares slope of the pulse grain against
-/// time over the samples whose pulse lies in the fit window [lo, hi) (None with fewer than
-/// 8 such samples or no time spread). The live run fits arrival times per grain instead; on
-/// the same window both measure the steady speed.
-fn pulse_speed(track: &[(f64, f64)], lo: usize, hi: usize) -> Option<f64> {
-    let pts: Vec<(f64, f64)> = track
-        .iter()
-        .copied()
-        .filter(|&(_, g)| g >= lo as f64 && g < hi as f64)
-        .collect();
-    if pts.len() < 8 {
-        return None;
-    }
-    let n = pts.len() as f64;
-    let (mt, mg) = pts
-        .iter()
-        .fold((0.0, 0.0), |(a, b), &(t, g)| (a + t / n, b + g / n));
-    let (sxy, sxx) = pts.iter().fold((0.0, 0.0), |(a, b), &(t, g)| {
-        (a + (t - mt) * (g - mg), b + (t - mt) * (t - mt))
-    });
-    (sxx > 0.0).then(|| sxy / sxx)
 }
 
 /// The first i in [0, n) for which `before(i)` is false (frames are in index and time order).

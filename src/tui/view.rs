@@ -52,8 +52,10 @@ impl Widget for &App {
             1
         };
         // A live run: the recording's line above the hints.
-        let rec = match (self.mode, &self.live) {
-            (Mode::Live, Some(r)) => Some(super::footer::rec_line(r, area.width, t)),
+        // The `o` prompt: recordings there, or what Tab matched, above it.
+        let rec = match (self.mode, &self.live, &self.listing) {
+            (Mode::Live, Some(r), _) => Some(super::footer::rec_line(r, area.width, t)),
+            (_, _, Some(l)) if self.prompt.is_some() => Some(Line::styled(format!(" {l}"), t.dim())),
             _ => None,
         };
         let [head, body, rec_row, foot] = Layout::vertical([
@@ -84,7 +86,7 @@ impl Widget for &App {
             Mode::Replay => (
                 self.replay
                     .as_ref()
-                    .map_or(Line::raw(""), |r| replay_header(r, t)),
+                    .map_or(Line::raw(""), |r| replay_header(r, t, area.width)),
                 help::REPLAY,
             ),
         };
@@ -235,7 +237,7 @@ fn live_header(s: &LiveState, crashed: Option<&str>, t: Theme, width: u16) -> Li
     ])
 }
 
-fn replay_header(r: &Replay, t: Theme) -> Line<'static> {
+fn replay_header(r: &Replay, t: Theme, width: u16) -> Line<'static> {
     let n = r.source.len();
     let st = &r.view.status;
     let play = format!(
@@ -243,21 +245,41 @@ fn replay_header(r: &Replay, t: Theme) -> Line<'static> {
         if r.playing { "▶" } else { "⏸" },
         num(PLAY_SPEEDS[r.speed])
     );
-    let (v, vs) = match r.source.verified(r.pos) {
-        Some(true) => ("✓ verified", t.good()),
-        Some(false) => ("✗ MISMATCH", t.bad()),
-        None if r.source.verifying() => ("… verifying", t.warn()),
-        None => ("· not verified", t.dim()),
+    let (v, short, vs) = match r.source.verified(r.pos) {
+        Some(true) => ("✓ verified", "✓", t.good()),
+        Some(false) => ("✗ MISMATCH", "✗ MISMATCH", t.bad()),
+        None if r.source.verifying() => ("… verifying", "…", t.warn()),
+        None => ("· not verified", "·", t.dim()),
     };
-    Line::from(vec![
-        Span::styled(format!(" replay {} ", r.view.loaded.scene.name), t.title()),
-        Span::styled(v, vs),
-        Span::raw(format!(
-            " · t {} · frame {}/{n} · step {} · {play}",
+    let name = format!(" replay {} ", r.view.loaded.scene.name);
+    let frame = format!(" · frame {}/{n}", r.pos + 1);
+    let tail = |frame: &str| {
+        format!(
+            " · t {}{frame} · step {} · {play}",
             num(st.t),
-            r.pos + 1,
             st.index
-        )),
+        )
+    };
+    // Narrow: the verdict's words go first (the line below the views says it in full),
+    // then the frame count; step and fr/s stay.
+    let options = [
+        (name.clone(), v, tail(&frame)),
+        (name.clone(), short, tail(&frame)),
+        (name.clone(), short, tail("")),
+        (" replay ".to_string(), short, tail("")),
+    ];
+    let fits = |o: &(String, &str, String)| {
+        o.0.chars().count() + o.1.chars().count() + o.2.chars().count() <= width as usize
+    };
+    let (name, v, tail) = options
+        .iter()
+        .find(|o| fits(o))
+        .unwrap_or(&options[3])
+        .clone();
+    Line::from(vec![
+        Span::styled(name, t.title()),
+        Span::styled(v.to_string(), vs),
+        Span::raw(tail),
     ])
 }
 

@@ -1,0 +1,194 @@
+//! `grainline run SCENE --headless` without `--json`: a short aligned summary for a person,
+//! headline numbers first, ~4 significant digits (the TUI's formatting), with units.
+//! Everything else is in `--json`, whose keys this does not touch.
+
+use crate::tui::series::num;
+use serde_json::Value;
+
+/// The summary of one run's JSON (`run --json`'s object) as lines.
+pub fn lines(name: &str, v: &Value) -> Vec<String> {
+    let f = |k: &str| v.get(k).and_then(Value::as_f64);
+    let n = |k: &str| f(k).map_or("–".to_string(), num);
+    let end = v.get("end").map_or("finished".to_string(), end_word);
+    let t = f("t").or(f("time")).map_or("–".into(), num);
+    let mut rows: Vec<(String, String, String)> = Vec::new();
+    let mut row = |a: &str, b: String, c: &str| rows.push((a.into(), b, c.into()));
+    let gas = v.get("collisions").is_some();
+    if !gas {
+        let grains = f("grains").unwrap_or(0.0);
+        let window = v
+            .get("fit_window")
+            .and_then(Value::as_array)
+            .filter(|w| w.len() == 2)
+            .map(|w| {
+                let g = |i: usize| w[i].as_f64().unwrap_or(0.0);
+                // The window is [first, last) 0-based: grains first+1 … last, 1-based.
+                format!(
+                    "grains per unit time (fit over grains {}…{})",
+                    num(g(0) + 1.0),
+                    num(g(1))
+                )
+            })
+            .unwrap_or_else(|| "grains per unit time".into());
+        row("pulse speed", n("pulse_speed"), &window);
+        row("BCA speed", n("bca_speed"), "grains per unit time");
+        row(
+            "error vs BCA",
+            f("rel_error").map_or("–".into(), |r| format!("{} %", num(r * 100.0))),
+            "|BCA − pulse| / BCA",
+        );
+        row(
+            "energy drift",
+            n("energy_drift"),
+            &format!("(E − E0)/E0 at the end; largest {}", n("max_energy_drift")),
+        );
+        row(
+            "pulse at grain",
+            f("pulse_grain").map_or("–".into(), |p| num(p + 1.0)),
+            &format!("of {} (1-based; JSON pulse_grain is 0-based)", num(grains)),
+        );
+        row("steps", count(f("steps")), &method(v));
+        row(
+            "wall time",
+            format!("{} s", n("wall_s")),
+            &format!("{} grain-steps/s", n("grain_steps_per_s")),
+        );
+    } else {
+        let (th, tc) = (n("t_hot"), n("t_cold"));
+        row(
+            "Q_hot",
+            n("q_hot"),
+            &format!("energy per unit time into the gas at the hot wall (T = {th})"),
+        );
+        row(
+            "Q_cold",
+            n("q_cold"),
+            &format!("energy per unit time out at the cold wall (T = {tc})"),
+        );
+        row(
+            "dissipation",
+            v.pointer("/rates/dis")
+                .and_then(Value::as_f64)
+                .map_or("–".into(), num),
+            "energy per unit time lost in collisions",
+        );
+        let window = format!(
+            "t = {} … {}",
+            n("warmup"),
+            f("warmup")
+                .zip(f("window"))
+                .map_or("–".into(), |(a, b)| num(a + b))
+        );
+        row("T profile", profile(v), "");
+        row("window", window, "steady state, after the warm-up");
+        row(
+            "balance error",
+            n("balance_error"),
+            "(injected − absorbed − dissipated − ΔE_kin) / injected",
+        );
+        row(
+            "events/s",
+            n("events_per_s"),
+            &format!(
+                "per wall second ({} events in {} s)",
+                count(f("events")),
+                n("wall_s")
+            ),
+        );
+        row(
+            "collisions",
+            n("collision_rate"),
+            "per unit of simulated time (window)",
+        );
+    }
+    if let Some(r) = v.get("recording") {
+        let path = r.get("path").and_then(Value::as_str).unwrap_or("?");
+        let ok = r.get("ok").and_then(Value::as_bool).unwrap_or(true);
+        let bytes = std::fs::metadata(path).map_or(0, |m| m.len());
+        row(
+            "recording",
+            path.to_string(),
+            &format!(
+                "{}{}",
+                crate::record::estimate::human(bytes as f64),
+                if ok { "" } else { ", FAILED (see below)" }
+            ),
+        );
+    }
+    let w0 = rows.iter().map(|r| r.0.chars().count()).max().unwrap_or(0);
+    let w1 = rows
+        .iter()
+        .filter(|r| !["recording", "T profile", "window"].contains(&r.0.as_str()))
+        .map(|r| r.1.chars().count())
+        .max()
+        .unwrap_or(0);
+    let mut out = vec![format!("{name} · {end} at t = {t}")];
+    for (a, b, c) in rows {
+        let pad = w1.saturating_sub(b.chars().count());
+        out.push(format!("  {a:<w0$}  {b}{}  {c}", " ".repeat(pad)).trim_end().into());
+    }
+    out.push("  (everything else: --json)".into());
+    out
+}
+
+/// A count as a whole number.
+fn count(x: Option<f64>) -> String {
+    match x {
+        Some(c) if c.fract() == 0.0 && c.abs() < 1e15 => format!("{}", c as i64),
+        Some(c) => num(c),
+        None => "–".into(),
+    }
+}
+
+fn end_word(e: &Value) -> String {
+    match e {
+        Value::String(s) if s == "interrupted" => "stopped".into(),
+        Value::String(s) => s.clone(),
+        Value::Object(o) => o
+            .iter()
+            .next()
+            .map_or("ended".into(), |(k, v)| match v.as_str() {
+                Some(why) => format!("{k} ({why})"),
+                None => k.clone(),
+            }),
+        _ => "ended".into(),
+    }
+}
+
+fn method(v: &Value) -> String {
+    match (v.get("method").and_then(Value::as_str), v.get("dt").and_then(Value::as_f64)) {
+        (Some(m), Some(dt)) => format!("{m}, dt = {}", num(dt)),
+        (Some(m), None) => m.to_string(),
+        _ => String::new(),
+    }
+}
+
+/// The temperature profile on one line: min, a bar per bin (from the minimum), max.
+fn profile(v: &Value) -> String {
+    const BARS: [char; 8] = ['▁', '▂', '▃', '▄', '▅', '▆', '▇', '█'];
+    let p: Vec<f64> = v
+        .get("temperature_profile")
+        .and_then(Value::as_array)
+        .map(|a| a.iter().filter_map(Value::as_f64).collect())
+        .unwrap_or_default();
+    if p.is_empty() {
+        return "–".into();
+    }
+    let lo = p.iter().copied().fold(f64::INFINITY, f64::min);
+    let hi = p.iter().copied().fold(f64::NEG_INFINITY, f64::max);
+    let bars: String = p
+        .iter()
+        .map(|&x| {
+            let f = if hi > lo { (x - lo) / (hi - lo) } else { 0.5 };
+            BARS[((f * 7.0).round() as usize).min(7)]
+        })
+        .collect();
+    format!(
+        "{} {bars} {} ({} bins from x = 0 to L, {} … {})",
+        num(p[0]),
+        num(p[p.len() - 1]),
+        p.len(),
+        num(lo),
+        num(hi)
+    )
+}
