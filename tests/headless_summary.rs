@@ -35,8 +35,14 @@ fn chain_and_gas_summary_layout() {
         "collisions": 58767, "collision_rate": 598.5778762947849, "wall_s": 0.008286,
         "t": 100.0, "end": {"unstable": "energy jumped"},
     });
-    check("summary_chain", &(summary::lines("chain", &chain).join("\n") + "\n"));
-    check("summary_gas", &(summary::lines("gas", &gas).join("\n") + "\n"));
+    check(
+        "summary_chain",
+        &(summary::lines("chain", &chain).join("\n") + "\n"),
+    );
+    check(
+        "summary_gas",
+        &(summary::lines("gas", &gas).join("\n") + "\n"),
+    );
     // The values column is aligned: every headline row's unit starts in the same column.
     let lines = summary::lines("chain", &chain);
     let col = |l: &str, unit: &str| l.find(unit).unwrap();
@@ -49,7 +55,14 @@ fn chain_and_gas_summary_layout() {
 #[test]
 fn the_command_prints_the_summary_headline_first() {
     let out = Command::new(env!("CARGO_BIN_EXE_grainline"))
-        .args(["run", "chain", "--headless", "--no-record", "--set", "run.t_end=30"])
+        .args([
+            "run",
+            "chain",
+            "--headless",
+            "--no-record",
+            "--set",
+            "run.t_end=30",
+        ])
         .env("GRAINLINE_QUIET", "1")
         .output()
         .unwrap();
@@ -62,18 +75,43 @@ fn the_command_prints_the_summary_headline_first() {
         .collect();
     assert_eq!(
         &labels[..7],
-        ["pulse speed", "BCA speed", "error vs BCA", "energy drift", "pulse at grain", "steps", "wall time"],
+        [
+            "pulse speed",
+            "BCA speed",
+            "error vs BCA",
+            "energy drift",
+            "pulse at grain",
+            "steps",
+            "wall time"
+        ],
         "{text}"
     );
     assert!(text.lines().count() < 12, "{text}");
-    assert!(!text.contains("arrival_times") && !text.contains("0.84050934"), "{text}");
+    assert!(
+        !text.contains("arrival_times") && !text.contains("0.84050934"),
+        "{text}"
+    );
     let out = Command::new(env!("CARGO_BIN_EXE_grainline"))
-        .args(["run", "gas", "--headless", "--no-record", "--set", "run.t_end=30"])
+        .args([
+            "run",
+            "gas",
+            "--headless",
+            "--no-record",
+            "--set",
+            "run.t_end=30",
+        ])
         .env("GRAINLINE_QUIET", "1")
         .output()
         .unwrap();
     let text = String::from_utf8_lossy(&out.stdout);
-    for want in ["Q_hot", "Q_cold", "dissipation", "T profile", "balance error", "events/s"] {
+    for want in [
+        "Q_hot",
+        "Q_cold",
+        "dissipation",
+        "T profile",
+        "balance error",
+        "events/s",
+    ] {
         assert!(text.contains(want), "{want} missing:\n{text}");
     }
     assert!(!text.contains("velocity_histogram"), "{text}");

@@ -24,7 +24,11 @@ fn record(dir: &Path, scene: &str, sets: &[&str]) -> (std::path::PathBuf, serde_
         cmd.args(["--set", s]);
     }
     let out = cmd.output().unwrap();
-    assert!(out.status.success(), "{}", String::from_utf8_lossy(&out.stderr));
+    assert!(
+        out.status.success(),
+        "{}",
+        String::from_utf8_lossy(&out.stderr)
+    );
     (file, serde_json::from_slice(&out.stdout).unwrap())
 }
 
@@ -58,7 +62,13 @@ fn chain_live_replay_headless_and_json_agree() {
     let (file, json) = record(dir.path(), "chain", &sets);
     let k = 50_000u64;
     let (live, end_sim) = stepped("chain", &sets, &[k, 60_000]);
-    let names = ["pulse_speed", "bca_speed", "rel_error", "energy_drift", "pulse_grain"];
+    let names = [
+        "pulse_speed",
+        "bca_speed",
+        "rel_error",
+        "energy_drift",
+        "pulse_grain",
+    ];
 
     // The recording, re-simulated at the frame of step k (what the TUI replay shows).
     let src = McapSource::open(&file).unwrap();
@@ -72,7 +82,11 @@ fn chain_live_replay_headless_and_json_agree() {
     assert!(track.len() > 500, "{} points", track.len());
     let p = &track[track.len() / 2];
     let (at, _) = stepped("chain", &sets, &[p.index]);
-    same(get(&at[0], "pulse_grain"), get(&p.live, "pulse_grain"), "track");
+    same(
+        get(&at[0], "pulse_grain"),
+        get(&p.live, "pulse_grain"),
+        "track",
+    );
 
     // The TUI replay's view, after `:50000`.
     let mut app = App::replay(Box::new(src), Hooks::default(), Theme::plain()).unwrap();
@@ -135,5 +149,9 @@ fn gas_replay_rates_are_the_live_ones() {
     let r = app.replay.as_ref().unwrap();
     assert!(r.tracked());
     let last = picks.last().unwrap();
-    same(r.view.q_hot.last().unwrap().1, get(&last.live, "q_hot"), "chart");
+    same(
+        r.view.q_hot.last().unwrap().1,
+        get(&last.live, "q_hot"),
+        "chart",
+    );
 }

@@ -5,11 +5,11 @@
 use crossterm::event::{KeyCode, KeyEvent};
 use grainline::replay::TrackPoint;
 use grainline::run::{ChainFrame, Frame, GasEventKind, GasFrame, Snapshot, Status, Steer};
-use std::sync::Arc;
 use grainline::scene;
 use grainline::tui::{App, Hooks, LiveRun, LiveState, MemorySource, Mode, Speed, Theme, meta_for};
 use ratatui::style::Color;
 use ratatui::{Terminal, backend::TestBackend};
+use std::sync::Arc;
 
 fn render(app: &App, w: u16, h: u16) -> String {
     let mut term = Terminal::new(TestBackend::new(w, h)).unwrap();
@@ -366,8 +366,12 @@ fn gas_replay_charts_are_the_engines_rates() {
     let r = app.replay.as_ref().unwrap();
     assert!(r.view.q_hot.is_empty() && !r.tracked());
     // With it: the chart holds exactly the engine's numbers up to the frame shown.
-    let mut app =
-        App::replay(Box::new(src(Some(gas_track(100)))), Hooks::default(), Theme::plain()).unwrap();
+    let mut app = App::replay(
+        Box::new(src(Some(gas_track(100)))),
+        Hooks::default(),
+        Theme::plain(),
+    )
+    .unwrap();
     key(&mut app, KeyCode::End);
     let r = app.replay.as_ref().unwrap();
     assert!(r.tracked());

@@ -125,7 +125,11 @@ pub fn lines(name: &str, v: &Value) -> Vec<String> {
     let mut out = vec![format!("{name} · {end} at t = {t}")];
     for (a, b, c) in rows {
         let pad = w1.saturating_sub(b.chars().count());
-        out.push(format!("  {a:<w0$}  {b}{}  {c}", " ".repeat(pad)).trim_end().into());
+        out.push(
+            format!("  {a:<w0$}  {b}{}  {c}", " ".repeat(pad))
+                .trim_end()
+                .into(),
+        );
     }
     out.push("  (everything else: --json)".into());
     out
@@ -156,7 +160,10 @@ fn end_word(e: &Value) -> String {
 }
 
 fn method(v: &Value) -> String {
-    match (v.get("method").and_then(Value::as_str), v.get("dt").and_then(Value::as_f64)) {
+    match (
+        v.get("method").and_then(Value::as_str),
+        v.get("dt").and_then(Value::as_f64),
+    ) {
         (Some(m), Some(dt)) => format!("{m}, dt = {}", num(dt)),
         (Some(m), None) => m.to_string(),
         _ => String::new(),

@@ -250,7 +250,13 @@ fn print_points(table: &crate::study::table::Table) {
     let mut rows: Vec<Vec<String>> = vec![
         std::iter::once("point".to_string())
             .chain(keys.iter().cloned())
-            .chain(fields.iter().map(|(_, label)| format!("{label} ± s.e.")))
+            .chain(fields.iter().map(|(_, label)| {
+                if seeds > 1 {
+                    format!("{label} ± s.e.")
+                } else {
+                    label.to_string()
+                }
+            }))
             .collect(),
     ];
     for &p in &points {

@@ -10,8 +10,7 @@ use super::schema::{self, MessageDef};
 use super::write::{McapWriter, Shared};
 use super::{
     METADATA_NAME, RECORDING_FAILED, RECORDING_STOPPED, RecordError, TOPIC_END, TOPIC_KEYFRAME,
-    TOPIC_SCENE,
-    TOPIC_STEER, frame_topic,
+    TOPIC_SCENE, TOPIC_STEER, frame_topic,
 };
 use crate::run::{EndReason, Frame, RunEnd, RunMeta, Sink, SinkError, Steer};
 use std::collections::BTreeMap;

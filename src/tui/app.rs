@@ -151,10 +151,11 @@ impl App {
         self.stop_run();
         let lock = |r: &Recordings| r.lock().unwrap_or_else(|e| e.into_inner()).clone();
         let before = lock(&self.hooks.recordings).len();
-        let mut run =
-            LiveRun::start(loaded, self.speed, &self.hooks.build, &mut self.hooks.sinks)?;
+        let mut run = LiveRun::start(loaded, self.speed, &self.hooks.build, &mut self.hooks.sinks)?;
         let made = lock(&self.hooks.recordings);
-        let new = (made.len() > before).then(|| made.last().cloned()).flatten();
+        let new = (made.len() > before)
+            .then(|| made.last().cloned())
+            .flatten();
         let said = new.as_ref().map(|h| {
             let again = if made.len() > 1 {
                 format!(" ({} this session)", made.len())

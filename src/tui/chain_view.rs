@@ -4,7 +4,7 @@
 use super::columns;
 use super::live::LiveState;
 use super::panels::{self, opt};
-use super::series::num;
+use super::series::{self, num};
 use super::theme::Theme;
 use ratatui::buffer::Buffer;
 use ratatui::layout::{Constraint, Layout, Rect};
@@ -30,7 +30,12 @@ impl Widget for ChainView<'_> {
         let block = Block::bordered().title(Span::styled(" pulse position ", t.title()));
         let inner = block.inner(plot);
         block.render(plot, buf);
-        panels::spark(buf, inner, "grain", &s.pulse, Some(grains as f64), t);
+        // From grain 0 to a round number above the farthest pulse so far (at most N): the
+        // ramp uses the chart's height however far the pulse has come.
+        let hi = s.pulse.max().map_or(grains as f64, |m| {
+            series::nice_ceiling(m).min(grains as f64)
+        });
+        panels::spark(buf, inner, "grain", &s.pulse, Some(hi.max(1.0)), t);
 
         let block = Block::bordered().title(Span::styled(" pulse vs BCA ", t.title()));
         let inner = block.inner(nums);

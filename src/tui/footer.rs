@@ -18,14 +18,10 @@ pub fn rec_line(run: &LiveRun, width: u16, t: Theme) -> Line<'static> {
         .file_name()
         .map_or(rec.path.clone(), |f| f.to_string_lossy().into_owned());
     let build = |path: &str, key: &str| format!(" {mark} {path} · {}{tail}{key}", human_size(rec));
-    let text = [
-        build(&rec.path, key),
-        build(&file, key),
-        build(&file, ""),
-    ]
-    .into_iter()
-    .find(|s| s.chars().count() <= width as usize)
-    .unwrap_or_else(|| build(&file, ""));
+    let text = [build(&rec.path, key), build(&file, key), build(&file, "")]
+        .into_iter()
+        .find(|s| s.chars().count() <= width as usize)
+        .unwrap_or_else(|| build(&file, ""));
     Line::from(Span::styled(text, style))
 }
 

@@ -18,9 +18,15 @@ pub const GLOBAL: Keys = &[
 pub const PICKER: Keys = &[
     ("↑↓ / k j", "select a scene"),
     ("Tab ←→ / h l", "jump between the chain and gas groups"),
-    ("Enter", "run the selected scene (each run records a new file)"),
+    (
+        "Enter",
+        "run the selected scene (each run records a new file)",
+    ),
     ("e", "edit its parameters before running"),
-    ("o", "open a scene file or a .mcap recording (Tab completes, lists)"),
+    (
+        "o",
+        "open a scene file or a .mcap recording (Tab completes, lists)",
+    ),
     ("Esc", "quit"),
 ];
 

@@ -53,6 +53,10 @@ impl History {
     pub fn last(&self) -> Option<(f64, f64)> {
         self.samples.last().copied()
     }
+    /// The largest value kept (None when empty).
+    pub fn max(&self) -> Option<f64> {
+        self.samples.iter().map(|s| s.1).reduce(f64::max)
+    }
     pub fn len(&self) -> usize {
         self.samples.len()
     }
@@ -173,6 +177,19 @@ pub fn range_label(b: &Bars) -> String {
     }
 }
 
+/// The smallest 1, 2 or 5 × 10^k at or above `x` (> 0): an axis end that changes rarely.
+pub fn nice_ceiling(x: f64) -> f64 {
+    if x.is_nan() || x <= 0.0 || x.is_infinite() {
+        return 1.0;
+    }
+    let p = 10f64.powf(x.log10().floor());
+    [1.0, 2.0, 5.0, 10.0]
+        .into_iter()
+        .map(|m| m * p)
+        .find(|&v| v >= x * (1.0 - 1e-12))
+        .unwrap_or(10.0 * p)
+}
+
 /// A compact number: 4 significant digits, scientific outside [1e-3, 1e5).
 pub fn num(x: f64) -> String {
     if !x.is_finite() {
@@ -209,6 +226,16 @@ pub fn num(x: f64) -> String {
 
 #[cfg(test)]
 mod tests {
+    #[test]
+    fn nice_ceilings_are_one_two_five() {
+        use super::nice_ceiling as n;
+        assert_eq!(
+            (n(65.0), n(100.0), n(101.0), n(300.0)),
+            (100.0, 100.0, 200.0, 500.0)
+        );
+        assert_eq!((n(0.0), n(3.0)), (1.0, 5.0));
+    }
+
     use super::*;
 
     #[test]

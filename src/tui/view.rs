@@ -55,7 +55,9 @@ impl Widget for &App {
         // The `o` prompt: recordings there, or what Tab matched, above it.
         let rec = match (self.mode, &self.live, &self.listing) {
             (Mode::Live, Some(r), _) => Some(super::footer::rec_line(r, area.width, t)),
-            (_, _, Some(l)) if self.prompt.is_some() => Some(Line::styled(format!(" {l}"), t.dim())),
+            (_, _, Some(l)) if self.prompt.is_some() => {
+                Some(Line::styled(format!(" {l}"), t.dim()))
+            }
             _ => None,
         };
         let [head, body, rec_row, foot] = Layout::vertical([
@@ -253,13 +255,7 @@ fn replay_header(r: &Replay, t: Theme, width: u16) -> Line<'static> {
     };
     let name = format!(" replay {} ", r.view.loaded.scene.name);
     let frame = format!(" · frame {}/{n}", r.pos + 1);
-    let tail = |frame: &str| {
-        format!(
-            " · t {}{frame} · step {} · {play}",
-            num(st.t),
-            st.index
-        )
-    };
+    let tail = |frame: &str| format!(" · t {}{frame} · step {} · {play}", num(st.t), st.index);
     // Narrow: the verdict's words go first (the line below the views says it in full),
     // then the frame count; step and fr/s stay.
     let options = [
