@@ -214,10 +214,8 @@ pub fn headless(
         .map_err(|e| Failure::Input(anyhow::anyhow!("cannot start the simulation thread: {e}")))?;
     let mut progress = Progress::new(&scene.name);
     let mut warned = false;
-    while let Err(std::sync::mpsc::RecvTimeoutError::Timeout) =
-        ended.recv_timeout(Duration::from_millis(100))
-    {
-        // Once, when the recording's disk runs low (it stops at the reserve, saying so).
+    // Once, when the recording's disk runs low (it stops at the reserve, saying so).
+    let mut warn_low = |progress: &mut Progress| {
         if let Some(h) = health
             && !warned
             && let Some(sp) = h.space().filter(|s| s.low())
@@ -225,10 +223,16 @@ pub fn headless(
             warned = true;
             progress.note(&format!("warning: {}", sp.warning(&h.path)));
         }
+    };
+    while let Err(std::sync::mpsc::RecvTimeoutError::Timeout) =
+        ended.recv_timeout(Duration::from_millis(100))
+    {
+        warn_low(&mut progress);
         let s = status.lock().expect("status lock").clone();
         let (frac, detail) = fraction(scene, &s);
         progress.update(frac, &detail);
     }
+    warn_low(&mut progress);
     progress.done();
     worker
         .join()

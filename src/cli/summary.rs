@@ -58,19 +58,19 @@ pub fn lines(name: &str, v: &Value) -> Vec<String> {
         row(
             "Q_hot",
             n("q_hot"),
-            &format!("energy per unit time into the gas at the hot wall (T = {th})"),
+            &format!("per unit time, from the hot wall (T = {th}) in"),
         );
         row(
             "Q_cold",
             n("q_cold"),
-            &format!("energy per unit time out at the cold wall (T = {tc})"),
+            &format!("per unit time, out at the cold wall (T = {tc})"),
         );
         row(
             "dissipation",
             v.pointer("/rates/dis")
                 .and_then(Value::as_f64)
                 .map_or("–".into(), num),
-            "energy per unit time lost in collisions",
+            "per unit time, lost in collisions",
         );
         let window = format!(
             "t = {} … {}",
@@ -79,12 +79,13 @@ pub fn lines(name: &str, v: &Value) -> Vec<String> {
                 .zip(f("window"))
                 .map_or("–".into(), |(a, b)| num(a + b))
         );
-        row("T profile", profile(v), "");
+        let (bars, range) = profile(v);
+        row("T profile", bars, &range);
         row("window", window, "steady state, after the warm-up");
         row(
             "balance error",
             n("balance_error"),
-            "(injected − absorbed − dissipated − ΔE_kin) / injected",
+            "(in − out − dissipated − ΔE_kin) / in",
         );
         row(
             "events/s",
@@ -170,8 +171,9 @@ fn method(v: &Value) -> String {
     }
 }
 
-/// The temperature profile on one line: min, a bar per bin (from the minimum), max.
-fn profile(v: &Value) -> String {
+/// The temperature profile on one line: T at x = 0, a bar per bin (from the minimum), T at
+/// x = L; and its bins and range.
+fn profile(v: &Value) -> (String, String) {
     const BARS: [char; 8] = ['▁', '▂', '▃', '▄', '▅', '▆', '▇', '█'];
     let p: Vec<f64> = v
         .get("temperature_profile")
@@ -179,7 +181,7 @@ fn profile(v: &Value) -> String {
         .map(|a| a.iter().filter_map(Value::as_f64).collect())
         .unwrap_or_default();
     if p.is_empty() {
-        return "–".into();
+        return ("–".into(), String::new());
     }
     let lo = p.iter().copied().fold(f64::INFINITY, f64::min);
     let hi = p.iter().copied().fold(f64::NEG_INFINITY, f64::max);
@@ -190,12 +192,8 @@ fn profile(v: &Value) -> String {
             BARS[((f * 7.0).round() as usize).min(7)]
         })
         .collect();
-    format!(
-        "{} {bars} {} ({} bins from x = 0 to L, {} … {})",
-        num(p[0]),
-        num(p[p.len() - 1]),
-        p.len(),
-        num(lo),
-        num(hi)
+    (
+        format!("{} {bars} {}", num(p[0]), num(p[p.len() - 1])),
+        format!("{} bins x=0…L, {}…{}", p.len(), num(lo), num(hi)),
     )
 }

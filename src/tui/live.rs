@@ -26,6 +26,10 @@ pub fn meta_for(scene: &Scene) -> RunMeta {
 }
 
 const HISTORY: usize = 2048;
+/// A running run's numbers and charts take a new Status this often (5 a second: numbers that
+/// change faster cannot be read, and every change is bytes to the terminal, which matters
+/// over SSH); a paused or ended run, or a new problem, is taken at once.
+const REFRESH: std::time::Duration = std::time::Duration::from_millis(200);
 
 /// What a live view draws: the latest Status and the histories built from it.
 #[derive(Clone, Debug)]
@@ -206,6 +210,7 @@ pub struct LiveRun {
     pub rec: Option<RecLine>,
     health: Option<crate::record::RecordingHealth>,
     rec_at: Option<Instant>,
+    absorbed_at: Option<Instant>,
     tx: Sender<Command>,
     shared: Arc<Mutex<Status>>,
     stop: Arc<AtomicBool>,
@@ -249,6 +254,7 @@ impl LiveRun {
             rec: None,
             health: None,
             rec_at: None,
+            absorbed_at: None,
             tx,
             shared,
             stop,
@@ -267,6 +273,7 @@ impl LiveRun {
             rec: None,
             health: None,
             rec_at: None,
+            absorbed_at: None,
             tx,
             shared,
             stop: Arc::new(AtomicBool::new(false)),
@@ -283,7 +290,19 @@ impl LiveRun {
     /// Copy the latest Status (a short lock; the controller never waits on us) and reap the
     /// thread once it has ended.
     pub fn poll(&mut self) {
-        self.absorb_latest();
+        let due = self.absorbed_at.is_none_or(|t| t.elapsed() >= REFRESH);
+        let now = due || {
+            let s = self.shared.lock().unwrap_or_else(|e| e.into_inner());
+            let mine = &self.state.status;
+            s.paused
+                || s.paused != mine.paused
+                || s.end.is_some()
+                || s.sink_errors.len() != mine.sink_errors.len()
+        };
+        if now {
+            self.absorb_latest();
+            self.absorbed_at = Some(Instant::now());
+        }
         self.refresh_rec(false);
         if self.handle.as_ref().is_some_and(|h| h.is_finished()) {
             self.join();
