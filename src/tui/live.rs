@@ -26,10 +26,11 @@ pub fn meta_for(scene: &Scene) -> RunMeta {
 }
 
 const HISTORY: usize = 2048;
-/// A running run's numbers and charts take a new Status this often (5 a second: numbers that
+/// A running run's numbers and charts take a new Status this often (3 a second: numbers that
 /// change faster cannot be read, and every change is bytes to the terminal, which matters
-/// over SSH); a paused or ended run, or a new problem, is taken at once.
-const REFRESH: std::time::Duration = std::time::Duration::from_millis(200);
+/// over SSH: a chain view at 80x24 stays under 2.5 kB/s); a paused or ended run, or a new
+/// problem, is taken at once. Keys are still answered at the frame rate.
+const REFRESH: std::time::Duration = std::time::Duration::from_millis(333);
 
 /// What a live view draws: the latest Status and the histories built from it.
 #[derive(Clone, Debug)]
