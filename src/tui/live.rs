@@ -26,6 +26,11 @@ pub fn meta_for(scene: &Scene) -> RunMeta {
 }
 
 const HISTORY: usize = 2048;
+/// A running run's numbers and charts take a new Status this often (3 a second: numbers that
+/// change faster cannot be read, and every change is bytes to the terminal, which matters
+/// over SSH: a chain view at 80x24 stays under 2.5 kB/s); a paused or ended run, or a new
+/// problem, is taken at once. Keys are still answered at the frame rate.
+const REFRESH: std::time::Duration = std::time::Duration::from_millis(333);
 
 /// What a live view draws: the latest Status and the histories built from it.
 #[derive(Clone, Debug)]
@@ -167,8 +172,9 @@ impl LiveState {
                 .map(|(a, i)| a - i),
             self.live("e_dis"),
         ];
+        // A replay never makes rates from ledger differences (they come from the engine).
         let derived = match (self.prev, cum) {
-            (Some((t0, c0)), [Some(h), Some(c), Some(d)]) if t > t0 => {
+            (Some((t0, c0)), [Some(h), Some(c), Some(d)]) if t > t0 && !self.replay => {
                 let dt = t - t0;
                 Some([(h - c0[0]) / dt, (c - c0[1]) / dt, (d - c0[2]) / dt])
             }
@@ -189,9 +195,25 @@ impl LiveState {
     }
 }
 
+/// What the footer says about a run's recording (refreshed about once a second).
+#[derive(Clone, Debug, Default, PartialEq)]
+pub struct RecLine {
+    pub path: String,
+    pub bytes: u64,
+    /// Free space on its disk and the reserve the recording stops at.
+    pub space: Option<crate::record::space::Space>,
+    /// Stopped or failed (the sink's message).
+    pub error: Option<String>,
+}
+
 /// A running (or finished) controller thread and the view of it.
 pub struct LiveRun {
     pub state: LiveState,
+    /// This run's recording (None: not recorded).
+    pub rec: Option<RecLine>,
+    health: Option<crate::record::RecordingHealth>,
+    rec_at: Option<Instant>,
+    absorbed_at: Option<Instant>,
     tx: Sender<Command>,
     shared: Arc<Mutex<Status>>,
     stop: Arc<AtomicBool>,
@@ -232,6 +254,10 @@ impl LiveRun {
         state.speed = speed;
         Ok(LiveRun {
             state,
+            rec: None,
+            health: None,
+            rec_at: None,
+            absorbed_at: None,
             tx,
             shared,
             stop,
@@ -247,6 +273,10 @@ impl LiveRun {
         let shared = Arc::new(Mutex::new(state.status.clone()));
         LiveRun {
             state,
+            rec: None,
+            health: None,
+            rec_at: None,
+            absorbed_at: None,
             tx,
             shared,
             stop: Arc::new(AtomicBool::new(false)),
@@ -263,7 +293,20 @@ impl LiveRun {
     /// Copy the latest Status (a short lock; the controller never waits on us) and reap the
     /// thread once it has ended.
     pub fn poll(&mut self) {
-        self.absorb_latest();
+        let due = self.absorbed_at.is_none_or(|t| t.elapsed() >= REFRESH);
+        let now = due || {
+            let s = self.shared.lock().unwrap_or_else(|e| e.into_inner());
+            let mine = &self.state.status;
+            s.paused
+                || s.paused != mine.paused
+                || s.end.is_some()
+                || s.sink_errors.len() != mine.sink_errors.len()
+        };
+        if now {
+            self.absorb_latest();
+            self.absorbed_at = Some(Instant::now());
+        }
+        self.refresh_rec(false);
         if self.handle.as_ref().is_some_and(|h| h.is_finished()) {
             self.join();
         }
@@ -284,6 +327,30 @@ impl LiveRun {
             }
             self.absorb_latest();
         }
+    }
+
+    /// Follow this recording in the footer.
+    pub fn watch(&mut self, health: crate::record::RecordingHealth) {
+        self.health = Some(health);
+        self.refresh_rec(true);
+    }
+
+    /// The recording's size and its disk's free space, at most once a second.
+    fn refresh_rec(&mut self, now: bool) {
+        let Some(h) = &self.health else { return };
+        if !now && self.rec_at.is_some_and(|t| t.elapsed().as_secs_f64() < 1.0) {
+            return;
+        }
+        self.rec_at = Some(Instant::now());
+        let space = h
+            .space()
+            .or_else(|| crate::record::space::Space::of(&h.path));
+        self.rec = Some(RecLine {
+            path: h.path.display().to_string(),
+            bytes: h.bytes(),
+            space,
+            error: h.error(),
+        });
     }
 
     /// Takes in the controller's latest Status.
@@ -327,6 +394,7 @@ impl LiveRun {
         let _ = self.tx.send(Command::Stop);
         self.stop.store(true, Ordering::Relaxed);
         self.join();
+        self.refresh_rec(true);
         self.end.clone()
     }
 }

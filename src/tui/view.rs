@@ -51,12 +51,25 @@ impl Widget for &App {
         } else {
             1
         };
-        let [head, body, foot] = Layout::vertical([
+        // A live run: the recording's line above the hints.
+        // The `o` prompt: recordings there, or what Tab matched, above it.
+        let rec = match (self.mode, &self.live, &self.listing) {
+            (Mode::Live, Some(r), _) => Some(super::footer::rec_line(r, area.width, t)),
+            (_, _, Some(l)) if self.prompt.is_some() => {
+                Some(Line::styled(format!(" {l}"), t.dim()))
+            }
+            _ => None,
+        };
+        let [head, body, rec_row, foot] = Layout::vertical([
             Constraint::Length(1),
             Constraint::Min(0),
+            Constraint::Length(rec.is_some() as u16),
             Constraint::Length(foot_h),
         ])
         .areas(area);
+        if let Some(line) = rec {
+            Paragraph::new(line).render(rec_row, buf);
+        }
         let (title, keys): (Line, help::Keys) = match self.mode {
             Mode::Picker => (
                 Line::styled(" grainline · choose a scene", t.title()),
@@ -75,7 +88,7 @@ impl Widget for &App {
             Mode::Replay => (
                 self.replay
                     .as_ref()
-                    .map_or(Line::raw(""), |r| replay_header(r, t)),
+                    .map_or(Line::raw(""), |r| replay_header(r, t, area.width)),
                 help::REPLAY,
             ),
         };
@@ -164,7 +177,8 @@ impl App {
             .and_then(|r| r.state.status.sink_errors.last())
         {
             // A recording that stopped is data lost: red, not the yellow of a warning.
-            let failed = e.contains(crate::record::RECORDING_FAILED);
+            let failed = e.contains(crate::record::RECORDING_FAILED)
+                || e.contains(crate::record::RECORDING_STOPPED);
             return Line::styled(e.clone(), if failed { t.bad() } else { t.warn() });
         }
         help::hints(keys, t)
@@ -225,7 +239,7 @@ fn live_header(s: &LiveState, crashed: Option<&str>, t: Theme, width: u16) -> Li
     ])
 }
 
-fn replay_header(r: &Replay, t: Theme) -> Line<'static> {
+fn replay_header(r: &Replay, t: Theme, width: u16) -> Line<'static> {
     let n = r.source.len();
     let st = &r.view.status;
     let play = format!(
@@ -233,21 +247,35 @@ fn replay_header(r: &Replay, t: Theme) -> Line<'static> {
         if r.playing { "▶" } else { "⏸" },
         num(PLAY_SPEEDS[r.speed])
     );
-    let (v, vs) = match r.source.verified(r.pos) {
-        Some(true) => ("✓ verified", t.good()),
-        Some(false) => ("✗ MISMATCH", t.bad()),
-        None if r.source.verifying() => ("… verifying", t.warn()),
-        None => ("· not verified", t.dim()),
+    let (v, short, vs) = match r.source.verified(r.pos) {
+        Some(true) => ("✓ verified", "✓", t.good()),
+        Some(false) => ("✗ MISMATCH", "✗ MISMATCH", t.bad()),
+        None if r.source.verifying() => ("… verifying", "…", t.warn()),
+        None => ("· not verified", "·", t.dim()),
     };
+    let name = format!(" replay {} ", r.view.loaded.scene.name);
+    let frame = format!(" · frame {}/{n}", r.pos + 1);
+    let tail = |frame: &str| format!(" · t {}{frame} · step {} · {play}", num(st.t), st.index);
+    // Narrow: the verdict's words go first (the line below the views says it in full),
+    // then the frame count; step and fr/s stay.
+    let options = [
+        (name.clone(), v, tail(&frame)),
+        (name.clone(), short, tail(&frame)),
+        (name.clone(), short, tail("")),
+        (" replay ".to_string(), short, tail("")),
+    ];
+    let fits = |o: &(String, &str, String)| {
+        o.0.chars().count() + o.1.chars().count() + o.2.chars().count() <= width as usize
+    };
+    let (name, v, tail) = options
+        .iter()
+        .find(|o| fits(o))
+        .unwrap_or(&options[3])
+        .clone();
     Line::from(vec![
-        Span::styled(format!(" replay {} ", r.view.loaded.scene.name), t.title()),
-        Span::styled(v, vs),
-        Span::raw(format!(
-            " · t {} · frame {}/{n} · step {} · {play}",
-            num(st.t),
-            r.pos + 1,
-            st.index
-        )),
+        Span::styled(name, t.title()),
+        Span::styled(v.to_string(), vs),
+        Span::raw(tail),
     ])
 }
 
