@@ -24,6 +24,7 @@ fn cases(n: usize) -> Vec<(&'static str, ChainParams)> {
             "sonic vacuum B=4 wall",
             ChainParams {
                 bottom_wall: true,
+                dissipation: None,
                 ..ChainParams::sonic_vacuum(n, 4.0)
             },
         ),
@@ -181,6 +182,7 @@ fn frozen_tail_and_islands_are_bit_identical_over_a_crossing() {
             "sonic vacuum B=4 wall",
             ChainParams {
                 bottom_wall: true,
+                dissipation: None,
                 ..ChainParams::sonic_vacuum(n, 4.0)
             },
         ),

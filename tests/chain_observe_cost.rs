@@ -140,6 +140,7 @@ fn frame_energy_is_the_plain_sum_within_its_bound_and_bit_for_bit_for_schema_1()
         ChainParams {
             gravity: Some(0.01),
             bottom_wall: true,
+            dissipation: None,
             ..ChainParams::sonic_vacuum(n, 4.0)
         },
     ];

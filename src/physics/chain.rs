@@ -1,6 +1,7 @@
 //! The O-ring chain: a mechanical pulse through grains with the double-power contact law.
 
 pub mod bits;
+pub mod damped;
 mod energy;
 mod engine;
 pub mod law;
@@ -9,4 +10,7 @@ pub mod observe;
 pub mod params;
 mod sim;
 
-pub use sim::{ActiveStats, ChainSim, ChainState, ChainSummary, GUARD_TOLERANCE, Instability};
+pub use sim::{
+    ActiveStats, ChainSim, ChainState, ChainSummary, DissipationReport, GUARD_TOLERANCE,
+    Instability,
+};

@@ -34,6 +34,25 @@ pub trait Contacts: Send + Sync + 'static {
     /// True when an open contact exerts exactly zero force (no preload): grains that lost
     /// every contact then fly freely, which the active-region logic exploits.
     fn free_when_open(&self) -> bool;
+
+    /// The forces depend on velocities too (damped contacts, `chain::damped`). A constant,
+    /// so a conservative kernel's `if C::DAMPED` branches compile away.
+    const DAMPED: bool = false;
+    /// `g[i] = G_{j0+i}` from displacements `u` and velocities `w[i]·s`; returns the
+    /// dissipation rate Σ (f_j − F(d_j)) ḋ_j of these contacts (≥ 0). Conservative
+    /// contacts: [`Contacts::block`] and 0.
+    #[inline(always)]
+    fn block_v(&self, g: &mut [f64], u: &[f64], w: &[f64], s: f64, j0: usize) -> f64 {
+        let _ = (w, s);
+        self.block(g, u, j0);
+        0.0
+    }
+    /// The end contact at the last grain's displacement and velocity: (force, rate).
+    #[inline(always)]
+    fn end_v(&self, u_last: f64, v_last: f64) -> (f64, f64) {
+        let _ = v_last;
+        (self.end(u_last), 0.0)
+    }
 }
 
 /// The grains a step integrates: `lo..hi` of `n`.
@@ -60,6 +79,18 @@ impl Span {
     }
 }
 
+impl Span {
+    /// [`Span::right_force`] with the last grain's velocity: (force, dissipation rate).
+    #[inline(always)]
+    pub fn right_force_v<C: Contacts>(&self, c: &C, u_last: f64, v_last: f64) -> (f64, f64) {
+        if self.hi == self.n {
+            c.end_v(u_last, v_last)
+        } else {
+            (0.0, 0.0)
+        }
+    }
+}
+
 /// Cache block of the fused sweeps (grains): the block's six Gear arrays stay in L1.
 pub const BLOCK: usize = 256;
 
@@ -82,6 +113,40 @@ pub fn accel<C: Contacts>(c: &C, u: &[f64], a: &mut [f64], g: &mut [f64], span: 
         left = g[i];
     }
     a[m - 1] = left - right;
+}
+
+/// [`accel`] with velocities `w` (damped contacts); returns the span's dissipation rate.
+/// For conservative contacts exactly [`accel`] (same bits) and 0.
+#[inline(always)]
+pub fn accel_v<C: Contacts>(
+    c: &C,
+    u: &[f64],
+    w: &[f64],
+    a: &mut [f64],
+    g: &mut [f64],
+    span: Span,
+) -> f64 {
+    if !C::DAMPED {
+        accel(c, u, a, g, span);
+        return 0.0;
+    }
+    let (lo, hi) = (span.lo, span.hi);
+    let m = hi - lo;
+    if m == 0 {
+        return 0.0;
+    }
+    let mut p = c.block_v(&mut g[..m - 1], &u[lo..hi], &w[lo..hi], 1.0, lo);
+    let (right, pr) = span.right_force_v(c, u[hi - 1], w[hi - 1]);
+    p += pr;
+    let a = &mut a[lo..hi];
+    let g = &g[..m];
+    let mut left = 0.0;
+    for i in 0..m - 1 {
+        a[i] = left - g[i];
+        left = g[i];
+    }
+    a[m - 1] = left - right;
+    p
 }
 
 static SIMD: std::sync::atomic::AtomicBool = std::sync::atomic::AtomicBool::new(true);

@@ -34,6 +34,12 @@ pub fn to_toml(scene: &Scene) -> String {
             } else if c.chain.bottom_wall {
                 fx["wall"] = table();
             }
+            if let Some(d) = c.chain.dissipation {
+                let mut t = Table::new();
+                t["model"] = value(d.model.name());
+                t["gamma"] = value(d.gamma);
+                fx["dissipation"] = Item::Table(t);
+            }
             doc["effects"] = Item::Table(fx);
             let i = &c.integrator;
             doc["integrator"] = table();

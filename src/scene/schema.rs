@@ -73,6 +73,9 @@ pub const MAX_GRAINS: i64 = 1_000_000_000;
 pub const MAX_BINS: i64 = 1_000_000;
 /// Largest stride or event count: 10^15 events is years of computing at 10^7 events/s.
 pub const MAX_EVENTS: i64 = 1_000_000_000_000_000;
+/// Largest chain damping γ: far past the overdamped regime (γ ~ 1 already stops the pulse
+/// within a few grains); the bound keeps γ·ḋ finite and the step-resolution warning honest.
+pub const CHAIN_GAMMA_MAX: f64 = 1e3;
 /// Most momentum snapshots of a chain run (each holds N momenta).
 pub const MAX_SNAPSHOTS: usize = 10_000;
 const fn key(
@@ -258,29 +261,34 @@ pub const KEYS: &[KeyDef] = &[
     ),
     key(
         "effects.dissipation",
-        Gas,
+        Both,
         Ty::Effect,
         "off (elastic)",
-        "viscous collisions",
+        "gas: viscous collisions; chain: damped contacts f = max(0, F(d) + γ g(d) ḋ)",
     ),
     key(
         "effects.dissipation.model",
-        Gas,
-        Ty::Choice(&["momentum-conserving", "momentum-dissipating"]),
+        Both,
+        Ty::Choice(&[
+            "momentum-conserving",
+            "momentum-dissipating",
+            "viscous",
+            "kuwabara-kono",
+        ]),
         "(required)",
-        "model M (damping on relative velocity) or model D (on absolute velocities)",
+        "gas: model M (damping on relative velocity) or model D (on absolute velocities); chain: viscous (g = 1) or kuwabara-kono (g = d^{1/2})",
     ),
     key(
         "effects.dissipation.gamma",
-        Gas,
+        Both,
         Ty::Float {
             min: 0.0,
-            min_open: true,
-            max: INF,
-            max_open: true,
+            min_open: false,
+            max: CHAIN_GAMMA_MAX,
+            max_open: false,
         },
         "(required)",
-        "damping γ (model M: < √2, model D: < 2√2)",
+        "damping γ (gas model M: 0 < γ < √2, model D: 0 < γ < 2√2; chain: 0 ≤ γ ≤ 1e3, 0 = conservative forces through the damped kernels)",
     ),
     key(
         "effects.walls",

@@ -2,9 +2,10 @@
 //! the simulation picks the (method × law × loading) combination once at construction and
 //! every hot loop below is monomorphised for it.
 
+use super::damped::{Damped, KuwabaraKono, Viscous};
 use super::law::{DoublePower, Hertz};
-use super::load::{Profile, Uniform, Vacuum};
-use super::params::{ChainParams, IntegratorParams, Method};
+use super::load::{Loaded, Profile, Uniform, Vacuum};
+use super::params::{ChainParams, DampingModel, IntegratorParams, Method};
 use crate::physics::integrate::avec::AVec;
 use crate::physics::integrate::dop853::{self, DopWork, Tol};
 use crate::physics::integrate::rk4::{self, Rk4Work};
@@ -44,7 +45,17 @@ pub(crate) enum MethodState {
 pub(crate) struct Engine<C: Contacts> {
     pub c: C,
     pub m: MethodState,
+    /// Damped contacts only (empty otherwise): the dissipated energy's bookkeeping,
+    /// `DIS_LEN` values kept with the state (keyframes, digest).
+    pub dis: Vec<f64>,
 }
+
+/// Layout of `Engine::dis`: [0..6) Gear's scaled derivatives of E_dis (other methods:
+/// E_dis in [0]), the rate at the last step's end (Verlet's trapezoid), the rate or energy
+/// the islands of the step in progress have added.
+const DIS_LEN: usize = 8;
+const DIS_PREV: usize = 6;
+const DIS_PENDING: usize = 7;
 
 /// What the simulation needs from an engine.
 pub(crate) trait Core: Send {
@@ -83,6 +94,14 @@ pub(crate) trait Core: Send {
     fn arrays_mut(&mut self) -> Vec<&mut [f64]>;
     /// Accelerations of every grain at the current positions (diagnostic, allocates).
     fn accelerations(&self, n: usize) -> Vec<f64>;
+    /// Damped contacts: the method's stored accelerations (and rate) at the initial
+    /// positions and velocities of `span` (a precompressed contact is damped from t = 0).
+    fn prime(&mut self, span: Span, dt: f64);
+    /// Damped contacts: finishes the dissipated energy's update once every island has been
+    /// stepped by `dt` (the step taken).
+    fn end_step(&mut self, dt: f64);
+    /// Energy dissipated so far (0 for conservative contacts).
+    fn dissipated(&self) -> f64;
 }
 
 fn method_state(n: usize, integ: &IntegratorParams) -> MethodState {
@@ -121,18 +140,53 @@ fn method_state(n: usize, integ: &IntegratorParams) -> MethodState {
 pub(crate) fn build(chain: &ChainParams, integ: &IntegratorParams) -> Box<dyn Core> {
     fn with<C: Contacts>(c: C, n: usize, integ: &IntegratorParams) -> Box<dyn Core> {
         Box::new(Engine {
+            dis: if C::DAMPED {
+                vec![0.0; DIS_LEN]
+            } else {
+                vec![]
+            },
             c,
             m: method_state(n, integ),
         })
+    }
+    fn maybe_damped<C: Loaded>(
+        c: C,
+        chain: &ChainParams,
+        integ: &IntegratorParams,
+    ) -> Box<dyn Core> {
+        let n = chain.grains;
+        match chain.dissipation {
+            None => with(c, n, integ),
+            Some(d) => match d.model {
+                DampingModel::Viscous => with(
+                    Damped {
+                        c,
+                        m: Viscous,
+                        gamma: d.gamma,
+                    },
+                    n,
+                    integ,
+                ),
+                DampingModel::KuwabaraKono => with(
+                    Damped {
+                        c,
+                        m: KuwabaraKono,
+                        gamma: d.gamma,
+                    },
+                    n,
+                    integ,
+                ),
+            },
+        }
     }
     let n = chain.grains;
     let wall = chain.bottom_wall;
     macro_rules! per_law {
         ($mk:expr) => {
             if chain.b == 0.0 {
-                with($mk(Hertz), n, integ)
+                maybe_damped($mk(Hertz), chain, integ)
             } else {
-                with($mk(DoublePower { b: chain.b }), n, integ)
+                maybe_damped($mk(DoublePower { b: chain.b }), chain, integ)
             }
         };
     }
@@ -148,15 +202,27 @@ impl<C: Contacts> Core for Engine<C> {
         let c = &self.c;
         match &mut self.m {
             MethodState::Gear { r, alpha, fb } => {
-                gear6::step(c, r, span, 0.5 * dt * dt, alpha, fb);
+                if C::DAMPED {
+                    let pw = &mut self.dis[DIS_PENDING];
+                    gear6::step_damped(c, r, span, 0.5 * dt * dt, alpha, fb, 1.0 / dt, pw);
+                } else {
+                    gear6::step(c, r, span, 0.5 * dt * dt, alpha, fb);
+                }
                 (dt, dt)
             }
             MethodState::Verlet { x, v, a } => {
-                verlet::step(c, x, v, a, span, dt);
+                if C::DAMPED {
+                    verlet::step_damped(c, x, v, a, span, dt, &mut self.dis[DIS_PENDING]);
+                } else {
+                    verlet::step(c, x, v, a, span, dt);
+                }
                 (dt, dt)
             }
             MethodState::Rk4 { x, v, w } => {
-                rk4::step(c, x, v, w, span, dt);
+                let de = rk4::step(c, x, v, w, span, dt);
+                if C::DAMPED {
+                    self.dis[DIS_PENDING] += de;
+                }
                 (dt, dt)
             }
             MethodState::Dop {
@@ -167,7 +233,7 @@ impl<C: Contacts> Core for Engine<C> {
                 fresh,
             } => {
                 if *fresh {
-                    dop853::init(c, x, w, span);
+                    dop853::init_v(c, x, v, w, span);
                     *fresh = false;
                 }
                 let mut h = dt;
@@ -177,6 +243,9 @@ impl<C: Contacts> Core for Engine<C> {
                 for _ in 0..60 {
                     let err = dop853::attempt(c, x, v, w, span, h, Some(*tol));
                     if err <= 1.0 || !err.is_finite() {
+                        if C::DAMPED {
+                            self.dis[DIS_PENDING] += w.de;
+                        }
                         dop853::accept(c, x, v, w, span);
                         return (h, h * dop853::factor(err, rejected));
                     }
@@ -184,6 +253,9 @@ impl<C: Contacts> Core for Engine<C> {
                     rejected = true;
                 }
                 dop853::attempt(c, x, v, w, span, h, None);
+                if C::DAMPED {
+                    self.dis[DIS_PENDING] += w.de;
+                }
                 dop853::accept(c, x, v, w, span);
                 (h, h)
             }
@@ -193,6 +265,9 @@ impl<C: Contacts> Core for Engine<C> {
         let MethodState::Gear { r, alpha, fb } = &mut self.m else {
             return false;
         };
+        if C::DAMPED {
+            return false;
+        }
         gear6::step2(&self.c, r, span, 0.5 * dt * dt, alpha, v1, fb);
         true
     }
@@ -331,23 +406,38 @@ impl<C: Contacts> Core for Engine<C> {
     fn rescale(&mut self, lo: usize, hi: usize, q: f64) {
         if let MethodState::Gear { r, .. } = &mut self.m {
             gear6::rescale(r, lo, hi, q);
+            if C::DAMPED {
+                let mut qn = 1.0;
+                for e in &mut self.dis[1..6] {
+                    qn *= q;
+                    *e *= qn;
+                }
+            }
         }
     }
     fn arrays(&self) -> Vec<&[f64]> {
-        match &self.m {
+        let mut out: Vec<&[f64]> = match &self.m {
             MethodState::Gear { r, .. } => r.iter().map(|a| &a[..]).collect(),
             MethodState::Verlet { x, v, a } => vec![x, v, a],
             MethodState::Rk4 { x, v, .. } => vec![x, v],
             MethodState::Dop { x, v, w, .. } => vec![x, v, &w.ka[0]],
+        };
+        if C::DAMPED {
+            out.push(&self.dis);
         }
+        out
     }
     fn arrays_mut(&mut self) -> Vec<&mut [f64]> {
-        match &mut self.m {
+        let mut out: Vec<&mut [f64]> = match &mut self.m {
             MethodState::Gear { r, .. } => r.iter_mut().map(|a| &mut a[..]).collect(),
             MethodState::Verlet { x, v, a } => vec![x, v, a],
             MethodState::Rk4 { x, v, .. } => vec![x, v],
             MethodState::Dop { x, v, w, .. } => vec![x, v, &mut w.ka[0]],
+        };
+        if C::DAMPED {
+            out.push(&mut self.dis);
         }
+        out
     }
     fn accelerations(&self, n: usize) -> Vec<f64> {
         let mut a = vec![0.0; n];
@@ -355,5 +445,50 @@ impl<C: Contacts> Core for Engine<C> {
         let u: Vec<f64> = (0..n).map(|k| self.position(k)).collect();
         crate::physics::integrate::accel(&self.c, &u, &mut a, &mut g, Span::full(n));
         a
+    }
+    fn prime(&mut self, span: Span, dt: f64) {
+        if !C::DAMPED {
+            return;
+        }
+        let n = span.n;
+        let vel: Vec<f64> = (0..n).map(|k| self.velocity(k, dt)).collect();
+        let u: Vec<f64> = (0..n).map(|k| self.position(k)).collect();
+        let (mut a, mut g) = (vec![0.0; n], vec![0.0; n]);
+        let p = crate::physics::integrate::accel_v(&self.c, &u, &vel, &mut a, &mut g, span);
+        match &mut self.m {
+            MethodState::Gear { r, .. } => {
+                for k in span.lo..span.hi {
+                    r[2][k] = a[k] * (0.5 * dt * dt);
+                }
+                self.dis[1] = p * dt;
+            }
+            MethodState::Verlet { a: acc, .. } => {
+                acc[span.lo..span.hi].copy_from_slice(&a[span.lo..span.hi]);
+                self.dis[DIS_PREV] = p;
+            }
+            MethodState::Rk4 { .. } | MethodState::Dop { .. } => {}
+        }
+    }
+    fn end_step(&mut self, dt: f64) {
+        if !C::DAMPED {
+            return;
+        }
+        let pending = std::mem::take(&mut self.dis[DIS_PENDING]);
+        match self.m {
+            MethodState::Gear { .. } => {
+                let mut e = [0.0; 6];
+                e.copy_from_slice(&self.dis[..6]);
+                gear6::first_order_step(&mut e, pending * dt);
+                self.dis[..6].copy_from_slice(&e);
+            }
+            MethodState::Verlet { .. } => {
+                self.dis[0] += 0.5 * dt * (self.dis[DIS_PREV] + pending);
+                self.dis[DIS_PREV] = pending;
+            }
+            MethodState::Rk4 { .. } | MethodState::Dop { .. } => self.dis[0] += pending,
+        }
+    }
+    fn dissipated(&self) -> f64 {
+        if C::DAMPED { self.dis[0] } else { 0.0 }
     }
 }

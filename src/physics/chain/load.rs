@@ -13,6 +13,66 @@ use super::law::{D_MIN, Law, static_overlap};
 const LANE: usize = 8;
 use crate::physics::integrate::Contacts;
 
+/// A static loading as the damped contacts (`chain::damped`) see it: its law and, per
+/// contact, the static overlap δ_j and force F(δ_j) (so d_j = δ_j + u_j − u_{j+1}).
+pub trait Loaded: Contacts {
+    type L: Law;
+    /// Every δ_j is 0 (sonic vacuum): lanes of open contacts can be skipped.
+    const VACUUM: bool;
+    fn law(&self) -> Self::L;
+    fn stat(&self, j: usize) -> (f64, f64);
+    /// (δ, F(δ)) of the wall contact; `None` without a wall.
+    fn wall_stat(&self) -> Option<(f64, f64)>;
+}
+
+impl<L: Law> Loaded for Vacuum<L> {
+    type L = L;
+    const VACUUM: bool = true;
+    #[inline(always)]
+    fn law(&self) -> L {
+        self.law
+    }
+    #[inline(always)]
+    fn stat(&self, _j: usize) -> (f64, f64) {
+        (0.0, 0.0)
+    }
+    fn wall_stat(&self) -> Option<(f64, f64)> {
+        self.wall.then_some((0.0, 0.0))
+    }
+}
+
+impl<L: Law> Loaded for Uniform<L> {
+    type L = L;
+    const VACUUM: bool = false;
+    #[inline(always)]
+    fn law(&self) -> L {
+        self.law
+    }
+    #[inline(always)]
+    fn stat(&self, _j: usize) -> (f64, f64) {
+        (self.delta, self.fd)
+    }
+    fn wall_stat(&self) -> Option<(f64, f64)> {
+        self.wall.then_some((self.delta, self.fd))
+    }
+}
+
+impl<L: Law> Loaded for Profile<L> {
+    type L = L;
+    const VACUUM: bool = false;
+    #[inline(always)]
+    fn law(&self) -> L {
+        self.law
+    }
+    #[inline(always)]
+    fn stat(&self, j: usize) -> (f64, f64) {
+        (self.delta[j], self.fd[j])
+    }
+    fn wall_stat(&self) -> Option<(f64, f64)> {
+        self.wall.map(|(d, f, _)| (d, f))
+    }
+}
+
 /// Grains just touching: G_j = F(u_j − u_{j+1}); an optional wall right of the last grain.
 #[derive(Clone, Debug)]
 pub struct Vacuum<L: Law> {

@@ -17,6 +17,39 @@ pub struct ChainParams {
     pub gravity: Option<f64>,
     /// A rigid wall below the last grain, through the same contact law.
     pub bottom_wall: bool,
+    /// Damped contacts (`effects.dissipation`). `None` = conservative.
+    #[serde(default)]
+    pub dissipation: Option<Dissipation>,
+}
+
+/// How a compressed contact is damped: f = max(0, F(d) + γ g(d) ḋ) while d > 0.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Serialize, Deserialize)]
+#[serde(rename_all = "kebab-case")]
+pub enum DampingModel {
+    /// g(d) = 1: damping of the relative velocity (the gas' model M on a chain).
+    Viscous,
+    /// g(d) = d^{1/2}: viscoelastic Hertz contacts (Kuwabara & Kono 1987).
+    KuwabaraKono,
+}
+
+impl DampingModel {
+    pub const ALL: [DampingModel; 2] = [DampingModel::Viscous, DampingModel::KuwabaraKono];
+    pub fn name(self) -> &'static str {
+        match self {
+            DampingModel::Viscous => "viscous",
+            DampingModel::KuwabaraKono => "kuwabara-kono",
+        }
+    }
+    pub fn parse(s: &str) -> Option<DampingModel> {
+        Self::ALL.into_iter().find(|m| m.name() == s)
+    }
+}
+
+/// The dissipation effect of a chain: model and γ ≥ 0 (γ = 0 runs the conservative engine).
+#[derive(Clone, Copy, Debug, PartialEq, Serialize, Deserialize)]
+pub struct Dissipation {
+    pub model: DampingModel,
+    pub gamma: f64,
 }
 
 /// Which time-stepping method advances the chain.
@@ -122,6 +155,7 @@ impl ChainParams {
             precompression: None,
             gravity: None,
             bottom_wall: false,
+            dissipation: None,
         }
     }
     /// Every contact at overlap `delta`, held by end forces F(δ).
@@ -129,6 +163,13 @@ impl ChainParams {
         ChainParams {
             precompression: Some(delta),
             ..ChainParams::sonic_vacuum(grains, b)
+        }
+    }
+    /// The same chain with damped contacts.
+    pub fn damped(self, model: DampingModel, gamma: f64) -> ChainParams {
+        ChainParams {
+            dissipation: Some(Dissipation { model, gamma }),
+            ..self
         }
     }
     /// A vertical column under gravity `g` on a bottom wall.

@@ -7,7 +7,7 @@ mod frozen;
 mod report;
 mod restore;
 
-pub use report::{ActiveStats, ChainSummary, Instability};
+pub use report::{ActiveStats, ChainSummary, DissipationReport, Instability};
 
 pub use restore::ChainState;
 
@@ -56,6 +56,8 @@ pub struct ChainSim {
     pub(crate) impact_steps: u64,
     /// Points the pulse-speed queries have visited (diagnostic: O(1) per query).
     pub(crate) fit_work: std::cell::Cell<u64>,
+    /// Damped contacts (`effects.dissipation`): the engine keeps E_dis.
+    pub(crate) damped: Option<super::params::Dissipation>,
 }
 
 impl ChainSim {
@@ -121,7 +123,12 @@ impl ChainSim {
                 0
             },
             fit_work: std::cell::Cell::new(0),
+            damped: chain.dissipation,
         };
+        if sim.damped.is_some() {
+            let span = sim.span(0, hi);
+            sim.core.prime(span, dt);
+        }
         sim.e0 = sim.energy();
         sim.e_checked = sim.e0;
         sim.take_snapshots();
@@ -147,6 +154,9 @@ impl ChainSim {
         for i in 0..self.islands.len() {
             let (a, b) = self.islands[i];
             (taken, next) = self.core.step(self.span(a, b), self.dt);
+        }
+        if self.damped.is_some() {
+            self.core.end_step(taken);
         }
         let width = self.active_width();
         self.grain_steps += width as u64;
@@ -304,6 +314,17 @@ impl ChainSim {
             .map(|&(a, b)| self.core.energy_reference(self.span(a, b), s))
             .fold(0.0, |x, y| x + y);
         e + self.frozen.kinetic
+    }
+
+    /// Energy the damped contacts have dissipated so far, integrated alongside the motion
+    /// with the method's own order (0 without `effects.dissipation`).
+    pub fn dissipated(&self) -> f64 {
+        self.core.dissipated()
+    }
+
+    /// The dissipation effect, if on.
+    pub fn dissipation(&self) -> Option<super::params::Dissipation> {
+        self.damped
     }
 
     /// The energy of the unit impact, 1/2.

@@ -6,7 +6,7 @@
 
 pub mod tableau;
 
-use super::{Contacts, Span, accel};
+use super::{Contacts, Span, accel_v};
 use tableau::{A, B, BHH, E5, STAGES};
 
 /// Stage storage for the whole chain; `ka[0]` holds a(x) of the current state (FSAL).
@@ -18,6 +18,10 @@ pub struct DopWork {
     xn: Vec<f64>,
     vn: Vec<f64>,
     g: Vec<f64>,
+    /// Dissipation rate at each stage (damped contacts; 0 otherwise), `pw[0]` FSAL.
+    pub pw: [f64; STAGES],
+    /// Energy dissipated over the last attempted step: h Σ b_j pw_j (eighth order).
+    pub de: f64,
 }
 
 impl DopWork {
@@ -30,6 +34,8 @@ impl DopWork {
             xn: z(),
             vn: z(),
             g: z(),
+            pw: [0.0; STAGES],
+            de: 0.0,
         }
     }
 }
@@ -42,8 +48,15 @@ pub struct Tol {
 }
 
 /// a(x) into `w.ka[0]`: needed once at the start and after every accepted step.
+/// a(x) into `w.ka[0]` for contacts whose forces do not depend on velocities (damped
+/// ones: [`init_v`]).
 pub fn init<C: Contacts>(c: &C, x: &[f64], w: &mut DopWork, span: Span) {
-    accel(c, x, &mut w.ka[0], &mut w.g, span);
+    crate::physics::integrate::accel(c, x, &mut w.ka[0], &mut w.g, span);
+}
+
+/// a(x, v) and the dissipation rate into `w.ka[0]`, `w.pw[0]`.
+pub fn init_v<C: Contacts>(c: &C, x: &[f64], v: &[f64], w: &mut DopWork, span: Span) {
+    w.pw[0] = accel_v(c, x, v, &mut w.ka[0], &mut w.g, span);
 }
 
 /// Tries a step of size h; returns the scaled error (≤ 1 means acceptable). `tol = None`
@@ -66,6 +79,8 @@ pub fn attempt<C: Contacts>(
         xn,
         vn,
         g,
+        pw,
+        de,
     } = w;
     kv[0][lo..hi].copy_from_slice(&v[lo..hi]);
     for i in 1..STAGES {
@@ -84,7 +99,7 @@ pub fn attempt<C: Contacts>(
             }
         }
         let (_, ka_rest) = ka.split_at_mut(i);
-        accel(c, xs, &mut ka_rest[0], g, span);
+        pw[i] = accel_v(c, xs, &kv[i], &mut ka_rest[0], g, span);
     }
     xn[lo..hi].copy_from_slice(&x[lo..hi]);
     vn[lo..hi].copy_from_slice(&v[lo..hi]);
@@ -99,6 +114,9 @@ pub fn attempt<C: Contacts>(
         for (s, &d) in vn[lo..hi].iter_mut().zip(&ka[j][lo..hi]) {
             *s += hb * d;
         }
+    }
+    if C::DAMPED {
+        *de = h * (0..STAGES).map(|j| B[j] * pw[j]).sum::<f64>();
     }
     let Some(tol) = tol else { return 0.0 };
     let (mut e5m, mut e3m) = (0.0f64, 0.0f64);
@@ -130,7 +148,7 @@ pub fn accept<C: Contacts>(c: &C, x: &mut [f64], v: &mut [f64], w: &mut DopWork,
     let (lo, hi) = (span.lo, span.hi);
     x[lo..hi].copy_from_slice(&w.xn[lo..hi]);
     v[lo..hi].copy_from_slice(&w.vn[lo..hi]);
-    init(c, x, w, span);
+    init_v(c, x, v, w, span);
 }
 
 /// Step-size factor after an error estimate `err` (Hairer's safety 0.9, limits 0.2..10;

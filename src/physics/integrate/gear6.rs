@@ -38,6 +38,39 @@ dispatch_simd! {
     }
 }
 
+/// Gear's corrector for a first-order equation e' = P with six scaled derivatives
+/// (e_n = e^{(n)} dt^n/n!): the coefficients the dissipated energy is integrated with.
+pub const FIRST_ORDER: [f64; 6] = [
+    95.0 / 288.0,
+    1.0,
+    25.0 / 24.0,
+    35.0 / 72.0,
+    5.0 / 48.0,
+    1.0 / 120.0,
+];
+
+/// One predictor-corrector step of e' = P for a scalar in scaled form, `p_dt` = P·dt at
+/// the predicted state (the same Pascal predictor as the grains').
+pub fn first_order_step(e: &mut [f64; 6], p_dt: f64) {
+    let x = *e;
+    let mut pred = [0.0; 6];
+    for (n, pn) in pred.iter_mut().enumerate() {
+        let mut s = 0.0;
+        for (m, xm) in x.iter().enumerate().skip(n) {
+            s += binomial(m, n) * xm;
+        }
+        *pn = s;
+    }
+    let d = p_dt - pred[1];
+    for n in 0..6 {
+        e[n] = FIRST_ORDER[n].mul_add(d, pred[n]);
+    }
+}
+
+fn binomial(m: usize, n: usize) -> f64 {
+    (0..n).fold(1.0, |acc, i| acc * (m - i) as f64 / (i + 1) as f64)
+}
+
 /// α for the given α0.
 pub fn alphas(alpha0: f64) -> [f64; 6] {
     [
@@ -103,6 +136,7 @@ fn chunk<C: super::Contacts>(
     fb: &mut [f64],
     h2: f64,
     al: &[f64; 6],
+    (iv, pw): (f64, &mut f64),
 ) {
     let [r0, r1, r2, r3, r4, r5] = r;
     let (a0, a1, a3, a4, a5) = (al[0], al[1], al[3], al[4], al[5]);
@@ -125,7 +159,18 @@ fn chunk<C: super::Contacts>(
     let c0 = *done;
     let nc = upto - c0;
     fb[0] = *carry;
-    c.block(&mut fb[1..1 + nc], &r0[c0..upto + 1], c0);
+    if C::DAMPED {
+        // Velocity-dependent forces at the predicted velocities r1/dt.
+        *pw += c.block_v(
+            &mut fb[1..1 + nc],
+            &r0[c0..upto + 1],
+            &r1[c0..upto + 1],
+            iv,
+            c0,
+        );
+    } else {
+        c.block(&mut fb[1..1 + nc], &r0[c0..upto + 1], c0);
+    }
     let f = &fb[..nc + 1];
     let (q0, q1, q2) = (&mut r0[c0..upto], &mut r1[c0..upto], &mut r2[c0..upto]);
     let (q3, q4, q5) = (&mut r3[c0..upto], &mut r4[c0..upto], &mut r5[c0..upto]);
@@ -153,9 +198,17 @@ fn last<C: super::Contacts>(
     carry: f64,
     h2: f64,
     al: &[f64; 6],
+    (iv, pw): (f64, &mut f64),
 ) {
     let k = span.hi - 1;
-    let a = carry - span.right_force(c, r[0][k]);
+    let right = if C::DAMPED {
+        let (f, p) = span.right_force_v(c, r[0][k], r[1][k] * iv);
+        *pw += p;
+        f
+    } else {
+        span.right_force(c, r[0][k])
+    };
+    let a = carry - right;
     let ah = a * h2;
     let d = ah - r[2][k];
     r[0][k] = al[0].mul_add(d, r[0][k]);
@@ -166,20 +219,64 @@ fn last<C: super::Contacts>(
     r[5][k] = al[5].mul_add(d, r[5][k]);
 }
 
+#[inline(always)]
+#[allow(clippy::too_many_arguments)]
+fn sweep<C: super::Contacts>(
+    c: &C,
+    r: &mut [AVec; 6],
+    span: Span,
+    h2: f64,
+    al: &[f64; 6],
+    fb: &mut [f64],
+    iv: f64,
+    pw: &mut f64,
+) {
+    let (lo, hi) = (span.lo, span.hi);
+    if hi <= lo {
+        return;
+    }
+    let (mut carry, mut done, mut st) = (0.0, lo, lo);
+    while st < hi {
+        let en = chunk_end(st, hi);
+        let range = (st, en, correct_end(en, hi));
+        chunk(
+            c,
+            r,
+            range,
+            &mut done,
+            &mut carry,
+            fb,
+            h2,
+            al,
+            (iv, &mut *pw),
+        );
+        st = en;
+    }
+    last(c, r, span, carry, h2, al, (iv, pw));
+}
+
 dispatch_simd! {
     /// One Gear step of the grains in `span`; `h2 = dt²/2`; `fb`: scratch of [`SCRATCH`].
     pub fn step<C>(c: &C, r: &mut [AVec; 6], span: Span, h2: f64, al: &[f64; 6], fb: &mut [f64]) {
-        let (lo, hi) = (span.lo, span.hi);
-        if hi <= lo {
-            return;
-        }
-        let (mut carry, mut done, mut st) = (0.0, lo, lo);
-        while st < hi {
-            let en = chunk_end(st, hi);
-            chunk(c, r, (st, en, correct_end(en, hi)), &mut done, &mut carry, fb, h2, al);
-            st = en;
-        }
-        last(c, r, span, carry, h2, al);
+        let mut p = 0.0;
+        sweep(c, r, span, h2, al, fb, 0.0, &mut p);
+    }
+}
+
+dispatch_simd! {
+    /// [`step`] for damped contacts: forces at the predicted positions and velocities
+    /// (`iv = 1/dt` turns r1 into a velocity); `pw` gains the dissipation rate there.
+    pub fn step_damped<C>(
+        c: &C,
+        r: &mut [AVec; 6],
+        span: Span,
+        h2: f64,
+        al: &[f64; 6],
+        fb: &mut [f64],
+        iv: f64,
+        pw: &mut f64,
+    ) {
+        sweep(c, r, span, h2, al, fb, iv, pw);
     }
 }
 
@@ -203,15 +300,17 @@ dispatch_simd! {
         if hi <= lo {
             return;
         }
+        let mut p = 0.0;
         let (mut carry1, mut carry2) = (0.0, 0.0);
         let (mut done1, mut done2) = (lo, lo);
         let (mut s1, mut s2) = (lo, lo);
         while s1 < hi {
             let e1 = chunk_end(s1, hi);
-            chunk(c, r, (s1, e1, correct_end(e1, hi)), &mut done1, &mut carry1, fb, h2, al);
+            let range = (s1, e1, correct_end(e1, hi));
+            chunk(c, r, range, &mut done1, &mut carry1, fb, h2, al, (0.0, &mut p));
             // First-step values are final for grains lo..done1 (all of them at the end).
             let e2 = if e1 == hi {
-                last(c, r, span, carry1, h2, al);
+                last(c, r, span, carry1, h2, al, (0.0, &mut p));
                 hi
             } else {
                 done1
@@ -219,11 +318,11 @@ dispatch_simd! {
             if e2 > s2 {
                 v1[s2 - lo..e2 - lo].copy_from_slice(&r[1][s2..e2]);
                 let u2 = correct_end(e2, hi).max(done2);
-                chunk(c, r, (s2, e2, u2), &mut done2, &mut carry2, fb, h2, al);
+                chunk(c, r, (s2, e2, u2), &mut done2, &mut carry2, fb, h2, al, (0.0, &mut p));
                 s2 = e2;
             }
             s1 = e1;
         }
-        last(c, r, span, carry2, h2, al);
+        last(c, r, span, carry2, h2, al, (0.0, &mut p));
     }
 }

@@ -40,6 +40,33 @@ pub(super) fn build_chain(
         ));
     }
     let bottom_wall = gravity.is_some() || r.effect("effects.wall");
+    let dissipation = if r.effect("effects.dissipation") {
+        let model = match r.choice("effects.dissipation.model")? {
+            Some(m) => DampingModel::parse(m).ok_or_else(|| {
+                SceneError::new(
+                    r.flat.origin_of("effects.dissipation.model"),
+                    "effects.dissipation.model",
+                    format!(
+                        "`effects.dissipation.model` = \"{m}\" is a gas model: a chain accepts one of: viscous, kuwabara-kono"
+                    ),
+                )
+            })?,
+            None => {
+                return Err(r.missing(
+                    "effects.dissipation.model",
+                    " because [effects.dissipation] is on (chain: viscous or kuwabara-kono)",
+                ));
+            }
+        };
+        let gamma = required_f64(
+            r,
+            "effects.dissipation.gamma",
+            " because [effects.dissipation] is on",
+        )?;
+        Some(Dissipation { model, gamma })
+    } else {
+        None
+    };
     if run.t_end.is_none() {
         return Err(r.missing("run.t_end", " for a chain scene"));
     }
@@ -60,10 +87,24 @@ pub(super) fn build_chain(
         }
     };
     let dt = r.f64("integrator.dt")?.unwrap_or(1e-3);
-    let alpha0 = match r.choice("integrator.alpha0")?.unwrap_or("3/20") {
+    // Damped contacts make forces depend on velocities: Gear's α0 = 3/16 is the default
+    // then, and an explicit 3/20 is refused (it is the coefficient for position-only forces).
+    let alpha0_default = if dissipation.is_some() {
+        "3/16"
+    } else {
+        "3/20"
+    };
+    let alpha0 = match r.choice("integrator.alpha0")?.unwrap_or(alpha0_default) {
         "3/16" => Alpha0::ThreeSixteenths,
         _ => Alpha0::ThreeTwentieths,
     };
+    if dissipation.is_some() && alpha0 == Alpha0::ThreeTwentieths && method == Method::Gear6 {
+        return Err(SceneError::new(
+            r.flat.origin_of("integrator.alpha0"),
+            "integrator.alpha0",
+            "`integrator.alpha0` = \"3/20\": with effects.dissipation the forces depend on velocities and Gear needs α0 = 3/16 (the default then): expected \"3/16\"",
+        ));
+    }
     let impact = if r.effect("integrator.impact") {
         let until = required_f64(
             r,
@@ -135,6 +176,7 @@ pub(super) fn build_chain(
             precompression,
             gravity,
             bottom_wall,
+            dissipation,
         },
         integrator,
         observe,

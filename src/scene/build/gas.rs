@@ -17,7 +17,16 @@ pub(super) fn build_gas(
     let dissipation = if r.effect("effects.dissipation") {
         let model = match r.choice("effects.dissipation.model")? {
             Some("momentum-conserving") => DissipationModel::MomentumConserving,
-            Some(_) => DissipationModel::MomentumDissipating,
+            Some("momentum-dissipating") => DissipationModel::MomentumDissipating,
+            Some(other) => {
+                return Err(SceneError::new(
+                    r.flat.origin_of("effects.dissipation.model"),
+                    "effects.dissipation.model",
+                    format!(
+                        "`effects.dissipation.model` = \"{other}\" is a chain model: a gas accepts one of: momentum-conserving, momentum-dissipating"
+                    ),
+                ));
+            }
             None => {
                 return Err(r.missing(
                     "effects.dissipation.model",
@@ -31,7 +40,7 @@ pub(super) fn build_gas(
             " because [effects.dissipation] is on",
         )?;
         let limit = model.gamma_limit();
-        if gamma >= limit {
+        if gamma <= 0.0 || gamma >= limit {
             let (name, bound) = match model {
                 DissipationModel::MomentumConserving => {
                     ("model M (momentum-conserving)", "√2 ≈ 1.41421")

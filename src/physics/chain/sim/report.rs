@@ -70,6 +70,23 @@ pub struct ChainSummary {
     pub pulse_grain: usize,
     pub max_velocity: f64,
     pub active: ActiveStats,
+    /// Damped contacts only: the energy bookkeeping.
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub dissipation: Option<DissipationReport>,
+}
+
+/// Where the energy of a damped chain went.
+#[derive(Clone, Debug, PartialEq, Serialize)]
+pub struct DissipationReport {
+    pub model: &'static str,
+    pub gamma: f64,
+    /// Mechanical energy now (kinetic + contact potentials), and at t = 0.
+    pub energy: f64,
+    pub energy_initial: f64,
+    /// Energy dissipated, integrated alongside the motion with the method's own order.
+    pub e_dis: f64,
+    /// (E(0) − E(t) − E_dis)/E(0): how well the bookkeeping closes.
+    pub balance: f64,
 }
 
 impl ChainSim {
@@ -83,7 +100,8 @@ impl ChainSim {
         if !e.is_finite() || !probe.is_finite() {
             return Err(self.instability_with(e, "non-finite state".into()));
         }
-        let dev = (e - self.e0) / self.e0;
+        // Damped contacts: the balance E + E_dis against E0 (E itself falls).
+        let dev = (e + self.dissipated() - self.e0) / self.e0;
         if dev.abs() > GUARD_TOLERANCE {
             return Err(self.instability_with(
                 e,
@@ -96,7 +114,8 @@ impl ChainSim {
     /// `guard` plus bookkeeping of the largest drift seen.
     pub(super) fn check(&mut self) -> Result<(), Instability> {
         let e = self.guard_energy()?;
-        self.max_drift = self.max_drift.max(((e - self.e0) / self.e0).abs());
+        let dev = (e + self.dissipated() - self.e0) / self.e0;
+        self.max_drift = self.max_drift.max(dev.abs());
         self.e_checked = e;
         Ok(())
     }
@@ -148,7 +167,21 @@ impl ChainSim {
         }
         let e = self.energy();
         let drift = (e - self.e0) / self.e0;
+        let dissipation = self.damped.map(|d| DissipationReport {
+            model: d.model.name(),
+            gamma: d.gamma,
+            energy: e,
+            energy_initial: self.e0,
+            e_dis: self.dissipated(),
+            balance: (self.e0 - e - self.dissipated()) / self.e0,
+        });
+        // Damped: the largest |balance| at guard checks (the drift of E is the dissipation).
+        let now = match &dissipation {
+            Some(d) => d.balance.abs(),
+            None => drift.abs(),
+        };
         ChainSummary {
+            dissipation,
             grains: n,
             steps: self.steps,
             time: self.t,
@@ -157,7 +190,7 @@ impl ChainSim {
             fit_points,
             arrival_times,
             energy_drift: drift,
-            max_energy_drift: self.max_drift.max(drift.abs()),
+            max_energy_drift: self.max_drift.max(now),
             local_speeds,
             snapshots: self
                 .tracker

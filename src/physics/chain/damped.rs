@@ -1,0 +1,148 @@
+//! Damped contacts (PHYSICS.md §3): while d_j > 0 contact j carries
+//! f_j = max(0, F(d_j) + γ g(d_j) ḋ_j), g = 1 (viscous) or d^{1/2} (Kuwabara–Kono), and
+//! nothing when open. A wrapper around a static loading, so the conservative kernels never
+//! see it: [`Contacts::DAMPED`] is true here only.
+//!
+//! At γ = 0 every force is the wrapped loading's, bit for bit: f = max(F(d) + 0, 0) = F(d)
+//! and F(d) − F(δ) is the same expression the loading evaluates.
+
+use super::law::{D_MIN, Law};
+use super::load::Loaded;
+use crate::physics::integrate::Contacts;
+
+/// g(d) of the damping term, as a type so each model compiles its own kernel.
+pub trait Damping: Copy + Send + Sync + 'static {
+    fn g(self, d: f64) -> f64;
+}
+
+/// g(d) = 1.
+#[derive(Clone, Copy, Debug)]
+pub struct Viscous;
+
+/// g(d) = d^{1/2}.
+#[derive(Clone, Copy, Debug)]
+pub struct KuwabaraKono;
+
+impl Damping for Viscous {
+    #[inline(always)]
+    fn g(self, _d: f64) -> f64 {
+        1.0
+    }
+}
+
+impl Damping for KuwabaraKono {
+    #[inline(always)]
+    fn g(self, d: f64) -> f64 {
+        d.sqrt()
+    }
+}
+
+/// A loading `C` whose contacts are damped by model `M` with coefficient `gamma`.
+#[derive(Clone, Debug)]
+pub struct Damped<C, M> {
+    pub c: C,
+    pub m: M,
+    pub gamma: f64,
+}
+
+/// Contacts summed per lane of the dissipation rate: an 8-wide accumulator keeps the
+/// kernel vectorised (a single running sum would serialise it) and fixes the order.
+const LANES: usize = 8;
+
+impl<C: Loaded, M: Damping> Damped<C, M> {
+    /// (G' of the contact, its dissipation rate) at overlap d = δ + r, static force f0,
+    /// relative velocity rd.
+    #[inline(always)]
+    fn one(&self, d: f64, f0: f64, rd: f64) -> (f64, f64) {
+        let e = self.c.law().force(d);
+        let damp = if d > D_MIN {
+            self.gamma * self.m.g(d) * rd
+        } else {
+            0.0
+        };
+        let f = (e + damp).max(0.0);
+        (f - f0, (f - e) * rd)
+    }
+}
+
+impl<C: Loaded, M: Damping> Contacts for Damped<C, M> {
+    const DAMPED: bool = true;
+
+    #[inline(always)]
+    fn block(&self, g: &mut [f64], u: &[f64], j0: usize) {
+        self.c.block(g, u, j0)
+    }
+    #[inline(always)]
+    fn contact(&self, j: usize, ul: f64, ur: f64) -> f64 {
+        self.c.contact(j, ul, ur)
+    }
+    #[inline(always)]
+    fn end(&self, u_last: f64) -> f64 {
+        self.c.end(u_last)
+    }
+    fn energy(&self, u: &[f64], j0: usize) -> f64 {
+        self.c.energy(u, j0)
+    }
+    fn end_energy(&self, u_last: f64) -> f64 {
+        self.c.end_energy(u_last)
+    }
+    #[inline(always)]
+    fn potential(&self, j: usize, r: f64) -> f64 {
+        self.c.potential(j, r)
+    }
+    fn free_when_open(&self) -> bool {
+        self.c.free_when_open()
+    }
+
+    #[inline(always)]
+    fn block_v(&self, g: &mut [f64], u: &[f64], w: &[f64], s: f64, j0: usize) -> f64 {
+        let n = g.len();
+        let (ul, ur) = (&u[..n], &u[1..n + 1]);
+        let (wl, wr) = (&w[..n], &w[1..n + 1]);
+        let mut acc = [0.0f64; LANES];
+        let mut i = 0;
+        while i + LANES <= n {
+            if C::VACUUM {
+                // As the conservative kernel does: a lane with no contact closed is zeros.
+                let mut any = false;
+                for l in 0..LANES {
+                    any |= ul[i + l] - ur[i + l] > D_MIN;
+                }
+                if !any {
+                    g[i..i + LANES].fill(0.0);
+                    i += LANES;
+                    continue;
+                }
+            }
+            for l in 0..LANES {
+                let k = i + l;
+                let (d0, f0) = self.c.stat(j0 + k);
+                let rd = (wl[k] - wr[k]) * s;
+                let (gk, pk) = self.one(d0 + (ul[k] - ur[k]), f0, rd);
+                g[k] = gk;
+                acc[l] += pk;
+            }
+            i += LANES;
+        }
+        for k in i..n {
+            let (d0, f0) = self.c.stat(j0 + k);
+            let rd = (wl[k] - wr[k]) * s;
+            let (gk, pk) = self.one(d0 + (ul[k] - ur[k]), f0, rd);
+            g[k] = gk;
+            acc[k - i] += pk;
+        }
+        let mut p = 0.0;
+        for a in acc {
+            p += a;
+        }
+        p
+    }
+
+    #[inline(always)]
+    fn end_v(&self, u_last: f64, v_last: f64) -> (f64, f64) {
+        match self.c.wall_stat() {
+            Some((d0, f0)) => self.one(d0 + u_last, f0, v_last),
+            None => (0.0, 0.0),
+        }
+    }
+}
