@@ -2,6 +2,7 @@
 
 pub mod bits;
 pub mod damped;
+pub mod decay;
 mod energy;
 mod engine;
 pub mod law;

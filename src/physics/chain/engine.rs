@@ -102,6 +102,10 @@ pub(crate) trait Core: Send {
     fn end_step(&mut self, dt: f64);
     /// Energy dissipated so far (0 for conservative contacts).
     fn dissipated(&self) -> f64;
+    /// Potential of contact j at relative displacement r (`Contacts::potential`), and of
+    /// the end contact.
+    fn potential(&self, j: usize, r: f64) -> f64;
+    fn end_energy(&self, u_last: f64) -> f64;
 }
 
 fn method_state(n: usize, integ: &IntegratorParams) -> MethodState {
@@ -490,5 +494,11 @@ impl<C: Contacts> Core for Engine<C> {
     }
     fn dissipated(&self) -> f64 {
         if C::DAMPED { self.dis[0] } else { 0.0 }
+    }
+    fn potential(&self, j: usize, r: f64) -> f64 {
+        self.c.potential(j, r)
+    }
+    fn end_energy(&self, u_last: f64) -> f64 {
+        self.c.end_energy(u_last)
     }
 }

@@ -50,6 +50,22 @@ impl Peak {
         }
         self.last = [t, v];
     }
+    /// The parabola's value at its vertex (the peak velocity); the best sample if a
+    /// neighbour is missing or the vertex falls outside the samples.
+    fn peak_value(&self) -> Option<f64> {
+        let t = self.arrival()?;
+        let (t1, v1) = (self.best[0], self.best[1]);
+        if is_none(&self.before) || t == t1 {
+            return Some(v1);
+        }
+        let (t0, v0, t2, v2) = (self.before[0], self.before[1], self.after[0], self.after[1]);
+        // Lagrange form through the three samples.
+        let l0 = (t - t1) * (t - t2) / ((t0 - t1) * (t0 - t2));
+        let l1 = (t - t0) * (t - t2) / ((t1 - t0) * (t1 - t2));
+        let l2 = (t - t0) * (t - t1) / ((t2 - t0) * (t2 - t1));
+        let v = v0 * l0 + v1 * l1 + v2 * l2;
+        Some(if v.is_finite() { v.max(v1) } else { v1 })
+    }
     /// Vertex of the parabola through before/best/after; the best sample if one is missing.
     fn arrival(&self) -> Option<f64> {
         if is_none(&self.best) || is_none(&self.after) {
@@ -94,6 +110,11 @@ pub(crate) struct Tracker {
     /// Grains [first, last) the pulse-speed fit uses (`ChainObserve::fit_window`).
     #[serde(skip)]
     pub window: (usize, usize),
+    /// Peak velocity per grain as the pulse first passed (the vertex value of the same
+    /// parabola as the arrival time), NaN = not yet. Not in the serialised tracker (older
+    /// keyframes lack it): damped runs keep it with their state (`ChainSim::state`).
+    #[serde(skip)]
+    pub peak: Vec<f64>,
 }
 
 /// Equal states: the serialised fields (the fit is derived from them).
@@ -132,6 +153,7 @@ impl Tracker {
             snapshots: vec![],
             fit: LineFit::default(),
             window,
+            peak: vec![f64::NAN; n],
         }
     }
 
@@ -196,6 +218,9 @@ impl Tracker {
                 let pk = self.open.remove(0);
                 let t = pk.arrival().unwrap_or(f64::NAN);
                 self.arrival[pk.grain] = t;
+                if let Some(p) = self.peak.get_mut(pk.grain) {
+                    *p = pk.peak_value().unwrap_or(f64::NAN);
+                }
                 if !t.is_nan() && (self.window.0..self.window.1).contains(&pk.grain) {
                     self.fit.add(t, pk.grain as f64);
                 }
@@ -209,6 +234,19 @@ impl Tracker {
         for pk in &mut self.open {
             pk.sample(t, v(pk.grain));
         }
+    }
+
+    /// Peak velocities including peaks still followed whose maximum has passed.
+    pub fn peaks(&self) -> Vec<Option<f64>> {
+        let mut a: Vec<Option<f64>> = (0..self.arrival.len())
+            .map(|k| self.peak.get(k).copied().filter(|x| !x.is_nan()))
+            .collect();
+        for pk in &self.open {
+            if a[pk.grain].is_none() {
+                a[pk.grain] = pk.peak_value();
+            }
+        }
+        a
     }
 
     /// Arrival times including peaks still followed whose maximum has passed.
@@ -286,6 +324,7 @@ mod tests {
             pk.sample(t, f(t));
         }
         assert!((pk.arrival().unwrap() - 0.337).abs() < 1e-12);
+        assert!((pk.peak_value().unwrap() - 1.0).abs() < 1e-12);
     }
 
     #[test]

@@ -58,6 +58,8 @@ pub struct ChainSim {
     pub(crate) fit_work: std::cell::Cell<u64>,
     /// Damped contacts (`effects.dissipation`): the engine keeps E_dis.
     pub(crate) damped: Option<super::params::Dissipation>,
+    /// Damped runs: the search for the secondary pulse (`chain::decay`).
+    pub(crate) secondary: Option<super::decay::Secondary>,
 }
 
 impl ChainSim {
@@ -124,6 +126,7 @@ impl ChainSim {
             },
             fit_work: std::cell::Cell::new(0),
             damped: chain.dissipation,
+            secondary: chain.dissipation.map(|_| super::decay::Secondary::new(n)),
         };
         if sim.damped.is_some() {
             let span = sim.span(0, hi);
@@ -182,6 +185,12 @@ impl ChainSim {
         let (core, dt) = (&self.core, self.velocity_scale());
         self.tracker
             .update(self.t, self.hi, &|k| core.velocity(k, dt));
+        if let Some(sec) = &mut self.secondary {
+            // Grains whose primary peak has settled (they settle in grain order).
+            let hi = self.tracker.open.first().map_or(self.n, |pk| pk.grain);
+            let lo = hi.saturating_sub(super::decay::WINDOW);
+            sec.sample(self.t, lo, hi, &|k| core.velocity(k, dt));
+        }
         self.take_snapshots();
     }
 

@@ -1,6 +1,7 @@
 //! What a run reports: the summary of the pulse observables and the instability error.
 
 use super::{ChainSim, GUARD_TOLERANCE};
+use crate::physics::chain::decay::{self, Decay};
 use crate::physics::chain::observe::speed_fit;
 use serde::Serialize;
 
@@ -73,6 +74,9 @@ pub struct ChainSummary {
     /// Damped contacts only: the energy bookkeeping.
     #[serde(skip_serializing_if = "Option::is_none")]
     pub dissipation: Option<DissipationReport>,
+    /// Damped contacts only: peak velocities, their decay, the pulse's energy, two waves.
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub decay: Option<Decay>,
 }
 
 /// Where the energy of a damped chain went.
@@ -180,7 +184,12 @@ impl ChainSim {
             Some(d) => d.balance.abs(),
             None => drift.abs(),
         };
+        let decay = self
+            .secondary
+            .as_ref()
+            .map(|sec| self.decay(sec, e, (first, last)));
         ChainSummary {
+            decay,
             dissipation,
             grains: n,
             steps: self.steps,
@@ -214,6 +223,34 @@ impl ChainSim {
                 frozen: self.frozen.count,
                 islands: self.islands.len(),
             },
+        }
+    }
+
+    fn decay(&self, sec: &decay::Secondary, e: f64, (first, last): (usize, usize)) -> Decay {
+        let peaks = self.tracker.peaks();
+        let arrivals = self.tracker.arrivals();
+        let (two_wave, secondary) = decay::two_wave(sec, &peaks, &arrivals);
+        let v = self.velocities();
+        let u = self.positions();
+        let (a, b) = decay::leading_pulse(&v, self.tracker.pulse);
+        let n = self.n;
+        let mut lead: f64 = (a..=b).map(|k| 0.5 * v[k] * v[k]).sum();
+        for j in a.saturating_sub(1)..b.min(n - 1) {
+            lead += self.core.potential(j, u[j] - u[j + 1]);
+        }
+        if b == n - 1 {
+            lead += self.core.end_energy(u[n - 1]);
+        }
+        Decay {
+            amplitude_log_slope: decay::log_slope(&peaks, first, last),
+            peak_velocities: peaks,
+            leading_energy: lead,
+            behind_energy: e - lead,
+            leading_fraction: lead / self.e0,
+            behind_fraction: (e - lead) / self.e0,
+            leading_grains: (a + 1, b + 1),
+            two_wave,
+            secondary,
         }
     }
 }

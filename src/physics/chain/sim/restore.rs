@@ -56,7 +56,9 @@ impl ChainSim {
             dt: self.dt,
             dt_last: self.dt_last,
             in_impact: self.in_impact,
-            arrays: self.core.arrays().iter().map(|a| a.to_vec()).collect(),
+            arrays: (self.core.arrays().iter().map(|a| a.to_vec()))
+                .chain(self.observer_arrays())
+                .collect(),
             islands: self.islands.clone(),
             hi: self.hi,
             frozen: self.frozen_list().map(|(k, s)| (k, s.s0, s.end)).collect(),
@@ -111,12 +113,32 @@ impl ChainSim {
         );
         sim.tracker = state.tracker.clone();
         sim.tracker.rebuild_fit(sim.observe.fit_window(sim.n));
+        sim.tracker.peak = vec![f64::NAN; sim.n];
+        let extra = &state.arrays[sim.core.arrays().len().min(state.arrays.len())..];
+        if let (Some(_), [peak, rest @ ..]) = (&sim.secondary, extra)
+            && peak.len() == sim.n
+        {
+            sim.tracker.peak = peak.clone();
+            sim.secondary = crate::physics::chain::decay::Secondary::from_arrays(rest)
+                .or_else(|| sim.secondary.take());
+        }
         sim.e0 = state.e0;
         sim.e_checked = state.e_checked;
         sim.max_drift = state.max_drift;
         sim.grain_steps = state.grain_steps;
         sim.max_width = state.max_width;
         sim
+    }
+
+    /// Damped runs: the observers' per-grain arrays kept after the method's (peak
+    /// velocities, the secondary search); none for conservative runs, whose state is as before.
+    fn observer_arrays(&self) -> Vec<Vec<f64>> {
+        match &self.secondary {
+            Some(sec) => std::iter::once(self.tracker.peak.clone())
+                .chain(sec.to_arrays())
+                .collect(),
+            None => vec![],
+        }
     }
 
     fn frozen_list(&self) -> impl Iterator<Item = (usize, Segment)> + '_ {
