@@ -3,6 +3,7 @@
 
 pub mod accuracy;
 pub mod bca;
+pub mod bca_damped;
 pub mod export;
 pub mod inspect;
 pub mod mcap_source;

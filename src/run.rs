@@ -1,6 +1,7 @@
 //! Running a scene: the Simulation interface, the controller that steps it on its own
 //! thread, frames and the sinks they go to.
 
+pub mod chain_damped;
 pub mod chain_run;
 pub mod controller;
 pub mod engines;

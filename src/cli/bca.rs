@@ -19,9 +19,16 @@ pub struct BcaArgs {
     /// Gravity g (> 0): a vertical column; needs --grains.
     #[arg(long, requires = "grains")]
     pub g: Option<f64>,
-    /// Number of grains of the column (with --g).
-    #[arg(long, requires = "g")]
+    /// Number of grains of the column (with --g) or of the damped chain (with
+    /// --dissipation; default 100).
+    #[arg(long)]
     pub grains: Option<usize>,
+    /// Damped contacts: the dissipative BCA (sonic vacuum) for this model.
+    #[arg(long, value_parser = ["viscous", "kuwabara-kono"], requires = "gamma", conflicts_with_all = ["delta", "g"])]
+    pub dissipation: Option<String>,
+    /// Damping γ ≥ 0 (with --dissipation).
+    #[arg(long, requires = "dissipation")]
+    pub gamma: Option<f64>,
     /// One JSON object on stdout.
     #[arg(long)]
     pub json: bool,
@@ -37,6 +44,14 @@ fn bad(what: &str, v: f64, accepted: &str) -> Failure {
 pub fn main(a: &BcaArgs) -> CliResult {
     if !a.b.is_finite() || a.b < 0.0 {
         return Err(bad("b", a.b, "a number ≥ 0"));
+    }
+    if let Some(model) = &a.dissipation {
+        return super::bca_damped::main(a, model);
+    }
+    if a.grains.is_some() && a.g.is_none() {
+        return Err(Failure::Input(anyhow::anyhow!(
+            "--grains needs --g (a column) or --dissipation (a damped chain)"
+        )));
     }
     if let Some(d) = a.delta
         && (!d.is_finite() || d <= 0.0 || d > 1.0)

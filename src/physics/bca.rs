@@ -35,6 +35,7 @@
 //! each piece has truncation error ~ρ^{−96}: the result is limited by round-off (≈1e-15).
 
 mod differences;
+pub mod dissipative;
 mod quadrature;
 
 use differences::{force_rise, g52, g52_slope, h7, h7_slope};

@@ -18,6 +18,8 @@ pub struct ChainRun {
     /// The BCA speed over the fit window, computed once (live views ask for it 30×/s).
     bca_window: Option<f64>,
     keyframe_len: Cell<usize>,
+    /// Damped sonic-vacuum chains: the dissipative BCA, computed on first use.
+    damped_bca: std::sync::OnceLock<Option<super::chain_damped::DampedBca>>,
 }
 
 /// The BCA's prediction for this chain, computed once.
@@ -84,6 +86,7 @@ impl ChainRun {
             bca_window: bca.speed(lo, hi),
             bca,
             keyframe_len: Cell::new(0),
+            damped_bca: std::sync::OnceLock::new(),
         }
     }
 
@@ -100,9 +103,25 @@ impl ChainRun {
         Ok(ChainRun::with(scene, setup, sim, k.digest))
     }
 
-    /// BCA speed over the simulation's fit window.
+    /// BCA speed over the simulation's fit window (damped chains: the dissipative BCA's
+    /// arrivals fitted over the same window).
     pub fn bca_speed(&self) -> Option<f64> {
-        self.bca_window
+        match self.damped_bca() {
+            Some(d) => d.speed,
+            None => self.bca_window,
+        }
+    }
+
+    /// The damped chain's BCA companion (None: conservative chain).
+    fn damped_any(&self) -> Option<&super::chain_damped::DampedBca> {
+        self.damped_bca
+            .get_or_init(|| super::chain_damped::DampedBca::of(&self.setup))
+            .as_ref()
+    }
+
+    /// Only where the dissipative BCA applies (sonic vacuum).
+    fn damped_bca(&self) -> Option<&super::chain_damped::DampedBca> {
+        self.damped_any().filter(|d| d.bca.is_some())
     }
 }
 
@@ -201,7 +220,7 @@ impl Simulation for ChainRun {
         let e0 = self.sim.initial_energy();
         let bca = self.bca_speed().unwrap_or(f64::NAN);
         let c = self.sim.pulse_speed().unwrap_or(f64::NAN);
-        vec![
+        let mut live = vec![
             ("pulse_grain", self.sim.pulse_grain() as f64),
             ("max_velocity", self.sim.max_velocity()),
             ("pulse_speed", c),
@@ -210,7 +229,11 @@ impl Simulation for ChainRun {
             ("energy", e),
             ("energy_drift", (e - e0) / e0),
             ("dt", self.sim.dt()),
-        ]
+        ];
+        if let Some(d) = self.damped_any() {
+            live.extend(d.live(&self.sim, e));
+        }
+        live
     }
     fn summary(&self) -> serde_json::Value {
         let s = self.sim.summary();
@@ -225,6 +248,9 @@ impl Simulation for ChainRun {
             o.insert("rel_error".into(), rel.into());
             o.insert("method".into(), self.setup.integrator.method.name().into());
             o.insert("dt".into(), self.setup.integrator.dt.into());
+            if let Some(d) = self.damped_any() {
+                o.insert("bca_dissipative".into(), d.summary(&s));
+            }
             if let Bca::Column(_) = self.bca {
                 let w = self.setup.observe.local_window.max(2);
                 let table: Vec<serde_json::Value> = s

@@ -38,7 +38,7 @@ impl Widget for ChainView<'_> {
         let st = &s.status;
         let rel = s.live("rel_error");
         let rate = s.speed.short();
-        let rows = [
+        let mut rows = vec![
             (
                 "pulse grain",
                 s.pulse_grain().map(|p| format!("{} / {grains}", num(p))),
@@ -54,6 +54,11 @@ impl Widget for ChainView<'_> {
             ("grain-steps/s", Some(num(st.grain_steps_per_s))),
             ("speed cap", Some(rate)),
         ];
+        // Damped chains: the pulse's peak velocity against the dissipative BCA's there.
+        if let Some(b) = s.live("bca_peak") {
+            let v = s.live("max_velocity").map_or("—".into(), num);
+            rows.push(("v peak / BCA", Some(format!("{v} / {}", num(b)))));
+        }
         let rows = if s.replay { &rows[..8] } else { &rows[..] };
         panels::readouts(buf, inner, rows, t);
 

@@ -1,0 +1,56 @@
+//! `grainline bca --dissipation MODEL --gamma G`: the dissipative binary collision
+//! approximation (sonic vacuum): each grain's predicted peak velocity, arrival time, local
+//! pulse speed and pulse energy, with the two-body collision that carries it on.
+
+use super::bca::BcaArgs;
+use super::{CliResult, Failure};
+use crate::physics::bca::dissipative;
+use crate::physics::chain::params::DampingModel;
+use crate::scene::schema::CHAIN_GAMMA_MAX;
+
+/// Most grains of a damped BCA chain (one two-body integration a grain, ~1 ms each).
+const MAX_GRAINS: usize = 100_000;
+
+pub fn main(a: &BcaArgs, model: &str) -> CliResult {
+    let model = DampingModel::parse(model).ok_or_else(|| {
+        Failure::Input(anyhow::anyhow!(
+            "--dissipation {model}: expected one of: viscous, kuwabara-kono"
+        ))
+    })?;
+    let gamma = a.gamma.unwrap_or(f64::NAN);
+    if !gamma.is_finite() || !(0.0..=CHAIN_GAMMA_MAX).contains(&gamma) {
+        return Err(Failure::Input(anyhow::anyhow!(
+            "--gamma {gamma}: expected a number in [0, {CHAIN_GAMMA_MAX:e}]"
+        )));
+    }
+    let n = a.grains.unwrap_or(100);
+    if !(2..=MAX_GRAINS).contains(&n) {
+        return Err(Failure::Input(anyhow::anyhow!(
+            "--grains {n}: expected a whole number in [2, 1e5]"
+        )));
+    }
+    let r = dissipative::chain(a.b, model, gamma, n);
+    if a.json {
+        println!("{}", serde_json::to_string_pretty(&r).expect("json"));
+        return Ok(());
+    }
+    println!(
+        "dissipative binary collision approximation: B̃ = {}, {} damping, γ = {gamma}, N = {n}",
+        a.b,
+        model.name()
+    );
+    println!(
+        "{:>6} {:>14} {:>12} {:>12} {:>12} {:>12} {:>12}",
+        "grain", "peak velocity", "arrival", "residence", "speed", "energy", "restitution"
+    );
+    for g in &r.grains {
+        let (res, e) = g
+            .collision
+            .map_or((f64::NAN, f64::NAN), |c| (c.residence, c.restitution));
+        println!(
+            "{:>6} {:>14.9} {:>12.6} {:>12.8} {:>12.8} {:>12.5e} {:>12.9}",
+            g.grain, g.velocity, g.arrival, res, g.speed, g.energy, e
+        );
+    }
+    Ok(())
+}
