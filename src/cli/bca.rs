@@ -29,6 +29,9 @@ pub struct BcaArgs {
     /// Damping γ ≥ 0 (with --dissipation).
     #[arg(long, requires = "dissipation")]
     pub gamma: Option<f64>,
+    /// Impact speed of grain 1 (with --dissipation; default 1, the scenes' unit kick).
+    #[arg(long, requires = "dissipation")]
+    pub speed: Option<f64>,
     /// One JSON object on stdout.
     #[arg(long)]
     pub json: bool,

@@ -29,7 +29,13 @@ pub fn main(a: &BcaArgs, model: &str) -> CliResult {
             "--grains {n}: expected a whole number in [2, 1e5]"
         )));
     }
-    let r = dissipative::chain(a.b, model, gamma, n);
+    let v0 = a.speed.unwrap_or(1.0);
+    if !v0.is_finite() || v0 <= 0.0 || v0 > 1e3 {
+        return Err(Failure::Input(anyhow::anyhow!(
+            "--speed {v0}: expected a number in (0, 1e3]"
+        )));
+    }
+    let r = dissipative::chain_from(a.b, model, gamma, n, v0);
     if a.json {
         println!("{}", serde_json::to_string_pretty(&r).expect("json"));
         return Ok(());

@@ -179,8 +179,19 @@ pub struct DissipativeBca {
 
 /// v_1 = 1, t_1 = 0, v_{k+1} = φ(v_k), t_{k+1} = t_k + τ(v_k).
 pub fn chain(b: f64, model: DampingModel, gamma: f64, grains: usize) -> DissipativeBca {
+    chain_from(b, model, gamma, grains, 1.0)
+}
+
+/// The recursion from v_1 = `v0`.
+pub fn chain_from(
+    b: f64,
+    model: DampingModel,
+    gamma: f64,
+    grains: usize,
+    v0: f64,
+) -> DissipativeBca {
     let mut out = Vec::with_capacity(grains);
-    let (mut v, mut t) = (1.0, 0.0);
+    let (mut v, mut t) = (v0, 0.0);
     for k in 1..=grains {
         let c = (k < grains && v > 0.0).then(|| collision(b, model, gamma, v));
         let speed = c.map_or(f64::NAN, |c| 1.0 / c.residence);
