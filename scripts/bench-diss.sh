@@ -11,7 +11,7 @@ T=${CARGO_TARGET_DIR:-target}
 BASE_REV=${1:-$(git merge-base HEAD main)}
 BASE_SRC=${BASE_SRC:-$T-basesrc}
 BASE_T=${BASE_T:-$T-base}
-cargo build --release --bin grainline >/dev/null
+[ -n "${SKIP_BUILD:-}" ] || cargo build --release --bin grainline >/dev/null
 if [ ! -x "$BASE_T/release/grainline" ]; then
   [ -d "$BASE_SRC" ] || git worktree add -f "$BASE_SRC" "$BASE_REV" >/dev/null
   (cd "$BASE_SRC" && CARGO_TARGET_DIR="$BASE_T" cargo build --release --bin grainline >/dev/null)
