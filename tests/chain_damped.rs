@@ -61,7 +61,11 @@ fn zero_gamma_reproduces_the_conservative_engine_bit_for_bit() {
             let mut i = IntegratorParams::new(method, 1e-3);
             i.alpha0 = Alpha0::ThreeSixteenths;
             let a = run(&base, &i, 20.0);
-            let b = run(&base.clone().damped(DampingModel::KuwabaraKono, 0.0), &i, 20.0);
+            let b = run(
+                &base.clone().damped(DampingModel::KuwabaraKono, 0.0),
+                &i,
+                20.0,
+            );
             let c = run(&base.clone().damped(DampingModel::Viscous, 0.0), &i, 20.0);
             let bits = |s: &ChainSim| {
                 (s.positions().iter().chain(&s.velocities()))
@@ -103,10 +107,16 @@ fn restitution_follows_the_small_gamma_hertz_limits() {
     for v in [1.0, 0.1, 0.01] {
         let e = collision(0.0, DampingModel::Viscous, gamma, v).restitution;
         let got = (1.0 - e) / (gamma * v.powf(-0.2));
-        assert!((got / c - 1.0).abs() < 2e-3, "viscous v = {v}: {got} vs c = {c}");
+        assert!(
+            (got / c - 1.0).abs() < 2e-3,
+            "viscous v = {v}: {got} vs c = {c}"
+        );
         let e = collision(0.0, DampingModel::KuwabaraKono, gamma, v).restitution;
         let got = (1.0 - e) / (gamma * v.powf(0.2));
-        assert!((got / c_kk - 1.0).abs() < 2e-3, "kk v = {v}: {got} vs c' = {c_kk}");
+        assert!(
+            (got / c_kk - 1.0).abs() < 2e-3,
+            "kk v = {v}: {got} vs c' = {c_kk}"
+        );
     }
 }
 
@@ -149,8 +159,14 @@ fn two_waves_are_found_where_they_appear_and_not_elsewhere() {
     };
     let tw = summary(0.05).decay.unwrap().two_wave;
     let tw = tw.expect("two waves at γ = 0.05");
-    assert!(tw.appears_at_grain > 5 && tw.appears_at_grain < 80, "{tw:?}");
-    assert!(tw.secondary_speed.unwrap() < tw.primary_speed.unwrap(), "{tw:?}");
+    assert!(
+        tw.appears_at_grain > 5 && tw.appears_at_grain < 80,
+        "{tw:?}"
+    );
+    assert!(
+        tw.secondary_speed.unwrap() < tw.primary_speed.unwrap(),
+        "{tw:?}"
+    );
     for gamma in [0.0, 0.5] {
         let d = summary(gamma).decay.unwrap();
         assert!(d.two_wave.is_none(), "γ = {gamma}: {:?}", d.two_wave);
