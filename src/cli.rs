@@ -4,6 +4,7 @@
 pub mod accuracy;
 pub mod accuracy_dilute;
 pub mod bca;
+pub mod bca_damped;
 pub mod export;
 pub mod inspect;
 pub mod mcap_source;

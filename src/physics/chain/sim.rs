@@ -9,7 +9,7 @@ mod report;
 mod restore;
 mod view;
 
-pub use report::{ActiveStats, ChainSummary, Instability};
+pub use report::{ActiveStats, ChainSummary, DissipationReport, Instability};
 
 pub use restore::ChainState;
 
@@ -58,6 +58,10 @@ pub struct ChainSim {
     pub(crate) impact_steps: u64,
     /// Points the pulse-speed queries have visited (diagnostic: O(1) per query).
     pub(crate) fit_work: std::cell::Cell<u64>,
+    /// Damped contacts (`effects.dissipation`): the engine keeps E_dis.
+    pub(crate) damped: Option<super::params::Dissipation>,
+    /// Damped runs: the search for the secondary pulse (`chain::decay`).
+    pub(crate) secondary: Option<super::decay::Secondary>,
 }
 
 impl ChainSim {
@@ -123,7 +127,13 @@ impl ChainSim {
                 0
             },
             fit_work: std::cell::Cell::new(0),
+            damped: chain.dissipation,
+            secondary: chain.dissipation.map(|_| super::decay::Secondary::new(n)),
         };
+        if sim.damped.is_some() {
+            let span = sim.span(0, hi);
+            sim.core.prime(span, dt);
+        }
         sim.e0 = sim.energy();
         sim.e_checked = sim.e0;
         sim.take_snapshots();
@@ -150,6 +160,9 @@ impl ChainSim {
             let (a, b) = self.islands[i];
             (taken, next) = self.core.step(self.span(a, b), self.dt);
         }
+        if self.damped.is_some() {
+            self.core.end_step(taken);
+        }
         let width = self.active_width();
         self.grain_steps += width as u64;
         self.steps += 1;
@@ -174,6 +187,12 @@ impl ChainSim {
         let (core, dt) = (&self.core, self.velocity_scale());
         self.tracker
             .update(self.t, self.hi, &|k| core.velocity(k, dt));
+        if let Some(sec) = &mut self.secondary {
+            // Grains whose primary peak has settled (they settle in grain order).
+            let hi = self.tracker.open.first().map_or(self.n, |pk| pk.grain);
+            let lo = hi.saturating_sub(super::decay::WINDOW);
+            sec.sample(self.t, lo, hi, &|k| core.velocity(k, dt));
+        }
         self.take_snapshots();
     }
 
@@ -306,6 +325,17 @@ impl ChainSim {
             .map(|&(a, b)| self.core.energy_reference(self.span(a, b), s))
             .fold(0.0, |x, y| x + y);
         e + self.frozen.kinetic
+    }
+
+    /// Energy the damped contacts have dissipated so far, integrated alongside the motion
+    /// with the method's own order (0 without `effects.dissipation`).
+    pub fn dissipated(&self) -> f64 {
+        self.core.dissipated()
+    }
+
+    /// The dissipation effect, if on.
+    pub fn dissipation(&self) -> Option<super::params::Dissipation> {
+        self.damped
     }
 
     /// The energy of the unit impact, 1/2.

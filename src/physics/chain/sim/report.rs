@@ -1,6 +1,7 @@
 //! What a run reports: the summary of the pulse observables and the instability error.
 
 use super::{ChainSim, GUARD_TOLERANCE};
+use crate::physics::chain::decay::{self, Decay};
 use crate::physics::chain::observe::speed_fit;
 use serde::Serialize;
 
@@ -70,6 +71,26 @@ pub struct ChainSummary {
     pub pulse_grain: usize,
     pub max_velocity: f64,
     pub active: ActiveStats,
+    /// Damped contacts only: the energy bookkeeping.
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub dissipation: Option<DissipationReport>,
+    /// Damped contacts only: peak velocities, their decay, the pulse's energy, two waves.
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub decay: Option<Decay>,
+}
+
+/// Where the energy of a damped chain went.
+#[derive(Clone, Debug, PartialEq, Serialize)]
+pub struct DissipationReport {
+    pub model: &'static str,
+    pub gamma: f64,
+    /// Mechanical energy now (kinetic + contact potentials), and at t = 0.
+    pub energy: f64,
+    pub energy_initial: f64,
+    /// Energy dissipated, integrated alongside the motion with the method's own order.
+    pub e_dis: f64,
+    /// (E(0) − E(t) − E_dis)/E(0): how well the bookkeeping closes.
+    pub balance: f64,
 }
 
 impl ChainSim {
@@ -83,7 +104,8 @@ impl ChainSim {
         if !e.is_finite() || !probe.is_finite() {
             return Err(self.instability_with(e, "non-finite state".into()));
         }
-        let dev = (e - self.e0) / self.e0;
+        // Damped contacts: the balance E + E_dis against E0 (E itself falls).
+        let dev = (e + self.dissipated() - self.e0) / self.e0;
         if dev.abs() > GUARD_TOLERANCE {
             return Err(self.instability_with(
                 e,
@@ -96,7 +118,8 @@ impl ChainSim {
     /// `guard` plus bookkeeping of the largest drift seen.
     pub(super) fn check(&mut self) -> Result<(), Instability> {
         let e = self.guard_energy()?;
-        self.max_drift = self.max_drift.max(((e - self.e0) / self.e0).abs());
+        let dev = (e + self.dissipated() - self.e0) / self.e0;
+        self.max_drift = self.max_drift.max(dev.abs());
         self.e_checked = e;
         Ok(())
     }
@@ -148,7 +171,26 @@ impl ChainSim {
         }
         let e = self.energy();
         let drift = (e - self.e0) / self.e0;
+        let dissipation = self.damped.map(|d| DissipationReport {
+            model: d.model.name(),
+            gamma: d.gamma,
+            energy: e,
+            energy_initial: self.e0,
+            e_dis: self.dissipated(),
+            balance: (self.e0 - e - self.dissipated()) / self.e0,
+        });
+        // Damped: the largest |balance| at guard checks (the drift of E is the dissipation).
+        let now = match &dissipation {
+            Some(d) => d.balance.abs(),
+            None => drift.abs(),
+        };
+        let decay = self
+            .secondary
+            .as_ref()
+            .map(|sec| self.decay(sec, e, (first, last)));
         ChainSummary {
+            decay,
+            dissipation,
             grains: n,
             steps: self.steps,
             time: self.t,
@@ -157,7 +199,7 @@ impl ChainSim {
             fit_points,
             arrival_times,
             energy_drift: drift,
-            max_energy_drift: self.max_drift.max(drift.abs()),
+            max_energy_drift: self.max_drift.max(now),
             local_speeds,
             snapshots: self
                 .tracker
@@ -181,6 +223,34 @@ impl ChainSim {
                 frozen: self.frozen.count,
                 islands: self.islands.len(),
             },
+        }
+    }
+
+    fn decay(&self, sec: &decay::Secondary, e: f64, (first, last): (usize, usize)) -> Decay {
+        let peaks = self.tracker.peaks();
+        let arrivals = self.tracker.arrivals();
+        let (two_wave, secondary) = decay::two_wave(sec, &peaks, &arrivals);
+        let v = self.velocities();
+        let u = self.positions();
+        let (a, b) = decay::leading_pulse(&v, self.tracker.pulse);
+        let n = self.n;
+        let mut lead: f64 = (a..=b).map(|k| 0.5 * v[k] * v[k]).sum();
+        for j in a.saturating_sub(1)..b.min(n - 1) {
+            lead += self.core.potential(j, u[j] - u[j + 1]);
+        }
+        if b == n - 1 {
+            lead += self.core.end_energy(u[n - 1]);
+        }
+        Decay {
+            amplitude_log_slope: decay::log_slope(&peaks, first, last),
+            peak_velocities: peaks,
+            leading_energy: lead,
+            behind_energy: e - lead,
+            leading_fraction: lead / self.e0,
+            behind_fraction: (e - lead) / self.e0,
+            leading_grains: (a + 1, b + 1),
+            two_wave,
+            secondary,
         }
     }
 }
