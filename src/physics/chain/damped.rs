@@ -114,13 +114,13 @@ impl<C: Loaded, M: Damping> Contacts for Damped<C, M> {
                     continue;
                 }
             }
-            for l in 0..LANES {
+            for (l, a) in acc.iter_mut().enumerate() {
                 let k = i + l;
                 let (d0, f0) = self.c.stat(j0 + k);
                 let rd = (wl[k] - wr[k]) * s;
                 let (gk, pk) = self.one(d0 + (ul[k] - ur[k]), f0, rd);
                 g[k] = gk;
-                acc[l] += pk;
+                *a += pk;
             }
             i += LANES;
         }
