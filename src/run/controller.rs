@@ -100,6 +100,8 @@ impl Controller {
         let start = Instant::now();
         let mut errors = Vec::new();
         let mut recording = true;
+        // What views are told: a run without recording sinks (--no-record) is not recording.
+        let records = self.slots.iter().any(|s| s.role == SinkRole::Recording);
         let first = if self.slots.is_empty() {
             Vec::new()
         } else {
@@ -244,7 +246,7 @@ impl Controller {
                     &*self.sim,
                     views.as_mut(),
                     paused && pending_steps == 0,
-                    recording,
+                    recording && records,
                     speed.0,
                     &errors,
                     None,
@@ -381,7 +383,7 @@ impl Controller {
                 &*self.sim,
                 views.as_mut(),
                 true,
-                recording,
+                recording && records,
                 0.0,
                 &errors,
                 Some(end.clone()),

@@ -59,12 +59,12 @@ impl Widget for GasView<'_> {
                 opt(s.live("collisions_per_s").or(s.live("collision_rate"))),
             ),
             ("t0/τ_free", opt(s.live("diluteness"))),
-            ("sim t", Some(num(st.t))),
             ("events / wall s", Some(num(st.steps_per_s))),
             ("speed cap", Some(rate)),
         ];
-        // A replay has no wall-clock rate or speed cap of its own.
-        let rows = if s.replay { &rows[..11] } else { &rows[..] };
+        // The header shows the simulated time. A replay has no wall-clock rate or speed cap
+        // of its own.
+        let rows = if s.replay { &rows[..10] } else { &rows[..] };
         panels::readouts(buf, inner, rows, t);
 
         profile_view(buf, prof, &st.snapshot.profile, s.walls, t);
