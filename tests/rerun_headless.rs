@@ -100,7 +100,8 @@ fn tui_run_shows_the_warning_and_keeps_recording() {
         notices,
         ..Hooks::default()
     };
-    let mut app = App::live(loaded, hooks, Theme::plain()).expect("the run starts");
+    let mut app = App::live(loaded, hooks, Theme::plain(), grainline::tui::Speed::Max)
+        .expect("the run starts");
     let (msg, is_warning) = app.message.clone().expect("a footer message");
     assert!(
         is_warning && msg.contains("cannot spawn the Rerun viewer"),
