@@ -49,13 +49,22 @@ pub fn main(a: &BcaArgs, model: &str) -> CliResult {
         "{:>6} {:>14} {:>12} {:>12} {:>12} {:>12} {:>12}",
         "grain", "peak velocity", "arrival", "residence", "speed", "energy", "restitution"
     );
+    // The last grain hits nothing: no residence, speed or restitution of its own.
+    let or_dash = |x: Option<f64>, digits: usize| match x.filter(|x| x.is_finite()) {
+        Some(x) => format!("{x:.digits$}"),
+        None => "–".into(),
+    };
     for g in &r.grains {
-        let (res, e) = g
-            .collision
-            .map_or((f64::NAN, f64::NAN), |c| (c.residence, c.restitution));
+        let c = g.collision;
         println!(
-            "{:>6} {:>14.9} {:>12.6} {:>12.8} {:>12.8} {:>12.5e} {:>12.9}",
-            g.grain, g.velocity, g.arrival, res, g.speed, g.energy, e
+            "{:>6} {:>14.9} {:>12.6} {:>12} {:>12} {:>12.5e} {:>12}",
+            g.grain,
+            g.velocity,
+            g.arrival,
+            or_dash(c.map(|c| c.residence), 8),
+            or_dash(Some(g.speed), 8),
+            g.energy,
+            or_dash(c.map(|c| c.restitution), 9)
         );
     }
     Ok(())
