@@ -62,9 +62,9 @@ fn gas_collision_rate(g: &crate::physics::gas::params::GasParams) -> f64 {
     n * n / g.length * (t / std::f64::consts::PI).sqrt()
 }
 
-/// Bytes free to an unprivileged writer on the file system that holds `path` (the nearest
-/// folder of it that exists); `None` if it cannot be asked.
-pub fn free_bytes(path: &Path) -> Option<u64> {
+/// The file system facts of the one that holds `path` (the nearest folder of it that
+/// exists); `None` if it cannot be asked.
+fn statvfs_of(path: &Path) -> Option<libc::statvfs> {
     let mut dir = path.parent().unwrap_or(Path::new("."));
     if dir.as_os_str().is_empty() {
         dir = Path::new(".");
@@ -79,7 +79,21 @@ pub fn free_bytes(path: &Path) -> Option<u64> {
     if unsafe { libc::statvfs(c.as_ptr(), &mut st) } != 0 {
         return None;
     }
+    Some(st)
+}
+
+/// Bytes free to an unprivileged writer on the file system that holds `path`.
+#[allow(clippy::unnecessary_cast)] // the field widths differ between platforms
+pub fn free_bytes(path: &Path) -> Option<u64> {
+    let st = statvfs_of(path)?;
     Some((st.f_bavail as u64).saturating_mul(st.f_frsize as u64))
+}
+
+/// The size of the file system that holds `path`.
+#[allow(clippy::unnecessary_cast)] // the field widths differ between platforms
+pub fn total_bytes(path: &Path) -> Option<u64> {
+    let st = statvfs_of(path)?;
+    Some((st.f_blocks as u64).saturating_mul(st.f_frsize as u64))
 }
 
 /// The warning to print before a run whose recording at `path` may not fit its disk.

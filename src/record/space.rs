@@ -4,7 +4,7 @@
 //! The reserve is 5 % of the file system, at least 1 MB and at most 256 MB; the warning
 //! comes at four times the reserve. `GRAINLINE_DISK_RESERVE=BYTES` sets the reserve (tests).
 
-use super::estimate::{free_bytes, human};
+use super::estimate::{free_bytes, human, total_bytes};
 use std::path::Path;
 
 /// Free space and the levels that matter for a recording on that disk.
@@ -57,25 +57,6 @@ pub fn default_reserve(total: Option<u64>) -> u64 {
     const LO: u64 = 1_000_000;
     const HI: u64 = 256_000_000;
     total.map_or(LO, |t| (t / 20).clamp(LO, HI))
-}
-
-/// The size of the file system that holds `path`.
-fn total_bytes(path: &Path) -> Option<u64> {
-    let mut dir = path.parent().unwrap_or(Path::new("."));
-    if dir.as_os_str().is_empty() {
-        dir = Path::new(".");
-    }
-    let dir = dir
-        .ancestors()
-        .find(|d| d.exists())
-        .unwrap_or(Path::new("."));
-    let c = std::ffi::CString::new(dir.as_os_str().as_encoded_bytes()).ok()?;
-    // SAFETY: statvfs fills the zeroed struct for a NUL-terminated path.
-    let mut st: libc::statvfs = unsafe { std::mem::zeroed() };
-    if unsafe { libc::statvfs(c.as_ptr(), &mut st) } != 0 {
-        return None;
-    }
-    Some((st.f_blocks as u64).saturating_mul(st.f_frsize as u64))
 }
 
 #[cfg(test)]
