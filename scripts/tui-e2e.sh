@@ -130,7 +130,7 @@ keys e; wait_for 'parameters · gas-m-3-6'
 prompt run.t_end=1e7; wait_for 'scene is valid'
 keys r; wait_for 'gas-m-3-6 ▶ running' 20
 keys ']'; wait_for 'changed: walls T_left = 3.3, T_right = 6'
-wait_for 'T_left \| T_right +3.3 \| 6'
+wait_for 'T_left\|T_right +3.3 \| 6'
 prompt gamma=5; wait_for 'model M'
 screen | grep -q 'γ  *1e-4' || fail "a refused γ changed the readout"
 prompt gamma=2e-4; wait_for 'changed: γ = 0.0002'
@@ -218,7 +218,7 @@ keys q; wait_for '^EXIT=0' 10
 # temperatures and γ.
 tmux respawn-pane -k -t "$S" "cd '$TMP/work'; '$BIN' run gas-m-3-6 --set run.t_end=1e7 --no-record; echo \"EXIT=\$?\"; sleep 600"
 wait_for 'gas-m-3-6 ▶ running' 20
-for want in 'e edit' 'r restart' 'Esc back' 'T_left \| T_right' 'γ ' 'events / wall s' 'coll. / sim t'; do
+for want in 'e edit' 'r restart' 'Esc back' 'T_left\|T_right' 'γ ' 'events / wall s' 'coll. / sim t'; do
   screen | grep -Eq -- "$want" || fail "the gas view at 80x24 lost '$want'"
 done
 ok "gas view at 80x24: e edit, r restart, Esc back, wall temperatures, γ, both rates labelled"

@@ -81,7 +81,11 @@ pub fn lines(name: &str, v: &Value) -> Vec<String> {
         );
         let (bars, range) = profile(v);
         row("T profile", bars, &range);
-        row("window", window, "steady state, after the warm-up");
+        let (verdict, note) = steadiness(v);
+        row("window", window, &verdict);
+        if let Some(note) = note {
+            row("", String::new(), &note);
+        }
         row(
             "balance error",
             n("balance_error"),
@@ -195,5 +199,40 @@ fn profile(v: &Value) -> (String, String) {
     (
         format!("{} {bars} {}", num(p[0]), num(p[p.len() - 1])),
         format!("{} bins x=0…L, {}…{}", p.len(), num(lo), num(hi)),
+    )
+}
+
+/// Fractional imbalance of the fluxes over the window, (Q_hot − Q_cold − dissipation) / Q_hot,
+/// above which the window is called transient: a steady state has them balance (a long
+/// gas-m-3-6 run, t_end = 20000, balances to 0.3 %; at the thesis' t_end = 2000 it is still
+/// heating, 8.6 %).
+pub const STEADY_TOLERANCE: f64 = 0.03;
+
+/// Whether the window is a steady state, from the energy balance of its own rates.
+fn steadiness(v: &Value) -> (String, Option<String>) {
+    let f = |k: &str| v.get(k).and_then(Value::as_f64);
+    let dis = v.pointer("/rates/dis").and_then(Value::as_f64);
+    let (Some(hot), Some(cold), Some(dis)) = (f("q_hot"), f("q_cold"), dis) else {
+        return ("after the warm-up".into(), None);
+    };
+    let imbalance = (hot - cold - dis) / hot.abs().max(f64::MIN_POSITIVE);
+    if imbalance.abs() <= STEADY_TOLERANCE {
+        let pct = num(100.0 * imbalance.abs());
+        return (
+            format!("steady: Q_hot = Q_cold + dissipation to {pct} %"),
+            None,
+        );
+    }
+    let how = if imbalance > 0.0 {
+        "heating"
+    } else {
+        "cooling"
+    };
+    (
+        format!("NOT steady yet: the gas is still {how}"),
+        Some(format!(
+            "Q_hot − Q_cold − dissipation = {} % of Q_hot; raise run.t_end",
+            num(100.0 * imbalance)
+        )),
     )
 }

@@ -246,7 +246,10 @@ pub fn chain_ladder(dt: f64, quick: bool) -> Vec<ChainConfig> {
 pub const REFERENCE_SCALES: [f64; 2] = [0.25, 0.125];
 
 /// A ladder row's work relative to one run at the scene's step `dt`: force evaluations
-/// per step × steps (DOP853's steps are not known ahead: counted as at `dt`).
+/// per step × steps. DOP853's adaptive steps are not known ahead; at the ladder's
+/// tolerances they are a few hundred times longer than `dt` (the quick chain study: 388 …
+/// 1264 steps of 12 evaluations against 55 000 … 220 000 fixed steps), so a DOP853 row is
+/// weighed as one fixed step per `dt` (weighing it as 12 made the ETA three times too long).
 fn work_of(c: &ChainConfig, dt: f64) -> f64 {
     let method = c
         .sets
@@ -255,7 +258,6 @@ fn work_of(c: &ChainConfig, dt: f64) -> f64 {
         .unwrap_or("gear6");
     let evals = match method {
         "rk4" => 4.0,
-        "dop853" => 12.0,
         _ => 1.0,
     };
     evals * dt / c.dt.unwrap_or(dt)

@@ -44,7 +44,7 @@ impl Widget for GasView<'_> {
         // collisions per unit of simulated time, events per wall second.
         let rows = [
             (
-                "T_left | T_right",
+                "T_left|T_right",
                 s.walls.map(|(l, r)| format!("{} | {}", num(l), num(r))),
             ),
             ("γ", s.gamma.map(num).or(Some("0 (elastic)".into()))),

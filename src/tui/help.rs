@@ -118,11 +118,30 @@ pub const REPLAY_HINTS: Keys = &[
     ("Esc", "back"),
 ];
 
-/// The bottom line: `?` first so it survives any width.
-pub fn hints(keys: Keys, theme: Theme) -> Line<'static> {
+/// Keys the bottom line gives up first when it is narrower than all the hints (each is in
+/// the `?` help; R is also named on the recording line): what is left — pause, edit,
+/// restart, back, frame — is what a person needs to steer and to leave.
+const DROPPED_FIRST: &[&str] = &[":", "s", "m", "R", "gG", "[]", "[]{}", "+-", "o"];
+
+/// The bottom line: `?` first, then the keys that fit in `width`, dropping the dispensable
+/// ones (in `DROPPED_FIRST` order) rather than cutting the line at the right edge.
+pub fn hints(keys: Keys, theme: Theme, width: u16) -> Line<'static> {
+    let len = |ks: &[(&str, &str)]| -> usize {
+        "? help  ".len()
+            + ks.iter()
+                .map(|(k, w)| k.chars().count() + w.chars().count() + 3)
+                .sum::<usize>()
+    };
+    let mut kept: Vec<(&str, &str)> = keys.to_vec();
+    for drop in DROPPED_FIRST {
+        if len(&kept) <= width as usize + 2 {
+            break;
+        }
+        kept.retain(|(k, _)| k != drop);
+    }
     let mut spans = vec![Span::styled("?", theme.key()), Span::raw(" help  ")];
-    for (k, what) in keys {
-        spans.push(Span::styled(*k, theme.key()));
+    for (k, what) in kept {
+        spans.push(Span::styled(k, theme.key()));
         spans.push(Span::raw(format!(" {what}  ")));
     }
     Line::from(spans)

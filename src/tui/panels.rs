@@ -69,15 +69,20 @@ pub fn spark(
     }
 }
 
-/// "name  value" rows; `None` values show as "–".
+/// "name  value" rows; `None` values show as "–". Values are never cut: in a narrow
+/// column a row's label padding (then the label) gives way to its value.
 pub fn readouts(buf: &mut Buffer, area: Rect, rows: &[(&str, Option<String>)], theme: Theme) {
     let w = rows.iter().map(|r| r.0.chars().count()).max().unwrap_or(0);
     let lines: Vec<Line> = rows
         .iter()
         .map(|(k, v)| {
+            let v = v.clone().unwrap_or_else(|| "–".into());
+            let room = (area.width as usize).saturating_sub(v.chars().count() + 1);
+            let pad = w.min(room);
+            let k: String = k.chars().take(pad).collect();
             Line::from(vec![
-                Span::styled(format!("{k:<w$} "), theme.dim()),
-                Span::raw(v.clone().unwrap_or_else(|| "–".into())),
+                Span::styled(format!("{k:<pad$} "), theme.dim()),
+                Span::raw(v),
             ])
         })
         .collect();

@@ -9,6 +9,7 @@ use crossterm::event::{self, Event, KeyEventKind};
 use crossterm::{cursor, execute, terminal};
 use ratatui::Terminal;
 use ratatui::backend::CrosstermBackend;
+use ratatui::buffer::Buffer;
 use std::io::{self, Stdout};
 use std::sync::atomic::{AtomicBool, Ordering};
 use std::sync::{Arc, OnceLock};
@@ -61,6 +62,29 @@ pub fn run(mut app: App, fps: f64) -> io::Result<App> {
     result.map(|()| app)
 }
 
+/// Render the App; write to the terminal only when the screen changed. Ratatui diffs against
+/// the previous buffer so only changed cells are sent, but even an empty diff writes ~25
+/// bytes of attribute resets and cursor hiding; a frame equal to the one on screen writes
+/// nothing (over SSH those idle frames were a tenth of the chain view's bytes).
+fn draw(
+    term: &mut Terminal<CrosstermBackend<Stdout>>,
+    app: &App,
+    shown: &mut Option<Buffer>,
+) -> io::Result<()> {
+    term.autoresize()?;
+    let mut frame = term.get_frame();
+    let area = frame.area();
+    frame.render_widget(app, area);
+    let buf = term.current_buffer_mut();
+    if shown.as_ref() == Some(&*buf) {
+        buf.reset();
+        return Ok(());
+    }
+    *shown = Some(buf.clone());
+    term.apply_buffer()?;
+    Ok(())
+}
+
 fn event_loop(
     term: &mut Terminal<CrosstermBackend<Stdout>>,
     app: &mut App,
@@ -70,12 +94,12 @@ fn event_loop(
     let frame = Duration::from_secs_f64(1.0 / fps.clamp(0.5, 120.0));
     let mut last = Instant::now();
     let mut next = Instant::now();
+    let mut shown = None;
     loop {
         let now = Instant::now();
         app.tick(now.duration_since(last).as_secs_f64());
         last = now;
-        // Ratatui diffs against the previous buffer: only changed cells reach the terminal.
-        term.draw(|f| f.render_widget(&*app, f.area()))?;
+        draw(term, app, &mut shown)?;
         next = (next + frame).max(Instant::now());
         loop {
             if app.quit || signalled.load(Ordering::Relaxed) {

@@ -42,7 +42,7 @@ impl Widget for &App {
             Mode::Live => help::CHAIN_HINTS,
             Mode::Replay => help::REPLAY_HINTS,
         };
-        let footer = self.footer(short);
+        let footer = self.footer(short, area.width);
         // A long message (a scene error, as the CLI words it) wraps in full (up to a third
         // of the screen).
         let foot_h = if self.message.is_some() {
@@ -147,7 +147,7 @@ impl Widget for &App {
 }
 
 impl App {
-    fn footer(&self, keys: help::Keys) -> Line<'static> {
+    fn footer(&self, keys: help::Keys, width: u16) -> Line<'static> {
         let t = self.theme;
         if let Some(p) = &self.prompt {
             let label = match p.kind {
@@ -181,7 +181,7 @@ impl App {
                 || e.contains(crate::record::RECORDING_STOPPED);
             return Line::styled(e.clone(), if failed { t.bad() } else { t.warn() });
         }
-        help::hints(keys, t)
+        help::hints(keys, t, width)
     }
 }
 
@@ -212,26 +212,32 @@ fn live_header(s: &LiveState, crashed: Option<&str>, t: Theme, width: u16) -> Li
         "○ rec off"
     };
     let name = format!(" {} ", s.loaded.scene.name);
-    let rest = |speed: String, step: bool| {
+    let rest = |speed: String, step: bool, with_rec: bool| {
         let step = if step {
             format!(" · step {}", st.index)
         } else {
             String::new()
         };
-        format!(" · t {} · {speed}{step} · {rec}", num(st.t))
+        let rec = if with_rec {
+            format!(" · {rec}")
+        } else {
+            String::new()
+        };
+        format!(" · t {} · {speed}{step}{rec}", num(st.t))
     };
-    // Narrow: the speed's short form, then no step number (the readouts have it), so the
-    // recording state still fits.
+    // Narrow: the speed's short form, then no step number (the readouts have it), then no
+    // recording state (the recording line above the footer says it in full).
     let used = name.chars().count() + state.chars().count();
     let fits = |s: &String| used + s.chars().count() <= width as usize;
     let tail = [
-        rest(s.speed.label(unit), true),
-        rest(s.speed.short(), true),
-        rest(s.speed.short(), false),
+        rest(s.speed.label(unit), true, true),
+        rest(s.speed.short(), true, true),
+        rest(s.speed.short(), false, true),
+        rest(s.speed.short(), false, false),
     ]
     .into_iter()
     .find(fits)
-    .unwrap_or_else(|| rest(s.speed.short(), false));
+    .unwrap_or_else(|| rest(s.speed.short(), false, false));
     Line::from(vec![
         Span::styled(name, t.title()),
         Span::styled(state, style),
