@@ -8,7 +8,10 @@ missing, decodes every channel through the protobuf schemas stored in the file (
 grainline code involved), and checks counts, time span, keyframes, the scene message and a
 few decoded step messages against `grainline inspect --json`. Exit 0 when all agree.
 """
-import json, os, subprocess, sys, venv
+import json, os, subprocess, sys
+
+sys.path.insert(0, os.path.dirname(os.path.abspath(__file__)))
+import pyenv  # noqa: E402
 
 ROOT = os.path.dirname(os.path.dirname(os.path.abspath(__file__)))
 VENV = os.path.join(ROOT, "target", "check-mcap-venv")
@@ -16,18 +19,7 @@ PACKAGES = ["mcap==1.6.0", "mcap-protobuf-support==0.6.0"]
 
 
 def ensure_packages():
-    try:
-        import mcap, mcap_protobuf  # noqa: F401
-        return
-    except ImportError:
-        pass
-    py = os.path.join(VENV, "bin", "python")
-    if os.path.realpath(sys.executable) == os.path.realpath(py):
-        sys.exit("check-mcap: packages still missing inside the venv")
-    if not os.path.exists(py):
-        venv.create(VENV, with_pip=True)
-    subprocess.check_call([py, "-m", "pip", "install", "--quiet", *PACKAGES])
-    os.execv(py, [py, *sys.argv])
+    pyenv.ensure(["mcap", "mcap_protobuf"], PACKAGES, VENV, "check-mcap")
 
 
 def main():

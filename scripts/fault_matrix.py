@@ -11,7 +11,10 @@ the damage did not touch) but were not recovered. The MCAP layout of the origina
 offsets and how many frames each holds) is parsed here, independently of grainline, with the
 `zstandard` package.
 """
-import json, os, random, shutil, signal, stat, struct, subprocess, sys, tempfile, time, venv
+import json, os, random, shutil, signal, stat, struct, subprocess, sys, tempfile, time
+
+sys.path.insert(0, os.path.dirname(os.path.abspath(__file__)))
+import pyenv  # noqa: E402
 
 ROOT = os.path.dirname(os.path.dirname(os.path.abspath(__file__)))
 BIN = os.environ.get("GRAINLINE_BIN", os.path.join(ROOT, "target", "release", "grainline"))
@@ -23,18 +26,7 @@ ROWS = []
 
 
 def ensure_packages():
-    try:
-        import zstandard, lz4, mcap  # noqa: F401
-        return
-    except ImportError:
-        pass
-    py = os.path.join(VENV, "bin", "python")
-    if os.path.realpath(sys.executable) == os.path.realpath(py):
-        sys.exit("fault-matrix: packages still missing inside the venv")
-    if not os.path.exists(py):
-        venv.create(VENV, with_pip=True)
-    subprocess.check_call([py, "-m", "pip", "install", "--quiet", *PACKAGES])
-    os.execv(py, [py, *sys.argv])
+    pyenv.ensure(["zstandard", "lz4", "mcap"], PACKAGES, VENV, "fault-matrix")
 
 
 class Result:

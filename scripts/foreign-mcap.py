@@ -13,7 +13,10 @@ asked, message indexes and the summary's indexes present, or none with `--no-ind
 `grainline inspect`/`verify` must read the result. The fixtures
 tests/golden/foreign-*.mcap are made with it (see tests/golden/README.md).
 """
-import os, subprocess, sys, venv
+import os, subprocess, sys
+
+sys.path.insert(0, os.path.dirname(os.path.abspath(__file__)))
+import pyenv  # noqa: E402
 
 CACHE = os.environ.get("XDG_CACHE_HOME") or os.path.join(os.path.expanduser("~"), ".cache")
 VENV = os.path.join(CACHE, "grainline", "foreign-mcap-venv")
@@ -21,18 +24,7 @@ PACKAGES = ["mcap==1.6.0", "lz4", "zstandard"]
 
 
 def ensure_packages():
-    try:
-        import mcap, lz4, zstandard  # noqa: F401
-        return
-    except ImportError:
-        pass
-    py = os.path.join(VENV, "bin", "python")
-    if os.path.realpath(sys.executable) == os.path.realpath(py):
-        sys.exit("foreign-mcap: packages still missing inside the venv")
-    if not os.path.exists(py):
-        venv.create(VENV, with_pip=True)
-    subprocess.check_call([py, "-m", "pip", "install", "--quiet", *PACKAGES])
-    os.execv(py, [py, *sys.argv])
+    pyenv.ensure(["mcap", "lz4", "zstandard"], PACKAGES, VENV, "foreign-mcap")
 
 
 def main():

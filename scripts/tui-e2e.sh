@@ -120,6 +120,8 @@ screen | grep -q 'BCA speed' || fail "no BCA readout after restart"
 ok "restarted with B̃ = 4 (step $s5)"
 
 keys '?'; wait_for 'one step / 100 steps'; keys Escape
+# Two Esc bytes in one read are one key to the terminal parser: wait for the overlay to go.
+for _ in $(seq 50); do screen | grep -q 'one step / 100 steps' || break; sleep 0.1; done
 ok "help overlay"
 
 # Back to the picker, over to the gas group, run the model-M preset for long enough.

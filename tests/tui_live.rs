@@ -2,123 +2,14 @@
 //! step, steer, toggle recording, restart and quit, and the recording sink sees all of it.
 
 use crossterm::event::{KeyCode, KeyEvent};
-use grainline::run::{
-    ChainFrame, EndReason, Frame, GasEventKind, GasFrame, Live, MemorySink, Simulation, SinkRole,
-    Snapshot, Steer, Unstable,
-};
+use grainline::run::{EndReason, Steer};
 use grainline::scene;
-use grainline::tui::{App, Hooks, Theme};
-use std::sync::{Arc, Mutex};
+use grainline::tui::{App, Theme};
 use std::time::{Duration, Instant};
 
-struct Mock {
-    gas: bool,
-    i: u64,
-    panic_at: Option<u64>,
-}
-
-impl Simulation for Mock {
-    fn step(&mut self) -> Frame {
-        self.i += 1;
-        if self.panic_at == Some(self.i) {
-            panic!("mock engine blew up at step {}", self.i);
-        }
-        let t = self.time();
-        if self.gas {
-            let e = t;
-            Frame::Gas(GasFrame {
-                event: self.i,
-                t,
-                kind: GasEventKind::Collision,
-                grain: 0,
-                e_inj_left: e,
-                e_abs_left: e,
-                e_inj_right: e,
-                e_abs_right: e,
-                e_dis: 0.0,
-                digest: self.i,
-            })
-        } else {
-            Frame::Chain(ChainFrame {
-                step: self.i,
-                t,
-                energy: 0.5,
-                pulse_grain: (t * 0.8) as u32 % 100,
-                max_velocity: 0.6,
-                digest: self.i,
-            })
-        }
-    }
-    fn index(&self) -> u64 {
-        self.i
-    }
-    fn time(&self) -> f64 {
-        self.i as f64 * 1e-3
-    }
-    fn finished(&self) -> bool {
-        false
-    }
-    fn guard(&self) -> Result<(), Unstable> {
-        Ok(())
-    }
-    fn keyframe(&self) -> Vec<u8> {
-        self.i.to_le_bytes().to_vec()
-    }
-    fn snapshot(&self) -> Snapshot {
-        let p = (self.time() * 0.8) as usize % 100;
-        let velocities = (0..100).map(|k| if k == p { 0.6 } else { 0.0 }).collect();
-        Snapshot {
-            index: self.i,
-            t: self.time(),
-            velocities,
-            ..Snapshot::default()
-        }
-    }
-    fn live(&self) -> Live {
-        vec![("pulse_speed", 0.81), ("energy", 0.5)]
-    }
-    fn summary(&self) -> serde_json::Value {
-        serde_json::json!({ "steps": self.i })
-    }
-    fn steer(&mut self, _: &Steer) -> Result<(), String> {
-        if self.gas {
-            Ok(())
-        } else {
-            Err("a chain has nothing to steer".into())
-        }
-    }
-    fn grains(&self) -> usize {
-        100
-    }
-}
-
-type Sinks = Arc<Mutex<Vec<Arc<Mutex<MemorySink>>>>>;
-
-fn hooks(gas: bool, panic_at: Option<u64>) -> (Hooks, Sinks) {
-    let made: Sinks = Arc::default();
-    let m = made.clone();
-    let hooks = Hooks {
-        build: Box::new(move |_| {
-            Ok(Box::new(Mock {
-                gas,
-                i: 0,
-                panic_at,
-            }) as Box<dyn Simulation>)
-        }),
-        sinks: Box::new(move |_| {
-            let s = Arc::new(Mutex::new(MemorySink::default()));
-            m.lock().unwrap().push(s.clone());
-            Ok(vec![(
-                Box::new(s) as Box<dyn grainline::run::Sink>,
-                SinkRole::Recording,
-            )])
-        }),
-        open_recording: None,
-        notices: Default::default(),
-        recordings: Default::default(),
-    };
-    (hooks, made)
-}
+#[path = "support/tui_mock.rs"]
+mod tui_mock;
+use tui_mock::hooks;
 
 fn key(app: &mut App, c: KeyCode) {
     app.handle_key(KeyEvent::from(c));

@@ -2,10 +2,7 @@
 //! the `:` prompt's answers, and the parameter form's effect toggle and Esc question.
 
 use crossterm::event::{KeyCode, KeyEvent};
-use grainline::run::{
-    ChainFrame, Command, Controller, Frame, GasEventKind, GasFrame, Live, MemorySink, RunMeta,
-    Simulation, SinkRole, Snapshot, Status, Steer, Unstable,
-};
+use grainline::run::{Command, Controller, RunMeta, Status, Steer};
 use grainline::scene;
 use grainline::tui::form::Form;
 use grainline::tui::{App, Hooks, Mode, Speed, Theme};
@@ -13,93 +10,12 @@ use std::sync::mpsc::channel;
 use std::sync::{Arc, Mutex};
 use std::time::{Duration, Instant};
 
-/// A cheap engine: step k is at t = k · 1e-3 (a chain) or an event at the same times (gas).
-struct Mock {
-    gas: bool,
-    i: u64,
-}
+#[path = "support/tui_mock.rs"]
+mod tui_mock;
+use tui_mock::Mock;
 
-impl Simulation for Mock {
-    fn step(&mut self) -> Frame {
-        self.i += 1;
-        let t = self.time();
-        if self.gas {
-            Frame::Gas(GasFrame {
-                event: self.i,
-                t,
-                kind: GasEventKind::Collision,
-                grain: 0,
-                e_inj_left: t,
-                e_abs_left: t,
-                e_inj_right: t,
-                e_abs_right: t,
-                e_dis: 0.0,
-                digest: self.i,
-            })
-        } else {
-            Frame::Chain(ChainFrame {
-                step: self.i,
-                t,
-                energy: 0.5,
-                pulse_grain: 0,
-                max_velocity: 0.6,
-                digest: self.i,
-            })
-        }
-    }
-    fn index(&self) -> u64 {
-        self.i
-    }
-    fn time(&self) -> f64 {
-        self.i as f64 * 1e-3
-    }
-    fn finished(&self) -> bool {
-        false
-    }
-    fn guard(&self) -> Result<(), Unstable> {
-        Ok(())
-    }
-    fn keyframe(&self) -> Vec<u8> {
-        self.i.to_le_bytes().to_vec()
-    }
-    fn snapshot(&self) -> Snapshot {
-        Snapshot::default()
-    }
-    fn live(&self) -> Live {
-        vec![("pulse_grain", 3.0)]
-    }
-    fn summary(&self) -> serde_json::Value {
-        serde_json::json!({ "steps": self.i })
-    }
-    fn steer(&mut self, _: &Steer) -> Result<(), String> {
-        Ok(())
-    }
-    fn grains(&self) -> usize {
-        10
-    }
-}
-
-/// Every recording sink the runs made, in order.
-type Sinks = Arc<Mutex<Vec<Arc<Mutex<MemorySink>>>>>;
-
-fn mock_hooks(gas: bool) -> (Hooks, Sinks) {
-    let made: Sinks = Arc::default();
-    let m = made.clone();
-    let hooks = Hooks {
-        build: Box::new(move |_| Ok(Box::new(Mock { gas, i: 0 }) as Box<dyn Simulation>)),
-        sinks: Box::new(move |_| {
-            let s = Arc::new(Mutex::new(MemorySink::default()));
-            m.lock().unwrap().push(s.clone());
-            Ok(vec![(
-                Box::new(s) as Box<dyn grainline::run::Sink>,
-                SinkRole::Recording,
-            )])
-        }),
-        open_recording: None,
-        notices: Default::default(),
-        recordings: Default::default(),
-    };
-    (hooks, made)
+fn mock_hooks(gas: bool) -> (Hooks, tui_mock::Sinks) {
+    tui_mock::hooks(gas, None)
 }
 
 fn key(app: &mut App, c: KeyCode) {
@@ -135,7 +51,11 @@ fn render(app: &App, w: u16, h: u16) -> String {
 fn the_pace_holds_simulated_time_per_wall_second() {
     let scene = scene::load("chain-sonic-b1e-5", &[]).unwrap().scene;
     let ctl = Controller::new(
-        Box::new(Mock { gas: false, i: 0 }),
+        Box::new(Mock {
+            gas: false,
+            i: 0,
+            panic_at: None,
+        }),
         RunMeta::for_scene(&scene),
     );
     let (tx, rx) = channel();

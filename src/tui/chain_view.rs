@@ -53,7 +53,6 @@ impl Widget for ChainView<'_> {
             ("rel. error", rel.map(|r| format!("{} %", num(r * 100.0)))),
             ("energy", opt(s.live("energy"))),
             ("drift", opt(s.live("energy_drift"))),
-            ("sim t", Some(num(st.t))),
             ("step", Some(st.index.to_string())),
             ("steps/s", Some(num(st.steps_per_s))),
             ("grain-steps/s", Some(num(st.grain_steps_per_s))),
@@ -64,7 +63,8 @@ impl Widget for ChainView<'_> {
             let v = s.live("max_velocity").map_or("—".into(), num);
             rows.push(("v peak / BCA", Some(format!("{v} / {}", num(b)))));
         }
-        let rows = if s.replay { &rows[..8] } else { &rows[..] };
+        // The header shows the simulated time; a replay has no wall-clock rate or cap.
+        let rows = if s.replay { &rows[..7] } else { &rows[..] };
         panels::readouts(buf, inner, rows, t);
 
         let n = (st.snapshot.extent as usize).max(grains);
