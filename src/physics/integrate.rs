@@ -34,6 +34,11 @@ pub trait Contacts: Send + Sync + 'static {
     /// True when an open contact exerts exactly zero force (no preload): grains that lost
     /// every contact then fly freely, which the active-region logic exploits.
     fn free_when_open(&self) -> bool;
+    /// Overlaps at or below this exert exactly zero force (the active region's freezing and
+    /// gap-closing events use it): the law's own clamp unless the contacts raise it.
+    fn floor(&self) -> f64 {
+        crate::physics::chain::law::D_MIN
+    }
 
     /// The forces depend on velocities too (damped contacts, `chain::damped`). A constant,
     /// so a conservative kernel's `if C::DAMPED` branches compile away.

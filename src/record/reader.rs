@@ -348,6 +348,7 @@ impl Recording {
             // Schema 1 chain frames had another clock and energy sum (see `SCHEMA_VERSION`).
             if let crate::scene::System::Chain(c) = &mut scene.system {
                 c.integrator.schema1_frames = self.schema_version < 2;
+                c.integrator.unfloored_contacts = self.schema_version < 3;
             }
             scene
         })

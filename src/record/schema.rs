@@ -8,8 +8,11 @@ use crate::run::{ChainFrame, Frame, GasEventKind, GasFrame, Steer};
 /// Bumped when a message layout or the meaning of the recorded numbers changes. 2: a chain's
 /// fixed-step time is n·dt, its run stops at round(t_end/dt) steps and its frame energy is
 /// summed in lanes (schema 1 summed the steps, stopped at t ≥ t_end and summed the energy
-/// grain by grain; `Recording::scene` replays those files that way).
-pub const SCHEMA_VERSION: u32 = 2;
+/// grain by grain; `Recording::scene` replays those files that way). 3: a sonic-vacuum
+/// chain's contacts exert no force at overlaps ≤ `chain::law::CONTACT_FLOOR` (schema ≤ 2:
+/// ≤ `D_MIN`), so frames of runs that reach such overlaps have other bits; older files are
+/// replayed unfloored.
+pub const SCHEMA_VERSION: u32 = 3;
 pub const PACKAGE: &str = "grainline";
 
 /// The most bytes a `ChainStep` message takes.

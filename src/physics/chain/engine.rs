@@ -87,6 +87,8 @@ pub(crate) trait Core: Send {
     fn predicted_position(&self, k: usize, dt: f64) -> Option<f64>;
     fn contact(&self, j: usize, ul: f64, ur: f64) -> f64;
     fn free_when_open(&self) -> bool;
+    /// Overlaps at or below this exert no force (`Contacts::floor`).
+    fn floor(&self) -> f64;
     /// Step change by the factor q (Gear rescales its scaled derivatives).
     fn rescale(&mut self, lo: usize, hi: usize, q: f64);
     /// Stored arrays, in a fixed order, and their restoration.
@@ -185,6 +187,13 @@ pub(crate) fn build(chain: &ChainParams, integ: &IntegratorParams) -> Box<dyn Co
     }
     let n = chain.grains;
     let wall = chain.bottom_wall;
+    // Damped contacts gate their damping at the law's own clamp (`chain::damped`), so their
+    // elastic part keeps it too.
+    let floor = if integ.unfloored_contacts || chain.dissipation.is_some() {
+        super::law::D_MIN
+    } else {
+        super::law::CONTACT_FLOOR
+    };
     macro_rules! per_law {
         ($mk:expr) => {
             if chain.b == 0.0 {
@@ -197,7 +206,11 @@ pub(crate) fn build(chain: &ChainParams, integ: &IntegratorParams) -> Box<dyn Co
     match (chain.precompression, chain.gravity) {
         (_, Some(g)) => per_law!(|l| Profile::gravity(l, n, g, wall)),
         (Some(d), None) => per_law!(|l| Uniform::new(l, d, wall)),
-        (None, None) => per_law!(|l| Vacuum { law: l, wall }),
+        (None, None) => per_law!(|l| Vacuum {
+            law: l,
+            wall,
+            floor
+        }),
     }
 }
 
@@ -406,6 +419,9 @@ impl<C: Contacts> Core for Engine<C> {
     }
     fn free_when_open(&self) -> bool {
         self.c.free_when_open()
+    }
+    fn floor(&self) -> f64 {
+        self.c.floor()
     }
     fn rescale(&mut self, lo: usize, hi: usize, q: f64) {
         if let MethodState::Gear { r, .. } = &mut self.m {

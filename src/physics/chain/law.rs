@@ -8,6 +8,21 @@
 /// With d > 1e-50 both d^{3/2} ≥ 1e-75 and d^6 ≥ 1e-300 stay normal.
 pub const D_MIN: f64 = 1e-50;
 
+/// Overlaps at or below this exert no force in the conservative sonic-vacuum contacts
+/// (`load::Vacuum`, recordings of schema ≥ 3). Behind a solitary wave the grains come to
+/// rest just touching, and at small steps (dt = 1e-3) what is left of their gaps is rounding
+/// noise: overlaps of ~1e-14 at displacements ~1.35 (a few hundred ulps), relative speeds of
+/// ~1e-14, so forces of ~1e-21 that never vanish. Those contacts kept the whole tail
+/// integrated (the active region grew with the run). A collision at relative speed w reaches
+/// the overlap (5w²/8)^{2/5}: w = 1e-14 gives 5e-12, so with this floor the noise never
+/// touches and the tail freezes exactly as it does at dt = 1e-2.
+///
+/// What it costs, stated and tested (tests/chain_floor.rs): a contact below the floor
+/// carries at most F(floor) ≈ 1e-15 and stores at most V(floor) ≈ 4e-26 (B̃ ≤ 1e6), so the
+/// floored energy differs from the unfloored one by at most (N − 1)·V(floor) (a relative
+/// 8e-20 for N = 10^6, E0 = 1/2), which every summary reports (`active.floor_energy_bound`).
+pub const CONTACT_FLOOR: f64 = 1e-10;
+
 /// A contact force law F(d) (d = overlap) with its potential V, V' = F.
 pub trait Law: Copy + Send + Sync + 'static {
     /// F(d) for d > D_MIN, exactly 0 otherwise (no tension). Branch-free (a select).

@@ -73,11 +73,29 @@ impl<L: Law> Loaded for Profile<L> {
     }
 }
 
-/// Grains just touching: G_j = F(u_j − u_{j+1}); an optional wall right of the last grain.
+/// Grains just touching: G_j = F(u_j − u_{j+1}) for overlaps above `floor`, else exactly 0;
+/// an optional wall right of the last grain (through the same floored law).
 #[derive(Clone, Debug)]
 pub struct Vacuum<L: Law> {
     pub law: L,
     pub wall: bool,
+    /// `law::CONTACT_FLOOR` (conservative contacts of schema ≥ 3) or `law::D_MIN` (the law's
+    /// own clamp: damped contacts, recordings of schema ≤ 2, bit for bit as they ran).
+    pub floor: f64,
+}
+
+impl<L: Law> Vacuum<L> {
+    /// F(d) above the floor, +0 at or below it (a select: the kernel stays branch-free).
+    #[inline(always)]
+    fn force(&self, d: f64) -> f64 {
+        let f = self.law.force(d);
+        if d > self.floor { f } else { 0.0 }
+    }
+    #[inline(always)]
+    fn pot(&self, d: f64) -> f64 {
+        let v = self.law.potential(d);
+        if d > self.floor { v } else { 0.0 }
+    }
 }
 
 /// Every contact (and the wall, if any, replacing the far end force) at overlap δ.
@@ -142,21 +160,22 @@ impl<L: Law> Profile<L> {
 impl<L: Law> Contacts for Vacuum<L> {
     #[inline(always)]
     fn block(&self, g: &mut [f64], u: &[f64], _j0: usize) {
-        // Lanes of 8 contacts with none compressed get exact zeros without the square root
-        // (the same bits: F(d) = +0 for d ≤ D_MIN).
+        // Lanes of 8 contacts with none above the floor get exact zeros without the square
+        // root (the same bits: F(d) = +0 for d ≤ floor).
         let n = g.len();
         let (ul, ur) = (&u[..n], &u[1..n + 1]);
+        let floor = self.floor.max(D_MIN);
         let mut i = 0;
         while i + LANE <= n {
             let (a, b) = (&ul[i..i + LANE], &ur[i..i + LANE]);
             let gi = &mut g[i..i + LANE];
             let mut any = false;
             for l in 0..LANE {
-                any |= a[l] - b[l] > D_MIN;
+                any |= a[l] - b[l] > floor;
             }
             if any {
                 for l in 0..LANE {
-                    gi[l] = self.law.force(a[l] - b[l]);
+                    gi[l] = self.force(a[l] - b[l]);
                 }
             } else {
                 gi.fill(0.0);
@@ -164,20 +183,16 @@ impl<L: Law> Contacts for Vacuum<L> {
             i += LANE;
         }
         for i in i..n {
-            g[i] = self.law.force(ul[i] - ur[i]);
+            g[i] = self.force(ul[i] - ur[i]);
         }
     }
     #[inline(always)]
     fn contact(&self, _j: usize, ul: f64, ur: f64) -> f64 {
-        self.law.force(ul - ur)
+        self.force(ul - ur)
     }
     #[inline(always)]
     fn end(&self, u_last: f64) -> f64 {
-        if self.wall {
-            self.law.force(u_last)
-        } else {
-            0.0
-        }
+        if self.wall { self.force(u_last) } else { 0.0 }
     }
     fn energy(&self, u: &[f64], j0: usize) -> f64 {
         u.windows(2)
@@ -187,17 +202,16 @@ impl<L: Law> Contacts for Vacuum<L> {
     }
     #[inline(always)]
     fn potential(&self, _j: usize, r: f64) -> f64 {
-        self.law.potential(r)
+        self.pot(r)
     }
     fn end_energy(&self, u_last: f64) -> f64 {
-        if self.wall {
-            self.law.potential(u_last)
-        } else {
-            0.0
-        }
+        if self.wall { self.pot(u_last) } else { 0.0 }
     }
     fn free_when_open(&self) -> bool {
         true
+    }
+    fn floor(&self) -> f64 {
+        self.floor.max(D_MIN)
     }
 }
 

@@ -131,6 +131,11 @@ pub struct IntegratorParams {
     /// Not a scene key.
     #[serde(skip)]
     pub schema1_frames: bool,
+    /// Sonic-vacuum contacts as recordings of schema ≤ 2 computed them: open only at
+    /// d ≤ `law::D_MIN`, not at d ≤ `law::CONTACT_FLOOR`, kept so those files still verify.
+    /// Off (every new run). Not a scene key.
+    #[serde(skip)]
+    pub unfloored_contacts: bool,
 }
 
 /// What to measure besides the per-step record.
@@ -194,6 +199,7 @@ impl IntegratorParams {
             impact: None,
             active_region: true,
             schema1_frames: false,
+            unfloored_contacts: false,
         }
     }
 }

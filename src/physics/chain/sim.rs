@@ -97,6 +97,7 @@ impl ChainSim {
         } else {
             n
         };
+        let floor = core.floor();
         let mut sim = ChainSim {
             integ: integ.clone(),
             observe: ChainObserve {
@@ -112,7 +113,10 @@ impl ChainSim {
             in_impact,
             islands: vec![(0, hi)],
             hi,
-            frozen: active::Frozen::default(),
+            frozen: active::Frozen {
+                floor,
+                ..Default::default()
+            },
             tracker: Tracker::new(n, observe.fit_window(n)),
             e0: 0.0,
             e_checked: 0.0,

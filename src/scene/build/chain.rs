@@ -137,6 +137,7 @@ pub(super) fn build_chain(
         impact,
         active_region: r.bool("integrator.active_region")?.unwrap_or(true),
         schema1_frames: false,
+        unfloored_contacts: false,
     };
     if let Some(delta) = precompression {
         // The linearised sound speed sets the stiffest time scale: warn when dt resolves it badly.

@@ -167,16 +167,13 @@ impl ChainSim {
         };
         let x = self.core.position(k);
         let fr = &self.frozen;
-        // Island (unfrozen) neighbours: strictly open gaps.
-        if k > 0
-            && !fr.frozen(k - 1)
-            && (self.core.position(k - 1) - x).partial_cmp(&0.0) != Some(std::cmp::Ordering::Less)
-        {
+        // Island (unfrozen) neighbours: contacts that exert no force (overlap at most the
+        // floor; NaN refuses).
+        let open = |d: f64| d.partial_cmp(&fr.floor) == Some(std::cmp::Ordering::Less);
+        if k > 0 && !fr.frozen(k - 1) && !open(self.core.position(k - 1) - x) {
             return false;
         }
-        if !fr.frozen(k + 1)
-            && (x - self.core.position(k + 1)).partial_cmp(&0.0) != Some(std::cmp::Ordering::Less)
-        {
+        if !fr.frozen(k + 1) && !open(x - self.core.position(k + 1)) {
             return false;
         }
         let now = self.steps;

@@ -35,6 +35,8 @@ pub(crate) struct Frozen {
     pub kinetic: f64,
     /// (due step, grain, kind 0 = pair (grain, grain+1) / 1 = segment end, gens).
     pub events: BinaryHeap<Reverse<Event>>,
+    /// Overlaps at or below this exert no force (`Contacts::floor`).
+    pub floor: f64,
 }
 
 impl Frozen {
@@ -49,22 +51,26 @@ impl Frozen {
             self.generation = vec![0; n];
         }
     }
-    /// Earliest step at which the gap between frozen grains i and i+1 could close.
+    /// Earliest step at which the overlap of frozen grains i and i+1 could exceed the floor
+    /// (a force needs fl(u_i − u_{i+1}) > floor, so the exact difference > floor; `slack`
+    /// bounds the rounding of the computed d0).
     pub(super) fn pair_due(&self, i: usize) -> u64 {
         let (a, b) = (self.seg[i], self.seg[i + 1]);
         let s = a.s0.max(b.s0);
         if s > a.end.min(b.end) {
             return s;
         }
-        let d0 = a.at(s) - b.at(s);
-        if d0 >= 0.0 {
+        let (xa, xb) = (a.at(s), b.at(s));
+        let slack = 2.0 * f64::EPSILON * (xa.abs() + xb.abs());
+        let room = self.floor - (xa - xb) - slack;
+        if room <= 0.0 {
             return s;
         }
         let dq = a.q - b.q;
         if dq <= 0.0 {
             return u64::MAX;
         }
-        let t = (-d0 / dq) * (1.0 - 1e-9);
+        let t = (room / dq) * (1.0 - 1e-9);
         if t >= 1e18 {
             return u64::MAX;
         }
@@ -96,7 +102,10 @@ impl Frozen {
         frozen: impl Iterator<Item = (usize, Segment)>,
         kinetic: f64,
     ) {
-        *self = Frozen::default();
+        *self = Frozen {
+            floor: self.floor,
+            ..Frozen::default()
+        };
         for (k, s) in frozen {
             self.ensure(n);
             self.seg[k] = s;

@@ -46,6 +46,12 @@ pub struct ActiveStats {
     pub frozen: usize,
     /// Integrated islands right now (the front one included).
     pub islands: usize,
+    /// Overlaps at or below this exert no force (`chain::law::CONTACT_FLOOR` for the sonic
+    /// vacuum, else the law's clamp `D_MIN`).
+    pub contact_floor: f64,
+    /// Bound on |E − E_unfloored|/E0 at any instant: N contacts each holding at most
+    /// V(floor) (0 where the floor is the law's own clamp).
+    pub floor_energy_bound: f64,
 }
 
 #[derive(Clone, Debug, PartialEq, Serialize)]
@@ -222,8 +228,21 @@ impl ChainSim {
                 },
                 frozen: self.frozen.count,
                 islands: self.islands.len(),
+                contact_floor: self.core.floor(),
+                floor_energy_bound: self.floor_energy_bound(),
             },
         }
+    }
+
+    /// See [`ActiveStats::floor_energy_bound`]: the law's potential just above the floor
+    /// (where the floored potential is the law's), times the N contacts, over E0.
+    pub fn floor_energy_bound(&self) -> f64 {
+        let floor = self.core.floor();
+        if floor <= crate::physics::chain::law::D_MIN {
+            return 0.0;
+        }
+        let v = self.core.potential(0, f64::from_bits(floor.to_bits() + 1));
+        self.n as f64 * v / self.e0
     }
 
     fn decay(&self, sec: &decay::Secondary, e: f64, (first, last): (usize, usize)) -> Decay {
