@@ -51,6 +51,25 @@ fn golden_chain_recording_of_schema_1_still_verifies() {
     golden("chain-small-v1.mcap", "chain", 3000);
 }
 
+/// A recording of schema 2 (sonic-vacuum contacts unfloored: open only at d ≤ D_MIN) still
+/// verifies: replay runs its contacts that way. Its frames are not those of today's run of
+/// the same scene (chain-small.mcap, schema 3), so the version is what makes it verify.
+#[test]
+fn golden_chain_recording_of_schema_2_still_verifies() {
+    let dir = Path::new(env!("CARGO_MANIFEST_DIR")).join("tests/golden");
+    let old = Recording::open(&dir.join("chain-small-v2.mcap")).unwrap();
+    let new = Recording::open(&dir.join("chain-small.mcap")).unwrap();
+    assert_eq!((old.schema_version, new.schema_version), (2, 3));
+    assert_eq!(old.meta.scene_toml, new.meta.scene_toml);
+    let digests = |r: &Recording| -> Vec<String> {
+        r.frames().map(|f| format!("{:?}", f.unwrap())).collect()
+    };
+    let (a, b) = (digests(&old), digests(&new));
+    assert_eq!(a.len(), b.len());
+    assert!(a != b, "the floor changed no frame of the golden scene");
+    golden("chain-small-v2.mcap", "chain", 3000);
+}
+
 #[test]
 fn golden_gas_recording_verifies() {
     golden("gas-small.mcap", "gas", 2000);

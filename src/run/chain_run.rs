@@ -133,8 +133,9 @@ impl Simulation for ChainRun {
     /// energy sums over every moving grain, so any difference in the state shows at once.
     /// Keyframes carry the full state (and `ChainSim::digest` of all of it).
     fn step(&mut self) -> Frame {
-        self.sim.step();
-        let (step, t, energy) = (self.sim.steps(), self.sim.time(), self.sim.energy());
+        // The energy from the step's own sweep where it can be (the same bits as `energy()`).
+        let energy = self.sim.step_energy();
+        let (step, t) = (self.sim.steps(), self.sim.time());
         let (pulse, vmax) = (self.sim.pulse_grain() as u32, self.sim.max_velocity());
         self.digest = mix(
             self.digest,

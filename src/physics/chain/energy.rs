@@ -104,3 +104,70 @@ dispatch_simd! {
         *out = [k, p, q];
     }
 }
+
+/// The terms of one span's frame energy as the Gear sweep computes them in passing
+/// (`gear6::step_observed`): `k[i]`, `q[i]` for grain lo + i (kinetic, probe) and `p[i]` for
+/// contact lo + i, each the very expression [`lane_sums`] evaluates for it. [`Terms::sums`]
+/// then adds them in [`lane_sums`]' order (lane i mod LANES below the last full lane, tree,
+/// then in order), so the result is the separate pass' bit for bit, without its second
+/// sweep over the grains and its square roots.
+#[derive(Clone, Debug, Default)]
+pub struct Terms {
+    pub k: Vec<f64>,
+    pub p: Vec<f64>,
+    pub q: Vec<f64>,
+}
+
+impl Terms {
+    /// Room for a span of `m` grains.
+    pub fn fit(&mut self, m: usize) {
+        if self.k.len() < m {
+            self.k.resize(m, 0.0);
+            self.p.resize(m, 0.0);
+            self.q.resize(m, 0.0);
+        }
+    }
+
+    /// `[kinetic, potential, probe]` of the first `m` grains' terms, as [`lane_sums`] sums.
+    pub fn sums(&self, m: usize) -> [f64; 3] {
+        let mut out = [0.0; 3];
+        sum_terms(&self.k[..m], &self.p[..m], &self.q[..m], &mut out);
+        out
+    }
+}
+
+dispatch_simd! {
+    /// [`Terms::sums`]: the lane order of [`lane_sums`] over stored terms.
+    pub fn sum_terms(k: &[f64], p: &[f64], q: &[f64], out: &mut [f64; 3]) {
+        let m = k.len();
+        if m == 0 {
+            *out = [0.0; 3];
+            return;
+        }
+        let nc = m - 1;
+        let full = nc / LANES * LANES;
+        let (mut ke, mut pe, mut pr) = ([0.0f64; LANES], [0.0f64; LANES], [0.0f64; LANES]);
+        for ((k8, p8), q8) in (k[..full].chunks_exact(LANES))
+            .zip(p[..full].chunks_exact(LANES))
+            .zip(q[..full].chunks_exact(LANES))
+        {
+            for l in 0..LANES {
+                ke[l] += k8[l];
+                pe[l] += p8[l];
+                pr[l] += q8[l];
+            }
+        }
+        let tree = |a: [f64; LANES]| {
+            ((a[0] + a[4]) + (a[2] + a[6])) + ((a[1] + a[5]) + (a[3] + a[7]))
+        };
+        let (mut s, mut t, mut u) = (tree(ke), tree(pe), tree(pr));
+        for i in full..nc {
+            s += k[i];
+            u += q[i];
+            t += p[i];
+        }
+        s += k[m - 1];
+        u += q[m - 1];
+        *out = [s, t, u];
+    }
+}

@@ -3,6 +3,7 @@
 //! every hot loop below is monomorphised for it.
 
 use super::damped::{Damped, KuwabaraKono, Viscous};
+use super::energy::Terms;
 use super::law::{DoublePower, Hertz};
 use super::load::{Loaded, Profile, Uniform, Vacuum};
 use super::params::{ChainParams, DampingModel, IntegratorParams, Method};
@@ -22,6 +23,8 @@ pub(crate) enum MethodState {
         alpha: [f64; 6],
         /// The sweeps' force scratch (kept here: not zeroed on every step).
         fb: AVec,
+        /// The frame energy's terms an observed sweep leaves (`Core::step_observed`).
+        terms: Terms,
     },
     Verlet {
         x: AVec,
@@ -65,6 +68,11 @@ pub(crate) trait Core: Send {
     /// Two steps of `span` with step `dt` in one pass (Gear only; false: not supported,
     /// nothing done). `v1` receives the span's scaled velocities r1 = v·dt after the first.
     fn step2(&mut self, span: Span, dt: f64, v1: &mut [f64]) -> bool;
+    /// [`Core::step`] (the same bits) that also returns what [`Core::energy`] (lanes, not
+    /// `in_order`) would return for `span` right after it, bit for bit, from the terms the
+    /// sweep computed in passing (Gear, conservative contacts; None: not supported, the
+    /// step taken plainly).
+    fn step_observed(&mut self, span: Span, dt: f64) -> Option<(f64, f64)>;
     fn velocity(&self, k: usize, dt: f64) -> f64;
     fn position(&self, k: usize) -> f64;
     fn set_position(&mut self, k: usize, x: f64);
@@ -118,6 +126,7 @@ fn method_state(n: usize, integ: &IntegratorParams) -> MethodState {
             r: [zs(0), zs(1), zs(2), zs(3), zs(4), zs(5)],
             alpha: gear6::alphas(integ.alpha0.value()),
             fb: AVec::zeros_staggered(gear6::SCRATCH, 6),
+            terms: Terms::default(),
         },
         Method::Verlet => MethodState::Verlet {
             x: zs(0),
@@ -218,7 +227,7 @@ impl<C: Contacts> Core for Engine<C> {
     fn step(&mut self, span: Span, dt: f64) -> (f64, f64) {
         let c = &self.c;
         match &mut self.m {
-            MethodState::Gear { r, alpha, fb } => {
+            MethodState::Gear { r, alpha, fb, .. } => {
                 if C::DAMPED {
                     let pw = &mut self.dis[DIS_PENDING];
                     gear6::step_damped(c, r, span, 0.5 * dt * dt, alpha, fb, 1.0 / dt, pw);
@@ -279,7 +288,7 @@ impl<C: Contacts> Core for Engine<C> {
         }
     }
     fn step2(&mut self, span: Span, dt: f64, v1: &mut [f64]) -> bool {
-        let MethodState::Gear { r, alpha, fb } = &mut self.m else {
+        let MethodState::Gear { r, alpha, fb, .. } = &mut self.m else {
             return false;
         };
         if C::DAMPED {
@@ -287,6 +296,40 @@ impl<C: Contacts> Core for Engine<C> {
         }
         gear6::step2(&self.c, r, span, 0.5 * dt * dt, alpha, v1, fb);
         true
+    }
+    fn step_observed(&mut self, span: Span, dt: f64) -> Option<(f64, f64)> {
+        let MethodState::Gear {
+            r,
+            alpha,
+            fb,
+            terms,
+        } = &mut self.m
+        else {
+            self.step(span, dt);
+            return None;
+        };
+        if C::DAMPED {
+            self.step(span, dt);
+            return None;
+        }
+        let m = span.hi.saturating_sub(span.lo);
+        terms.fit(m);
+        let mut obs = gear6::Obs {
+            k: &mut terms.k,
+            p: &mut terms.p,
+            q: &mut terms.q,
+            lo: span.lo,
+            inv: 1.0 / dt,
+        };
+        gear6::step_observed(&self.c, r, span, 0.5 * dt * dt, alpha, fb, &mut obs);
+        if m == 0 {
+            return Some((0.0, 0.0));
+        }
+        let [ke, mut pe, probe] = terms.sums(m);
+        if span.hi == span.n {
+            pe += self.c.end_energy(r[0][span.hi - 1]);
+        }
+        Some((ke + pe, probe * ke))
     }
     fn velocity(&self, k: usize, dt: f64) -> f64 {
         match &self.m {

@@ -62,6 +62,10 @@ pub struct ChainSim {
     pub(crate) damped: Option<super::params::Dissipation>,
     /// Damped runs: the search for the secondary pulse (`chain::decay`).
     pub(crate) secondary: Option<super::decay::Secondary>,
+    /// Scratch: the islands an observed step swept (`step_islands`).
+    pub(crate) swept: Vec<(usize, usize)>,
+    /// Frame energies taken from the sweep (diagnostic; not part of the state).
+    pub(crate) fused_energies: u64,
 }
 
 impl ChainSim {
@@ -133,6 +137,8 @@ impl ChainSim {
             fit_work: std::cell::Cell::new(0),
             damped: chain.dissipation,
             secondary: chain.dissipation.map(|_| super::decay::Secondary::new(n)),
+            swept: Vec::new(),
+            fused_energies: 0,
         };
         if sim.damped.is_some() {
             let span = sim.span(0, hi);
@@ -146,6 +152,14 @@ impl ChainSim {
 
     /// One integrator step (dop853: one accepted step).
     pub fn step(&mut self) {
+        self.step_islands(false);
+    }
+
+    /// [`ChainSim::step`]; with `observe` (Gear, conservative contacts, lane-summed energy)
+    /// each island's sweep also sums its frame energy in passing (`Core::step_observed`):
+    /// returns what [`ChainSim::energy`] returns after the step, bit for bit, if nothing
+    /// after the sweep changed the islands or the frozen grains (else None).
+    pub(crate) fn step_islands(&mut self, observe: bool) -> Option<f64> {
         if self.in_impact && self.t >= self.integ.impact.map_or(0.0, |i| i.until) {
             // Leave the impact steps: Gear's r_n = x^{(n)} dt^n/n! are rescaled by
             // (dt_new/dt_old)^n so they describe the same Taylor polynomial.
@@ -157,12 +171,28 @@ impl ChainSim {
             self.in_impact = false;
         }
         self.secure_boundaries();
+        let observe = observe
+            && self.integ.method == Method::Gear6
+            && self.damped.is_none()
+            && !self.integ.schema1_frames;
         // Every island is stepped with the same dt (islands exist only for fixed-step
         // methods; DOP853 and RK4 always have exactly one).
         let (mut taken, mut next) = (self.dt, self.dt);
+        // The island sums as `energy_probe` adds them.
+        let mut sums = observe.then_some((0.0, 0.0));
         for i in 0..self.islands.len() {
             let (a, b) = self.islands[i];
-            (taken, next) = self.core.step(self.span(a, b), self.dt);
+            if let Some((e, p)) = &mut sums {
+                match self.core.step_observed(self.span(a, b), self.dt) {
+                    Some((ei, pi)) => {
+                        *e += ei;
+                        *p += pi;
+                    }
+                    None => unreachable!("Gear with conservative contacts observes its sweep"),
+                }
+            } else {
+                (taken, next) = self.core.step(self.span(a, b), self.dt);
+            }
         }
         if self.damped.is_some() {
             self.core.end_step(taken);
@@ -173,7 +203,18 @@ impl ChainSim {
         self.t = self.time_after(taken);
         self.dt_last = taken;
         self.dt = next;
+        if sums.is_some() {
+            let mut swept = std::mem::take(&mut self.swept);
+            swept.clear();
+            swept.extend_from_slice(&self.islands);
+            self.swept = swept;
+        }
+        let frozen = (self.frozen.count, self.frozen.kinetic.to_bits());
         self.after_step();
+        let (e, _) = sums?;
+        let same = self.swept == self.islands
+            && frozen == (self.frozen.count, self.frozen.kinetic.to_bits());
+        same.then(|| e + self.frozen.kinetic)
     }
 
     /// Per-step work after the integrator: flush, active region, pulse tracking, snapshots.
@@ -298,6 +339,26 @@ impl ChainSim {
 
     fn velocity_scale(&self) -> f64 {
         self.dt
+    }
+
+    /// One step and the frame energy after it: [`ChainSim::step`] then
+    /// [`ChainSim::energy`], bit for bit, but the energy summed by the integrator's own sweep
+    /// over the islands (plus the kept kinetic energy of the frozen grains) wherever it can
+    /// be (Gear, conservative contacts, the islands unchanged by the step's bookkeeping),
+    /// else by the separate pass.
+    pub fn step_energy(&mut self) -> f64 {
+        match self.step_islands(true) {
+            Some(e) => {
+                self.fused_energies += 1;
+                e
+            }
+            None => self.energy(),
+        }
+    }
+
+    /// Frame energies [`ChainSim::step_energy`] took from the sweep (diagnostic).
+    pub fn fused_energies(&self) -> u64 {
+        self.fused_energies
     }
 
     /// Total energy relative to the exact static state: kinetic + contact potentials + the

@@ -127,7 +127,7 @@ fn correct_end(to: usize, hi: usize) -> usize {
 /// stores then never straddle cache lines.
 #[inline(always)]
 #[allow(clippy::too_many_arguments)]
-fn chunk<C: super::Contacts>(
+fn chunk<C: super::Contacts, const OBS: bool>(
     c: &C,
     r: &mut [AVec; 6],
     (from, to, upto): (usize, usize, usize),
@@ -137,6 +137,7 @@ fn chunk<C: super::Contacts>(
     h2: f64,
     al: &[f64; 6],
     (iv, pw): (f64, &mut f64),
+    obs: &mut Obs,
 ) {
     let [r0, r1, r2, r3, r4, r5] = r;
     let (a0, a1, a3, a4, a5) = (al[0], al[1], al[3], al[4], al[5]);
@@ -187,11 +188,57 @@ fn chunk<C: super::Contacts>(
     }
     *carry = fb[nc];
     *done = upto;
+    if OBS && nc > 0 {
+        // Grains c0..upto are final, and so are the contacts among them and the one left of
+        // c0: their energy terms while the block is in cache.
+        obs.grains(r, c0, upto);
+        obs.contacts(c, &r[0], c0.saturating_sub(1).max(obs.lo), upto - 1);
+    }
+}
+
+/// Where an observed sweep ([`step_observed`]) puts the frame energy's terms, indexed from
+/// the span's first grain `lo`: `k`, `q` per grain (½(r1·inv)², r0·0), `p` per contact (its
+/// potential at the corrected displacements): the expressions `chain::energy::lane_sums`
+/// evaluates, so their lane sums are its bits.
+pub struct Obs<'a> {
+    pub k: &'a mut [f64],
+    pub p: &'a mut [f64],
+    pub q: &'a mut [f64],
+    pub lo: usize,
+    pub inv: f64,
+}
+
+impl Obs<'_> {
+    #[inline(always)]
+    fn grains(&mut self, r: &[AVec; 6], a: usize, b: usize) {
+        let (lo, inv) = (self.lo, self.inv);
+        let (k, q) = (&mut self.k[a - lo..b - lo], &mut self.q[a - lo..b - lo]);
+        let (u, v) = (&r[0][a..b], &r[1][a..b]);
+        for i in 0..b - a {
+            let vk = v[i] * inv;
+            k[i] = 0.5 * vk * vk;
+            q[i] = u[i] * 0.0;
+        }
+    }
+    /// Contacts a..b (contact j joins grains j and j + 1).
+    #[inline(always)]
+    fn contacts<C: super::Contacts>(&mut self, c: &C, u: &[f64], a: usize, b: usize) {
+        if b <= a {
+            return;
+        }
+        let lo = self.lo;
+        let p = &mut self.p[a - lo..b - lo];
+        let (ul, ur) = (&u[a..b], &u[a + 1..b + 1]);
+        for i in 0..b - a {
+            p[i] = c.potential(a + i, ul[i] - ur[i]);
+        }
+    }
 }
 
 /// Corrects the span's last grain (its right contact: the chain's end or a grain at rest).
 #[inline(always)]
-fn last<C: super::Contacts>(
+#[allow(clippy::too_many_arguments)]
+fn last<C: super::Contacts, const OBS: bool>(
     c: &C,
     r: &mut [AVec; 6],
     span: Span,
@@ -199,6 +246,7 @@ fn last<C: super::Contacts>(
     h2: f64,
     al: &[f64; 6],
     (iv, pw): (f64, &mut f64),
+    obs: &mut Obs,
 ) {
     let k = span.hi - 1;
     let right = if C::DAMPED {
@@ -217,11 +265,15 @@ fn last<C: super::Contacts>(
     r[3][k] = al[3].mul_add(d, r[3][k]);
     r[4][k] = al[4].mul_add(d, r[4][k]);
     r[5][k] = al[5].mul_add(d, r[5][k]);
+    if OBS {
+        obs.grains(r, k, k + 1);
+        obs.contacts(c, &r[0], k.saturating_sub(1).max(span.lo), k);
+    }
 }
 
 #[inline(always)]
 #[allow(clippy::too_many_arguments)]
-fn sweep<C: super::Contacts>(
+fn sweep<C: super::Contacts, const OBS: bool>(
     c: &C,
     r: &mut [AVec; 6],
     span: Span,
@@ -230,6 +282,7 @@ fn sweep<C: super::Contacts>(
     fb: &mut [f64],
     iv: f64,
     pw: &mut f64,
+    obs: &mut Obs,
 ) {
     let (lo, hi) = (span.lo, span.hi);
     if hi <= lo {
@@ -239,7 +292,7 @@ fn sweep<C: super::Contacts>(
     while st < hi {
         let en = chunk_end(st, hi);
         let range = (st, en, correct_end(en, hi));
-        chunk(
+        chunk::<C, OBS>(
             c,
             r,
             range,
@@ -249,17 +302,46 @@ fn sweep<C: super::Contacts>(
             h2,
             al,
             (iv, &mut *pw),
+            obs,
         );
         st = en;
     }
-    last(c, r, span, carry, h2, al, (iv, pw));
+    last::<C, OBS>(c, r, span, carry, h2, al, (iv, pw), obs);
+}
+
+/// An observer that observes nothing (the sweeps that build no frame).
+fn no_obs<'a>() -> Obs<'a> {
+    Obs {
+        k: &mut [],
+        p: &mut [],
+        q: &mut [],
+        lo: 0,
+        inv: 0.0,
+    }
 }
 
 dispatch_simd! {
     /// One Gear step of the grains in `span`; `h2 = dt²/2`; `fb`: scratch of [`SCRATCH`].
     pub fn step<C>(c: &C, r: &mut [AVec; 6], span: Span, h2: f64, al: &[f64; 6], fb: &mut [f64]) {
         let mut p = 0.0;
-        sweep(c, r, span, h2, al, fb, 0.0, &mut p);
+        sweep::<C, false>(c, r, span, h2, al, fb, 0.0, &mut p, &mut no_obs());
+    }
+}
+
+dispatch_simd! {
+    /// [`step`] (the same bits) that also leaves the frame energy's terms of the corrected
+    /// state in `obs` (see [`Obs`]; its slices hold at least the span's width).
+    pub fn step_observed<C>(
+        c: &C,
+        r: &mut [AVec; 6],
+        span: Span,
+        h2: f64,
+        al: &[f64; 6],
+        fb: &mut [f64],
+        obs: &mut Obs,
+    ) {
+        let mut p = 0.0;
+        sweep::<C, true>(c, r, span, h2, al, fb, 0.0, &mut p, obs);
     }
 }
 
@@ -276,7 +358,7 @@ dispatch_simd! {
         iv: f64,
         pw: &mut f64,
     ) {
-        sweep(c, r, span, h2, al, fb, iv, pw);
+        sweep::<C, false>(c, r, span, h2, al, fb, iv, pw, &mut no_obs());
     }
 }
 
@@ -307,10 +389,11 @@ dispatch_simd! {
         while s1 < hi {
             let e1 = chunk_end(s1, hi);
             let range = (s1, e1, correct_end(e1, hi));
-            chunk(c, r, range, &mut done1, &mut carry1, fb, h2, al, (0.0, &mut p));
+            let o = &mut no_obs();
+            chunk::<C, false>(c, r, range, &mut done1, &mut carry1, fb, h2, al, (0.0, &mut p), o);
             // First-step values are final for grains lo..done1 (all of them at the end).
             let e2 = if e1 == hi {
-                last(c, r, span, carry1, h2, al, (0.0, &mut p));
+                last::<C, false>(c, r, span, carry1, h2, al, (0.0, &mut p), o);
                 hi
             } else {
                 done1
@@ -318,11 +401,12 @@ dispatch_simd! {
             if e2 > s2 {
                 v1[s2 - lo..e2 - lo].copy_from_slice(&r[1][s2..e2]);
                 let u2 = correct_end(e2, hi).max(done2);
-                chunk(c, r, (s2, e2, u2), &mut done2, &mut carry2, fb, h2, al, (0.0, &mut p));
+                let w = (s2, e2, u2);
+                chunk::<C, false>(c, r, w, &mut done2, &mut carry2, fb, h2, al, (0.0, &mut p), o);
                 s2 = e2;
             }
             s1 = e1;
         }
-        last(c, r, span, carry2, h2, al, (0.0, &mut p));
+        last::<C, false>(c, r, span, carry2, h2, al, (0.0, &mut p), &mut no_obs());
     }
 }
