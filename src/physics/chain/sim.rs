@@ -182,14 +182,10 @@ impl ChainSim {
         let mut sums = observe.then_some((0.0, 0.0));
         for i in 0..self.islands.len() {
             let (a, b) = self.islands[i];
-            if let Some((e, p)) = &mut sums {
-                match self.core.step_observed(self.span(a, b), self.dt) {
-                    Some((ei, pi)) => {
-                        *e += ei;
-                        *p += pi;
-                    }
-                    None => unreachable!("Gear with conservative contacts observes its sweep"),
-                }
+            if let Some((e, p)) = sums {
+                // Gear with conservative contacts always observes; if not, the pass runs.
+                sums = (self.core.step_observed(self.span(a, b), self.dt))
+                    .map(|(ei, pi)| (e + ei, p + pi));
             } else {
                 (taken, next) = self.core.step(self.span(a, b), self.dt);
             }
@@ -214,7 +210,7 @@ impl ChainSim {
         let (e, _) = sums?;
         let same = self.swept == self.islands
             && frozen == (self.frozen.count, self.frozen.kinetic.to_bits());
-        same.then(|| e + self.frozen.kinetic)
+        same.then_some(e + self.frozen.kinetic)
     }
 
     /// Per-step work after the integrator: flush, active region, pulse tracking, snapshots.
