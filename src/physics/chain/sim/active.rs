@@ -18,9 +18,11 @@
 //!   as a *segment* (s0, x0, q, end): after step s ≤ end it is exactly at x0 + (s − s0)·q
 //!   (an exact product and sum of multiples of u inside the binade), where `end` keeps the
 //!   grain `|k| + 2` ulps away from the binade's edges. Nothing is replayed step by step.
-//! * Events: for two adjacent frozen grains the step at which their gap could first close is
-//!   computed from the two affine laws (conservatively: a few steps and a relative 1e-9
-//!   early, and "gap closes" is necessary for a nonzero force since F(d) = 0 for d ≤ D_MIN);
+//! * Events: for two adjacent frozen grains the step at which their overlap could first
+//!   exceed the contacts' floor is computed from the two affine laws (conservatively: a few
+//!   steps and a relative 1e-9 early, less the rounding of the gap; exceeding the floor is
+//!   necessary for a nonzero force since F(d) = 0 for d ≤ floor: `Contacts::floor`, the
+//!   sonic vacuum's `law::CONTACT_FLOOR`);
 //!   a min-heap of such events, and of segment ends, thaws the grains before that step into
 //!   a new island (thawing early only costs work: a free grain integrated by the kernel
 //!   moves by the same map). Events carry the grains' freeze generations; stale ones are
@@ -32,7 +34,7 @@
 //!   integrates each island with exactly-zero boundary forces, which is then the truth.
 //! * Freezing: after each step, islands are peeled from their ends (the front island only at
 //!   its back, at least `FREEZE_LAG` grains behind the pulse): a grain freezes when it is free
-//!   (`Core::free_rate`), every island neighbour's gap is strictly open, its segment is at
+//!   (`Core::free_rate`), every island neighbour's overlap is below the floor, its segment is at
 //!   least `MIN_SEGMENT` steps long and no event with a frozen neighbour is due soon.
 //!
 //! Work per step: O(grains in islands + islands + events due); nothing scans the chain.
