@@ -34,6 +34,15 @@ pub trait Contacts: Send + Sync + 'static {
     /// True when an open contact exerts exactly zero force (no preload): grains that lost
     /// every contact then fly freely, which the active-region logic exploits.
     fn free_when_open(&self) -> bool;
+    /// `p[i]` = [`Contacts::potential`] of contact `j0 + i` from `u[i]`, `u[i+1]`, bit for bit
+    /// (a contact model may skip work it knows gives +0).
+    #[inline(always)]
+    fn potentials(&self, p: &mut [f64], u: &[f64], j0: usize) {
+        let (ul, ur) = (&u[..p.len()], &u[1..p.len() + 1]);
+        for i in 0..p.len() {
+            p[i] = self.potential(j0 + i, ul[i] - ur[i]);
+        }
+    }
     /// Overlaps at or below this exert exactly zero force (the active region's freezing and
     /// gap-closing events use it): the law's own clamp unless the contacts raise it.
     fn floor(&self) -> f64 {

@@ -204,6 +204,33 @@ impl<L: Law> Contacts for Vacuum<L> {
     fn potential(&self, _j: usize, r: f64) -> f64 {
         self.pot(r)
     }
+    /// As `block`: lanes of 8 contacts none above the floor are +0 without the square root.
+    #[inline(always)]
+    fn potentials(&self, p: &mut [f64], u: &[f64], _j0: usize) {
+        let n = p.len();
+        let (ul, ur) = (&u[..n], &u[1..n + 1]);
+        let floor = self.floor.max(D_MIN);
+        let mut i = 0;
+        while i + LANE <= n {
+            let (a, b) = (&ul[i..i + LANE], &ur[i..i + LANE]);
+            let pi = &mut p[i..i + LANE];
+            let mut any = false;
+            for l in 0..LANE {
+                any |= a[l] - b[l] > floor;
+            }
+            if any {
+                for l in 0..LANE {
+                    pi[l] = self.pot(a[l] - b[l]);
+                }
+            } else {
+                pi.fill(0.0);
+            }
+            i += LANE;
+        }
+        for i in i..n {
+            p[i] = self.pot(ul[i] - ur[i]);
+        }
+    }
     fn end_energy(&self, u_last: f64) -> f64 {
         if self.wall { self.pot(u_last) } else { 0.0 }
     }

@@ -227,11 +227,7 @@ impl Obs<'_> {
             return;
         }
         let lo = self.lo;
-        let p = &mut self.p[a - lo..b - lo];
-        let (ul, ur) = (&u[a..b], &u[a + 1..b + 1]);
-        for i in 0..b - a {
-            p[i] = c.potential(a + i, ul[i] - ur[i]);
-        }
+        c.potentials(&mut self.p[a - lo..b - lo], &u[a..b + 1], a);
     }
 }
 
