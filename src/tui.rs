@@ -20,6 +20,7 @@ pub mod term;
 pub mod theme;
 pub mod tty;
 pub mod view;
+pub mod wave_line;
 
 pub use app::{App, Hooks, Mode, Notices, OpenRecording, Recordings};
 pub use live::{LiveRun, LiveState, RecLine, SimFactory, SinkFactory, meta_for};

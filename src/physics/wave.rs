@@ -154,6 +154,10 @@ fn decay_rate(c0: f64, c: f64) -> f64 {
     2.0 * x
 }
 
+/// `Fast`: tails below e^{−FAST_DECADES} A, iteration stopped at a change FAST_TOL·A.
+const FAST_DECADES: f64 = 14.0;
+const FAST_TOL: f64 = 1e-10;
+
 /// How finely a wave is resolved: `Full` (tails below 1e-16 A, 16 points a grain: c to
 /// round-off) or `Fast` (tails below 1e-9 A, 8 points a grain: c to ~1e-9, for predictions).
 #[derive(Clone, Copy, Debug, PartialEq)]
@@ -180,13 +184,20 @@ impl Precision {
     fn tol(self) -> f64 {
         match self {
             Precision::Full => 1e-14,
-            Precision::Fast => 1e-11,
+            Precision::Fast => FAST_TOL,
         }
     }
     fn decades(self) -> f64 {
         match self {
             Precision::Full => 38.0,
-            Precision::Fast => 21.0,
+            Precision::Fast => FAST_DECADES,
+        }
+    }
+    /// Stopping tolerance of the secant on ln E.
+    fn energy_tol(self) -> f64 {
+        match self {
+            Precision::Full => 1e-14,
+            Precision::Fast => FAST_TOL * 1e4,
         }
     }
 }
@@ -393,6 +404,18 @@ fn secant(
     a0: f64,
     tol: f64,
 ) -> Result<f64, WaveError> {
+    secant_slope(target, y, k0, a0, tol, &std::cell::Cell::new(k0))
+}
+
+/// As `secant`, leaving in `last_slope` the last secant slope (a start for a neighbour).
+fn secant_slope(
+    target: f64,
+    y: impl Fn(f64) -> Result<f64, WaveError>,
+    k0: f64,
+    a0: f64,
+    tol: f64,
+    last_slope: &std::cell::Cell<f64>,
+) -> Result<f64, WaveError> {
     let mut x0 = a0.ln();
     let mut y0 = y(x0.exp())?;
     let mut x1 = x0 + (target - y0) / k0;
@@ -402,13 +425,15 @@ fn secant(
             return Ok(x1.exp());
         }
         let slope = ((y1 - y0) / (x1 - x0)).clamp(0.05, 20.0);
+        last_slope.set(slope);
         let step = ((target - y1) / slope).clamp(-3.0, 3.0);
+        if step.abs() <= tol * x1.abs().max(1.0) {
+            // within tolerance: keep the point last evaluated (its wave is at hand)
+            return Ok(x1.exp());
+        }
         x0 = x1;
         y0 = y1;
         x1 += step;
-        if step.abs() <= tol * x1.abs().max(1.0) {
-            return Ok(x1.exp());
-        }
     }
     Ok(x1.exp())
 }
@@ -416,15 +441,33 @@ fn secant(
 /// The amplitude whose wave carries energy `e`, and that wave's speed (for a prediction from
 /// the kick): secant in (ln A, ln E) on grids of precision `p`.
 pub fn for_energy(b: f64, delta: f64, e: f64, p: Precision) -> Result<(f64, f64), WaveError> {
+    for_energy_warm(b, delta, e, p, &mut None, &mut None)
+}
+
+/// A converged grid profile (u on its grid, amplitude, box length) to start the next solve
+/// from: along a column the waves of neighbouring loads differ little.
+pub type Warm = Option<(Vec<f64>, f64, usize)>;
+
+/// As `for_energy`, starting the iteration from `warm` (left holding the last wave solved)
+/// and the secant from `guess` = (amplitude, slope d ln E / d ln A) when given; the slope
+/// found is left in `guess`.
+pub fn for_energy_warm(
+    b: f64,
+    delta: f64,
+    e: f64,
+    p: Precision,
+    warm: &mut Warm,
+    guess: &mut Option<(f64, f64)>,
+) -> Result<(f64, f64), WaveError> {
     let law = check(b, delta)?;
     if !(e.is_finite() && e > 0.0) {
         return Err(WaveError::Amplitude(e));
     }
     let target = e.ln();
     let last = std::cell::Cell::new((f64::NAN, f64::NAN));
-    let warm: std::cell::RefCell<Option<(Vec<f64>, f64, usize)>> = Default::default();
+    let cell: std::cell::RefCell<Warm> = std::cell::RefCell::new(warm.take());
     let y = |amp: f64| -> Result<f64, WaveError> {
-        let prev = warm.borrow_mut().take();
+        let prev = cell.borrow_mut().take();
         let (w, length) = quick_from(
             &law,
             amp,
@@ -433,7 +476,7 @@ pub fn for_energy(b: f64, delta: f64, e: f64, p: Precision) -> Result<(f64, f64)
         )?;
         last.set((amp, w.c2.sqrt()));
         let e = measure::measure(&law, w.c2, amp, &w.u, p.per_grain_at(length)).energy;
-        *warm.borrow_mut() = Some((w.u, amp, length));
+        *cell.borrow_mut() = Some((w.u, amp, length));
         Ok(e.ln())
     };
     // E ∝ A^{5/2} (3/2 power), A^7 (6th), A^{3/2} (weak KdV pulses under precompression).
@@ -444,14 +487,29 @@ pub fn for_energy(b: f64, delta: f64, e: f64, p: Precision) -> Result<(f64, f64)
     } else {
         (2.5, 0.7)
     };
-    let tol = match p {
-        Precision::Full => 1e-14,
-        Precision::Fast => 1e-10,
-    };
-    let amp = secant(target, y, k0, a0, tol)?;
-    let (a_last, c_last) = last.get();
-    if a_last == amp {
-        return Ok((amp, c_last));
+    let (a0, k0) = guess
+        .filter(|(a, k)| a.is_finite() && *a > 0.0 && k.is_finite() && *k > 0.0)
+        .unwrap_or((a0, k0));
+    let slope = std::cell::Cell::new(k0);
+    let amp = secant_slope(target, &y, k0, a0, p.energy_tol(), &slope);
+    if let Ok(a) = amp {
+        *guess = Some((a, slope.get()));
     }
-    Ok((amp, quick_at(&law, amp, p)?.0.c2.sqrt()))
+    let (a_last, c_last) = last.get();
+    let out = match amp {
+        Ok(amp) if a_last == amp => Ok((amp, c_last)),
+        Ok(amp) => {
+            let prev = cell.borrow_mut().take();
+            quick_from(&law, amp, p, prev.as_ref().map(|(u, a, l)| (&u[..], *a, *l))).map(
+                |(w, length)| {
+                    let c = w.c2.sqrt();
+                    *cell.borrow_mut() = Some((w.u, amp, length));
+                    (amp, c)
+                },
+            )
+        }
+        Err(e) => Err(e),
+    };
+    *warm = cell.into_inner();
+    out
 }

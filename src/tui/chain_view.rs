@@ -51,6 +51,7 @@ impl Widget for ChainView<'_> {
             ("speed", opt(s.live("pulse_speed"))),
             ("BCA speed", opt(s.live("bca_speed"))),
             ("rel. error", rel.map(|r| format!("{} %", num(r * 100.0)))),
+            super::wave_line::predicted_row(s),
             ("energy", opt(s.live("energy"))),
             ("drift", opt(s.live("energy_drift"))),
             ("sim t", Some(num(st.t))),
@@ -58,14 +59,17 @@ impl Widget for ChainView<'_> {
             ("steps/s", Some(num(st.steps_per_s))),
             ("grain-steps/s", Some(num(st.grain_steps_per_s))),
             ("speed cap", Some(rate)),
+            super::wave_line::vs_wave_row(s),
         ];
         // Damped chains: the pulse's peak velocity against the dissipative BCA's there.
         if let Some(b) = s.live("bca_peak") {
             let v = s.live("max_velocity").map_or("—".into(), num);
             rows.push(("v peak / BCA", Some(format!("{v} / {}", num(b)))));
         }
-        let rows = if s.replay { &rows[..8] } else { &rows[..] };
-        panels::readouts(buf, inner, rows, t);
+        if s.replay {
+            rows.retain(|r| !matches!(r.0, "steps/s" | "grain-steps/s" | "speed cap"));
+        }
+        panels::readouts(buf, inner, &rows, t);
 
         let n = (st.snapshot.extent as usize).max(grains);
         strip_view(buf, strip, &st.snapshot.velocities, n, s.pulse_grain(), t);

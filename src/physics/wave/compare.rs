@@ -95,6 +95,28 @@ pub fn compare(
     }))
 }
 
+/// The fast half of `compare` (for a view refreshed several times a second): the pulse's
+/// energy within ±HALF grains and the speed of the exact wave of that energy (`Fast` grids,
+/// a few ms), or None when the pulse is too near either end.
+pub fn wave_of_pulse(
+    b: f64,
+    delta: f64,
+    u: &[f64],
+    v: &[f64],
+    pulse: usize,
+) -> Result<Option<(f64, f64)>, WaveError> {
+    let n = u.len().min(v.len());
+    if pulse < HALF || pulse + HALF + 1 >= n {
+        return Ok(None);
+    }
+    let law = Law::new(b, delta);
+    let (lo, hi) = (pulse - HALF, pulse + HALF);
+    let energy: f64 = (lo..=hi).map(|k| 0.5 * v[k] * v[k]).sum::<f64>()
+        + (lo..hi).map(|k| law.potential(u[k] - u[k + 1])).sum::<f64>();
+    let (_, speed) = for_energy(b, delta, energy, Precision::Fast)?;
+    Ok(Some((energy, speed)))
+}
+
 /// Six-point Lagrange interpolation of `p` at fractional index `x` (0 outside, clamped).
 fn lagrange(p: &[f64], x: f64) -> f64 {
     let n = p.len() as isize;

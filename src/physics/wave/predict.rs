@@ -18,7 +18,7 @@
 //! variation reflects nothing at this order), computed at a few loads and interpolated in
 //! ln(load).
 
-use super::{Precision, WaveError, for_energy};
+use super::{Precision, Warm, WaveError, for_energy, for_energy_warm};
 use crate::physics::bca::static_overlap;
 use serde::Serialize;
 
@@ -72,10 +72,20 @@ pub fn column(b: f64, g: f64, grains: usize) -> Result<ColumnPrediction, WaveErr
         (((hi - lo) / std::f64::consts::LN_10 * NODES_PER_DECADE).ceil() as usize).max(3) + 1;
     let mut xs = Vec::with_capacity(count);
     let mut ys = Vec::with_capacity(count);
+    // Each node starts from the previous node's wave, and its secant from the amplitude
+    // extrapolated linearly in ln(load) from the two before.
+    let mut warm: Warm = None;
+    let mut guess = None;
+    let mut amps: Vec<f64> = Vec::with_capacity(count);
     for i in 0..count {
         let x = lo + (hi - lo) * i as f64 / (count - 1) as f64;
         let delta = static_overlap(b, x.exp());
-        let (_, c) = for_energy(b, delta, KICK_ENERGY, Precision::Fast)?;
+        if let ([.., a1, a2], Some((_, k))) = (&amps[..], guess) {
+            guess = Some((a2 * (a2 / a1), k));
+        }
+        let (a, c) =
+            for_energy_warm(b, delta, KICK_ENERGY, Precision::Fast, &mut warm, &mut guess)?;
+        amps.push(a);
         xs.push(x);
         ys.push(c);
     }
