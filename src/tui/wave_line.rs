@@ -20,10 +20,16 @@ thread_local! {
     static VS_WAVE: RefCell<Option<(u64, Option<f64>)>> = const { RefCell::new(None) };
 }
 
-/// Signed relative difference in per cent, 4 significant digits.
+/// Signed relative difference in per cent, short enough for an 80-column ledger.
 fn percent(a: f64, b: f64) -> String {
     let r = 100.0 * (a - b) / b;
-    format!("{}{} %", if r >= 0.0 { "+" } else { "" }, num(r))
+    if !r.is_finite() {
+        "–".into()
+    } else if r.abs() >= 0.01 || r == 0.0 {
+        format!("{r:+.2} %")
+    } else {
+        format!("{r:+.1e} %")
+    }
 }
 
 /// The predicted speed of the scene's chain (cached per scene).
