@@ -4,6 +4,7 @@
 pub mod accuracy;
 pub mod accuracy_dilute;
 pub mod accuracy_gas;
+pub mod accuracy_wave;
 pub mod dilute_report;
 pub mod plan;
 pub mod slurm;

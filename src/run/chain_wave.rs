@@ -11,6 +11,22 @@ use serde_json::{Map, Value, json};
 /// First grain of the speed fit compared with the exact wave: the pulse has formed by then.
 pub const FORMED: usize = 30;
 
+/// The pulse speed predicted from the scene alone (no chain integrated): the exact wave of
+/// the kick's energy, or under gravity the local waves' arrival times fitted over the same
+/// grains as `pulse_speed`. None where no wave could be solved.
+pub fn predicted_speed(setup: &ChainSetup) -> Option<f64> {
+    let c = &setup.chain;
+    match c.gravity {
+        Some(g) => {
+            let (lo, hi) = setup.observe.fit_window(c.grains);
+            predict::column(c.b, g, c.grains).ok()?.speed(lo, hi)
+        }
+        None => predict::kicked(c.b, c.precompression.unwrap_or(0.0))
+            .ok()
+            .map(|p| p.speed),
+    }
+}
+
 /// Adds `prediction` (and `predicted_speed` in each `local_speed_table` row under gravity)
 /// and, without gravity, `pulse_vs_wave` to the summary object.
 pub fn add(setup: &ChainSetup, sim: &ChainSim, o: &mut Map<String, Value>) {

@@ -378,6 +378,7 @@ pub fn chain(
             unstable: None,
         });
     }
+    rows.extend(super::accuracy_wave::prediction_row(&loaded.scene, c_ref));
     let orders = orders(&rows, reference.self_error);
     Ok(Study {
         scene: loaded.scene.name.clone(),
@@ -393,7 +394,7 @@ pub fn orders(rows: &[Row], floor: f64) -> Vec<Order> {
     methods.dedup();
     methods
         .into_iter()
-        .filter(|m| *m != "bca")
+        .filter(|m| *m != "bca" && *m != "prediction")
         .filter_map(|m| {
             let pts: Vec<(f64, f64)> = rows
                 .iter()
@@ -429,7 +430,7 @@ pub fn plot(study: &Study) -> super::svg::Plot {
             None => series.push(super::svg::Series {
                 label,
                 points: vec![(r.wall_s, r.error)],
-                line: r.method != "bca",
+                line: r.method != "bca" && r.method != "prediction",
             }),
         }
     }

@@ -3,6 +3,7 @@
 //! verdict computed from the numbers. `--quick` scales everything down (and says how).
 
 pub mod chain_limit;
+pub mod chain_predict;
 pub mod chain_pulse;
 pub mod chain_run;
 pub mod chain_speed;

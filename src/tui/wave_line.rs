@@ -9,8 +9,8 @@
 
 use super::live::LiveState;
 use super::series::num;
-use crate::physics::wave::{compare, predict};
-use crate::run::chain_wave::FORMED;
+use crate::physics::wave::compare;
+use crate::run::chain_wave::{self, FORMED};
 use std::cell::RefCell;
 
 type Row = (&'static str, Option<String>);
@@ -52,13 +52,7 @@ pub fn predicted_speed(s: &LiveState) -> Option<f64> {
         {
             return v;
         }
-        let v = if g > 0.0 {
-            predict::column(c.b, g, c.grains)
-                .ok()
-                .and_then(|col| col.speed(lo, hi))
-        } else {
-            predict::kicked(c.b, delta).ok().map(|p| p.speed)
-        };
+        let v = chain_wave::predicted_speed(setup);
         *cell.borrow_mut() = Some((key, v));
         v
     })

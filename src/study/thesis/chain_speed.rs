@@ -5,6 +5,7 @@
 use super::Scale;
 use super::chain_run::{ChainResult, ChainSpec, Config, speed_of, stiffness};
 use super::common::{Csv, Status, Verdict, f, par_map, write_figure};
+use super::chain_predict;
 use crate::physics::bca;
 use crate::study::svg::{Plot, Series};
 use std::path::Path;
@@ -35,7 +36,15 @@ pub fn fig_3_14(scale: &Scale, dir: &Path, chain: &Result<(), String>) -> Result
         .map(|&b| ChainSpec::new(scale.chain_n, b, Config::Sonic, scale.chain_dt))
         .collect();
     let sims = run_all(&specs, chain);
-    let mut csv = Csv::new(&["b", "bca_speed", "sim_speed", "rel_error", "energy_drift"]);
+    let mut csv = Csv::new(&[
+        "b",
+        "bca_speed",
+        "sim_speed",
+        "rel_error",
+        "energy_drift",
+        "predicted_speed",
+        "predicted_rel_error",
+    ]);
     let mut errs = Vec::new();
     for (i, s) in specs.iter().enumerate() {
         let c_b = s.bca_speed();
@@ -44,7 +53,16 @@ pub fn fig_3_14(scale: &Scale, dir: &Path, chain: &Result<(), String>) -> Result
             Err(_) => (f64::NAN, f64::NAN),
         };
         errs.push((s.b, rel(c_b, c_n)));
-        csv.row(vec![f(s.b), f(c_b), f(c_n), f(rel(c_b, c_n)), f(drift)]);
+        let c_p = chain_predict::speed(s.b, 0.0);
+        csv.row(vec![
+            f(s.b),
+            f(c_b),
+            f(c_n),
+            f(rel(c_b, c_n)),
+            f(drift),
+            f(c_p),
+            f(chain_predict::rel(c_p, c_n)),
+        ]);
     }
     let mut series = vec![Series {
         label: "BCA".into(),
@@ -141,6 +159,8 @@ pub fn fig_3_16(scale: &Scale, dir: &Path, chain: &Result<(), String>) -> Result
         "sim_speed",
         "rel_error",
         "energy_drift",
+        "predicted_speed",
+        "predicted_rel_error",
     ]);
     let mut series = Vec::new();
     let mut rows = Vec::new();
@@ -166,6 +186,8 @@ pub fn fig_3_16(scale: &Scale, dir: &Path, chain: &Result<(), String>) -> Result
                 f(c_n),
                 f(rel(c_b, c_n)),
                 f(drift),
+                f(chain_predict::speed(b, d)),
+                f(chain_predict::rel(chain_predict::speed(b, d), c_n)),
             ]);
             bca_pts.push((d, c_b));
             sim_pts.push((d, c_n));
@@ -272,6 +294,8 @@ pub fn fig_3_18(scale: &Scale, dir: &Path, chain: &Result<(), String>) -> Result
         "bca_local_speed",
         "sim_local_speed",
         "rel_error",
+        "predicted_local_speed",
+        "predicted_rel_error",
     ]);
     let mut series = Vec::new();
     let mut summary = Vec::new();
@@ -311,8 +335,11 @@ pub fn fig_3_18(scale: &Scale, dir: &Path, chain: &Result<(), String>) -> Result
             .zip(&sim_local)
             .map(|(b, n)| rel(b.1, n.1))
             .collect();
-        for ((b, n), e) in bca_local.iter().zip(&sim_local).zip(&errs) {
-            csv.row(vec![f(s.b), f(b.0), f(b.1), f(n.1), f(*e)]);
+        let los: Vec<usize> = (skip..s.grains - tail - window + 1).collect();
+        let pred = chain_predict::column_local(s.b, scale.g, s.grains, window, &los);
+        for (((b, n), e), p) in bca_local.iter().zip(&sim_local).zip(&errs).zip(&pred) {
+            let pe = chain_predict::rel(*p, n.1);
+            csv.row(vec![f(s.b), f(b.0), f(b.1), f(n.1), f(*e), f(*p), f(pe)]);
         }
         series.push(Series {
             label: format!("BCA, B̃ = {}", s.b),
