@@ -22,6 +22,7 @@ fn chain_study_has_the_issue_shape_and_converges() {
         "rk4",
         "dop853",
         "bca",
+        "prediction",
     ] {
         assert!(methods.contains(&m), "no {m} rows in {methods:?}");
     }
@@ -29,12 +30,17 @@ fn chain_study_has_the_issue_shape_and_converges() {
     for r in &study.rows {
         match r.method.as_str() {
             "dop853" => assert!(r.dt.is_none() && r.tolerance.is_some()),
-            "bca" => assert!(r.dt.is_none() && r.tolerance.is_none() && r.steps == 0),
+            "bca" | "prediction" => {
+                assert!(r.dt.is_none() && r.tolerance.is_none() && r.steps == 0)
+            }
             _ => assert!(r.dt.is_some() && r.tolerance.is_none()),
         }
         assert!(r.error.is_finite() && r.wall_s > 0.0, "{r:?}");
         assert!(r.unstable.is_none(), "{r:?}");
     }
+    // The exact-wave prediction is a point of its own, closer to the simulation than the BCA.
+    let err = |m: &str| study.rows.iter().find(|r| r.method == m).unwrap().error;
+    assert!(err("prediction") < err("bca") / 10.0, "{study:?}");
     let json = serde_json::to_value(&study).unwrap();
     let row = &json["rows"][0];
     for k in [

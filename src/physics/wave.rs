@@ -500,13 +500,17 @@ pub fn for_energy_warm(
         Ok(amp) if a_last == amp => Ok((amp, c_last)),
         Ok(amp) => {
             let prev = cell.borrow_mut().take();
-            quick_from(&law, amp, p, prev.as_ref().map(|(u, a, l)| (&u[..], *a, *l))).map(
-                |(w, length)| {
-                    let c = w.c2.sqrt();
-                    *cell.borrow_mut() = Some((w.u, amp, length));
-                    (amp, c)
-                },
+            quick_from(
+                &law,
+                amp,
+                p,
+                prev.as_ref().map(|(u, a, l)| (&u[..], *a, *l)),
             )
+            .map(|(w, length)| {
+                let c = w.c2.sqrt();
+                *cell.borrow_mut() = Some((w.u, amp, length));
+                (amp, c)
+            })
         }
         Err(e) => Err(e),
     };

@@ -68,8 +68,7 @@ fn wave_of_pulse(s: &LiveState) -> Option<f64> {
     }
     let snap = &s.status.snapshot;
     let pulse = s.live("pulse_grain")? as usize;
-    if pulse < FORMED || snap.positions.len() != c.grains || snap.velocities.len() != c.grains
-    {
+    if pulse < FORMED || snap.positions.len() != c.grains || snap.velocities.len() != c.grains {
         return None;
     }
     VS_WAVE.with(|cell| {

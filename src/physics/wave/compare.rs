@@ -112,7 +112,9 @@ pub fn wave_of_pulse(
     let law = Law::new(b, delta);
     let (lo, hi) = (pulse - HALF, pulse + HALF);
     let energy: f64 = (lo..=hi).map(|k| 0.5 * v[k] * v[k]).sum::<f64>()
-        + (lo..hi).map(|k| law.potential(u[k] - u[k + 1])).sum::<f64>();
+        + (lo..hi)
+            .map(|k| law.potential(u[k] - u[k + 1]))
+            .sum::<f64>();
     let (_, speed) = for_energy(b, delta, energy, Precision::Fast)?;
     Ok(Some((energy, speed)))
 }

@@ -83,8 +83,14 @@ pub fn column(b: f64, g: f64, grains: usize) -> Result<ColumnPrediction, WaveErr
         if let ([.., a1, a2], Some((_, k))) = (&amps[..], guess) {
             guess = Some((a2 * (a2 / a1), k));
         }
-        let (a, c) =
-            for_energy_warm(b, delta, KICK_ENERGY, Precision::Fast, &mut warm, &mut guess)?;
+        let (a, c) = for_energy_warm(
+            b,
+            delta,
+            KICK_ENERGY,
+            Precision::Fast,
+            &mut warm,
+            &mut guess,
+        )?;
         amps.push(a);
         xs.push(x);
         ys.push(c);

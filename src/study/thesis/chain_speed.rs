@@ -3,9 +3,9 @@
 //! under gravity (Fig 3.18).
 
 use super::Scale;
+use super::chain_predict;
 use super::chain_run::{ChainResult, ChainSpec, Config, speed_of, stiffness};
 use super::common::{Csv, Status, Verdict, f, par_map, write_figure};
-use super::chain_predict;
 use crate::physics::bca;
 use crate::study::svg::{Plot, Series};
 use std::path::Path;
