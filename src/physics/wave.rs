@@ -491,7 +491,7 @@ pub fn for_energy_warm(
         .filter(|(a, k)| a.is_finite() && *a > 0.0 && k.is_finite() && *k > 0.0)
         .unwrap_or((a0, k0));
     let slope = std::cell::Cell::new(k0);
-    let amp = secant_slope(target, &y, k0, a0, p.energy_tol(), &slope);
+    let amp = secant_slope(target, y, k0, a0, p.energy_tol(), &slope);
     if let Ok(a) = amp {
         *guess = Some((a, slope.get()));
     }
