@@ -51,12 +51,14 @@ impl Widget for ChainView<'_> {
             ("speed", opt(s.live("pulse_speed"))),
             ("BCA speed", opt(s.live("bca_speed"))),
             ("rel. error", rel.map(|r| format!("{} %", num(r * 100.0)))),
+            super::wave_line::predicted_row(s),
             ("energy", opt(s.live("energy"))),
             ("drift", opt(s.live("energy_drift"))),
             ("step", Some(st.index.to_string())),
             ("steps/s", Some(num(st.steps_per_s))),
             ("grain-steps/s", Some(num(st.grain_steps_per_s))),
             ("speed cap", Some(rate)),
+            super::wave_line::vs_wave_row(s),
         ];
         // Damped chains: the pulse's peak velocity against the dissipative BCA's there.
         if let Some(b) = s.live("bca_peak") {
@@ -64,8 +66,10 @@ impl Widget for ChainView<'_> {
             rows.push(("v peak / BCA", Some(format!("{v} / {}", num(b)))));
         }
         // The header shows the simulated time; a replay has no wall-clock rate or cap.
-        let rows = if s.replay { &rows[..7] } else { &rows[..] };
-        panels::readouts(buf, inner, rows, t);
+        if s.replay {
+            rows.retain(|r| !matches!(r.0, "steps/s" | "grain-steps/s" | "speed cap"));
+        }
+        panels::readouts(buf, inner, &rows, t);
 
         let n = (st.snapshot.extent as usize).max(grains);
         strip_view(buf, strip, &st.snapshot.velocities, n, s.pulse_grain(), t);
