@@ -46,6 +46,14 @@ pub fn main(args: &ReproduceArgs) -> CliResult {
     for v in &out.verdicts {
         println!("{:<14} {:<18} {}", v.figure, v.status.as_str(), v.claim);
     }
+    for v in &out.finite {
+        println!(
+            "{:<14} {:<18} {} (contacts lasting t0)",
+            v.figure,
+            thesis::finite_contacts::survives(v.status),
+            v.claim
+        );
+    }
     let n = |s: Status| out.verdicts.iter().filter(|v| v.status == s).count();
     println!(
         "{} reproduced, {} partly, {} not reproduced, {} not run; report: {} ({:.1} s)",

@@ -7,6 +7,7 @@ pub mod chain_pulse;
 pub mod chain_run;
 pub mod chain_speed;
 pub mod common;
+pub mod finite_contacts;
 pub mod gas_delta;
 pub mod gas_ledger;
 pub mod gas_length;
@@ -122,6 +123,8 @@ impl Options {
 #[derive(Clone, Debug)]
 pub struct Outcome {
     pub verdicts: Vec<Verdict>,
+    /// The gas claims judged again with contacts lasting t0 (`finite_contacts`).
+    pub finite: Vec<Verdict>,
     pub report: PathBuf,
     pub wall_s: f64,
     /// (figure group, wall seconds).
@@ -154,6 +157,14 @@ pub fn run(opts: &Options, progress: &(dyn Fn(&str) + Sync)) -> Result<Outcome, 
         (
             "gas: lengths (Figs 3.6-3.9)",
             Box::new(move || gas_length::run(s, dir)),
+        ),
+        (
+            finite_contacts::GROUP_DELTA,
+            Box::new(move || finite_contacts::delta(s, dir)),
+        ),
+        (
+            finite_contacts::GROUP_LENGTH,
+            Box::new(move || finite_contacts::lengths(s, dir)),
         ),
         (
             "gas: wall energies (Figs 3.1-3.2)",
@@ -194,19 +205,28 @@ pub fn run(opts: &Options, progress: &(dyn Fn(&str) + Sync)) -> Result<Outcome, 
             (r, w)
         })
     });
-    let mut verdicts = Vec::new();
+    let (mut verdicts, mut finite, mut finite_s) = (Vec::new(), Vec::new(), 0.0);
     let mut timings = Vec::new();
     for ((name, _), (r, w)) in groups.iter().zip(results) {
-        verdicts.extend(r.map_err(|e| format!("{name}: {e}"))?);
+        let r = r.map_err(|e| format!("{name}: {e}"))?;
+        if finite_contacts::is_group(name) {
+            finite.extend(r);
+            finite_s += w;
+        } else {
+            verdicts.extend(r);
+        }
         timings.push((name.to_string(), w));
     }
     verdicts
         .sort_by(|a, b| report::figure_key(&a.figure).total_cmp(&report::figure_key(&b.figure)));
+    finite.sort_by(|a, b| report::figure_key(&a.figure).total_cmp(&report::figure_key(&b.figure)));
     let wall_s = t0.elapsed().as_secs_f64();
     let report = report::write(dir, &scale, &verdicts, chain.as_ref().err())?;
+    finite_contacts::append(dir, &scale, &verdicts, &finite, finite_s)?;
     report::write_timings(dir, &timings, wall_s, jobs)?;
     Ok(Outcome {
         verdicts,
+        finite,
         report,
         wall_s,
         timings,

@@ -232,6 +232,11 @@ pub struct GasSpec {
 
 impl GasSpec {
     pub fn scene(&self) -> Result<Scene, String> {
+        self.scene_with(&[])
+    }
+
+    /// The scene with `sets` (`KEY=VALUE`, as `--set`) applied on top, e.g. another engine.
+    pub fn scene_with(&self, sets: &[String]) -> Result<Scene, String> {
         let text = format!(
             "kind = \"gas\"\nname = \"thesis-gas\"\n\n[gas]\ngrains = {}\nlength = {:?}\n\n\
              [effects.dissipation]\nmodel = \"{}\"\ngamma = {:?}\n\n\
@@ -250,7 +255,7 @@ impl GasSpec {
             self.seed,
             self.warmup_fraction,
         );
-        scene::from_text(&text, "<thesis>", "thesis-gas", &[])
+        scene::from_text(&text, "<thesis>", "thesis-gas", sets)
             .map(|l| l.scene)
             .map_err(|e| e.to_string())
     }

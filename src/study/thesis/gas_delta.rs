@@ -47,6 +47,11 @@ pub fn spec(scale: &Scale, model: Model, t_hot: f64, seed: u64) -> GasSpec {
 
 /// Run every (model, T_hot, seed) of the ensemble.
 pub fn ensemble(scale: &Scale) -> Result<Vec<Point>, String> {
+    ensemble_with(scale, &[])
+}
+
+/// The ensemble with `sets` applied to every scene (e.g. the soft engine).
+pub fn ensemble_with(scale: &Scale, sets: &[String]) -> Result<Vec<Point>, String> {
     let mut hots: Vec<f64> = scale.delta_t.iter().map(|d| T_COLD + d).collect();
     for d in &scale.profile_dt {
         if !hots.iter().any(|h| (h - T_COLD - d).abs() < 1e-12) {
@@ -62,7 +67,7 @@ pub fn ensemble(scale: &Scale) -> Result<Vec<Point>, String> {
         })
         .collect();
     let results = par_map(&tasks, |&(m, h, s)| {
-        drive(&spec(scale, m, h, s).scene()?, None).map(|d| d.summary)
+        drive(&spec(scale, m, h, s).scene_with(sets)?, None).map(|d| d.summary)
     });
     let mut points: Vec<Point> = Vec::new();
     for (&(model, t_hot, _), r) in tasks.iter().zip(results) {

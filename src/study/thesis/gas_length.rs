@@ -51,6 +51,11 @@ fn figure(model: Model, rescaled: bool) -> (&'static str, u32) {
 }
 
 pub fn run(scale: &Scale, dir: &Path) -> Result<Vec<Verdict>, String> {
+    run_with(scale, dir, &[])
+}
+
+/// The length series with `sets` applied to every scene (e.g. the soft engine).
+pub fn run_with(scale: &Scale, dir: &Path, sets: &[String]) -> Result<Vec<Verdict>, String> {
     let mut tasks = Vec::new();
     for model in [Model::D, Model::M] {
         for rescaled in [false, true] {
@@ -75,7 +80,7 @@ pub fn run(scale: &Scale, dir: &Path) -> Result<Vec<Verdict>, String> {
             warmup_fraction: scale.warmup,
             placement: "lattice",
         };
-        drive(&spec.scene()?, None).map(|d| d.summary)
+        drive(&spec.scene_with(sets)?, None).map(|d| d.summary)
     });
     let mut by_key: Vec<((Model, bool, f64), Vec<serde_json::Value>)> = Vec::new();
     for (&(m, r, l, _), res) in tasks.iter().zip(results) {

@@ -1,0 +1,168 @@
+//! Beyond the thesis: its gas figures whose claims depend on the collisions being instantaneous
+//! (the flux vs ΔT threshold of Fig 3.3, the profiles of Figs 3.4-3.5, flux vs L of Figs
+//! 3.6-3.9), run again with the soft engine, whose contacts last the thesis' own t0 = π/√2
+//! (its unit-stiffness contact, `gas.t0` unset), at the same scale, seeds and windows. Each
+//! claim is judged with the same criterion as the instantaneous run; a claim survives finite
+//! contacts when the soft engine's numbers pass it too. Files go to `finite-t0/`.
+
+use super::common::{Model, Status, Verdict};
+use super::{Scale, gas_delta, gas_length, gas_profiles};
+use std::fmt::Write as _;
+use std::path::Path;
+
+/// Sub-folder of the results with this section's figures.
+pub const DIR: &str = "finite-t0";
+/// Soft steps per contact duration (the diluteness study's resolution).
+pub const STEPS_PER_CONTACT: f64 = 20.0;
+/// Names of the groups of `thesis::run` whose verdicts belong to this section.
+pub const GROUP_DELTA: &str = "finite contacts: ΔT ensemble, soft engine (Figs 3.3-3.5)";
+pub const GROUP_LENGTH: &str = "finite contacts: lengths, soft engine (Figs 3.6-3.9)";
+
+pub fn is_group(name: &str) -> bool {
+    name == GROUP_DELTA || name == GROUP_LENGTH
+}
+
+/// The contact duration the soft runs use (both models: π/√(2 − γ²) and 2π/√(8 − γ²) agree
+/// to O(γ²), 1e-7 relative at γ = 5e-4).
+pub fn t0(scale: &Scale) -> f64 {
+    Model::M.t0(scale.gamma)
+}
+
+fn sets(scale: &Scale) -> Vec<String> {
+    vec![
+        "integrator.method=soft".into(),
+        format!("integrator.dt={:?}", t0(scale) / STEPS_PER_CONTACT),
+    ]
+}
+
+fn out_dir(dir: &Path) -> Result<std::path::PathBuf, String> {
+    let sub = dir.join(DIR);
+    std::fs::create_dir_all(&sub).map_err(|e| format!("{}: {e}", sub.display()))?;
+    Ok(sub)
+}
+
+/// The verdicts of a sub-folder run, their files named from the results folder.
+fn relocate(v: Vec<Verdict>, note: &str) -> Vec<Verdict> {
+    v.into_iter()
+        .map(|mut v| {
+            v.files = v.files.iter().map(|f| format!("{DIR}/{f}")).collect();
+            v.measured.push_str(note);
+            v
+        })
+        .collect()
+}
+
+/// Figs 3.3-3.5 with finite contacts: the ΔT ensemble on the soft engine.
+pub fn delta(scale: &Scale, dir: &Path) -> Result<Vec<Verdict>, String> {
+    let sub = out_dir(dir)?;
+    let points = gas_delta::ensemble_with(scale, &sets(scale))?;
+    let ratios: Vec<f64> = points
+        .iter()
+        .map(|p| p.stat("diluteness").0)
+        .filter(|r| r.is_finite())
+        .collect();
+    let (lo, hi) = ratios
+        .iter()
+        .fold((f64::INFINITY, 0.0f64), |a, &r| (a.0.min(r), a.1.max(r)));
+    let note = format!(" [soft engine, t0 = {:.3}: t0/τ_free {lo:.2}–{hi:.2}]", t0(scale));
+    let mut v = gas_delta::fig_3_3(scale, &points, &sub)?;
+    v.extend(gas_profiles::fig_3_4_5(scale, &points, &sub)?);
+    Ok(relocate(v, &note))
+}
+
+/// Figs 3.6-3.9 with finite contacts: the length series on the soft engine.
+pub fn lengths(scale: &Scale, dir: &Path) -> Result<Vec<Verdict>, String> {
+    let sub = out_dir(dir)?;
+    let v = gas_length::run_with(scale, &sub, &sets(scale))?;
+    Ok(relocate(
+        v,
+        &format!(" [soft engine, t0 = {:.3}]", t0(scale)),
+    ))
+}
+
+/// Does the thesis' claim survive finite contacts? Judged on the soft engine's status alone.
+pub fn survives(s: Status) -> &'static str {
+    match s {
+        Status::Reproduced => "survives",
+        Status::Partly => "partly survives",
+        Status::NotReproduced => "does not survive",
+        Status::NotRun => "not run",
+    }
+}
+
+fn cell(s: &str) -> String {
+    s.replace('|', "\\|").replace('\n', " ")
+}
+
+/// The section's markdown: one row per claim, the instantaneous run's verdict beside the
+/// soft run's numbers and whether the claim survives.
+pub fn section(scale: &Scale, event: &[Verdict], finite: &[Verdict], wall_s: f64) -> String {
+    let mut s = String::new();
+    let _ = writeln!(
+        s,
+        "\n## Beyond the thesis: its gas figures with finite contacts\n\n\
+         The event-driven runs above replace each contact by its instantaneous map, which \
+         holds only while t0/τ_free ≪ 1 (README, \"How dilute the gas must be\"): the thesis' \
+         own scenes sit at t0/τ_free ≈ 3–5. Here the claims that depend on it are judged again \
+         with the soft engine, whose contacts last the thesis' t0 = {:.4} (its unit-stiffness \
+         harmonic contact with the same γ), step t0/{} , on the same scenes, seeds and \
+         windows, with the same criteria. A claim **survives** finite contacts when the soft \
+         runs pass its criterion. Files in `{DIR}/`; wall time of this section {wall_s:.1} s.\n",
+        t0(scale),
+        STEPS_PER_CONTACT
+    );
+    let count = |st: Status| finite.iter().filter(|v| v.status == st).count();
+    let _ = writeln!(
+        s,
+        "**Summary:** {} survive, {} partly, {} do not survive (of {} claims).\n",
+        count(Status::Reproduced),
+        count(Status::Partly),
+        count(Status::NotReproduced),
+        finite.len()
+    );
+    let _ = writeln!(
+        s,
+        "| Fig. | Thesis says | Instantaneous collisions (above) | Contacts lasting t0: measured | Claim |"
+    );
+    let _ = writeln!(s, "|---|---|---|---|---|");
+    for v in finite {
+        let ev = event
+            .iter()
+            .find(|e| e.figure == v.figure && e.claim == v.claim)
+            .map_or("—", |e| e.status.as_str());
+        let _ = writeln!(
+            s,
+            "| {} | {} | {ev} | {} | **{}** |",
+            cell(v.figure.trim_start_matches("Figs ").trim_start_matches("Fig ")),
+            cell(&v.claim),
+            cell(&v.measured),
+            survives(v.status)
+        );
+    }
+    s
+}
+
+/// Append the section to REPORT.md and write its verdicts as `finite-t0/verdicts.json`.
+pub fn append(
+    dir: &Path,
+    scale: &Scale,
+    event: &[Verdict],
+    finite: &[Verdict],
+    wall_s: f64,
+) -> Result<(), String> {
+    if finite.is_empty() {
+        return Ok(());
+    }
+    let path = dir.join("REPORT.md");
+    let mut text = std::fs::read_to_string(&path).map_err(|e| format!("{}: {e}", path.display()))?;
+    text.push_str(&section(scale, event, finite, wall_s));
+    std::fs::write(&path, text).map_err(|e| format!("{}: {e}", path.display()))?;
+    let json = serde_json::to_string_pretty(&serde_json::json!({
+        "t0": t0(scale),
+        "steps_per_contact": STEPS_PER_CONTACT,
+        "verdicts": finite,
+    }))
+    .expect("verdicts serialise");
+    let p = dir.join(DIR).join("verdicts.json");
+    std::fs::write(&p, json).map_err(|e| format!("{}: {e}", p.display()))
+}
