@@ -5,6 +5,7 @@ pub mod chain_damped;
 pub mod chain_run;
 pub mod chain_wave;
 pub mod controller;
+pub mod dilute_check;
 pub mod engines;
 pub mod frame;
 pub mod gas_run;

@@ -204,10 +204,15 @@ impl Simulation for GasRun {
         live
     }
     fn summary(&self) -> serde_json::Value {
-        let mut v = serde_json::to_value(self.sim.summary()).expect("summary serialises");
+        let s = self.sim.summary();
+        let warn = super::dilute_check::warning(&self.setup.gas, s.diluteness);
+        let mut v = serde_json::to_value(s).expect("summary serialises");
         if let Some(o) = v.as_object_mut() {
             o.insert("grains".into(), self.setup.gas.grains.into());
             o.insert("events".into(), self.sim.events().into());
+            if let Some(w) = warn {
+                o.insert("diluteness_warning".into(), w.into());
+            }
         }
         v
     }

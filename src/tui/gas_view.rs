@@ -58,7 +58,13 @@ impl Widget for GasView<'_> {
                 "coll. / sim t",
                 opt(s.live("collisions_per_s").or(s.live("collision_rate"))),
             ),
-            ("t0/τ_free", opt(s.live("diluteness"))),
+            (
+                "t0/τ_free",
+                match s.loaded.scene.gas() {
+                    Some(g) => crate::run::dilute_check::cell(&g.gas, s.live("diluteness"), num),
+                    None => opt(s.live("diluteness")),
+                },
+            ),
             ("events / wall s", Some(num(st.steps_per_s))),
             ("speed cap", Some(rate)),
         ];

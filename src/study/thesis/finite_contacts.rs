@@ -5,7 +5,7 @@
 //! claim is judged with the same criterion as the instantaneous run; a claim survives finite
 //! contacts when the soft engine's numbers pass it too. Files go to `finite-t0/`.
 
-use super::common::{Model, Status, Verdict};
+use super::common::{Model, Status, Verdict, drive, mean_se, num, par_map};
 use super::{Scale, gas_delta, gas_length, gas_profiles};
 use std::fmt::Write as _;
 use std::path::Path;
@@ -28,11 +28,52 @@ pub fn t0(scale: &Scale) -> f64 {
     Model::M.t0(scale.gamma)
 }
 
-fn sets(scale: &Scale) -> Vec<String> {
+fn sets(scale: &Scale, steps: f64) -> Vec<String> {
     vec![
         "integrator.method=soft".into(),
-        format!("integrator.dt={:?}", t0(scale) / STEPS_PER_CONTACT),
+        format!("integrator.dt={:?}", t0(scale) / steps),
     ]
+}
+
+/// Q_cold at the largest ΔT per model, at the section's step and at half of it, (mean, se)
+/// each: the integrator's share of what the soft runs show. One sentence per model.
+fn integrator_check(
+    scale: &Scale,
+    points: &[gas_delta::Point],
+) -> Result<Vec<(Model, String)>, String> {
+    let dt_max = scale.delta_t.iter().copied().fold(0.0, f64::max);
+    let t_hot = gas_delta::T_COLD + dt_max;
+    let tasks: Vec<(Model, u64)> = gas_delta::MODELS
+        .iter()
+        .flat_map(|&m| (1..=scale.seeds).map(move |s| (m, s)))
+        .collect();
+    let half = sets(scale, 2.0 * STEPS_PER_CONTACT);
+    let runs = par_map(&tasks, |&(m, seed)| {
+        drive(&gas_delta::spec(scale, m, t_hot, seed).scene_with(&half)?, None).map(|d| d.summary)
+    });
+    let mut words = Vec::new();
+    for model in gas_delta::MODELS {
+        let q: Vec<f64> = tasks
+            .iter()
+            .zip(&runs)
+            .filter(|((m, _), _)| *m == model)
+            .map(|(_, r)| r.as_ref().map(|v| num(v, "q_cold")).map_err(Clone::clone))
+            .collect::<Result<_, String>>()?;
+        let (h, hse) = mean_se(&q);
+        let (a, ase) = points
+            .iter()
+            .find(|p| p.model == model && (p.t_hot - t_hot).abs() < 1e-12)
+            .map_or((f64::NAN, f64::NAN), |p| p.stat("q_cold"));
+        words.push((
+            model,
+            format!(
+                "; integrator check, Q_cold at ΔT = {dt_max}: {a:.4} ± {ase:.4} at step \
+                 t0/{STEPS_PER_CONTACT}, {h:.4} ± {hse:.4} at t0/{}",
+                2.0 * STEPS_PER_CONTACT
+            ),
+        ));
+    }
+    Ok(words)
 }
 
 fn out_dir(dir: &Path) -> Result<std::path::PathBuf, String> {
@@ -55,7 +96,7 @@ fn relocate(v: Vec<Verdict>, note: &str) -> Vec<Verdict> {
 /// Figs 3.3-3.5 with finite contacts: the ΔT ensemble on the soft engine.
 pub fn delta(scale: &Scale, dir: &Path) -> Result<Vec<Verdict>, String> {
     let sub = out_dir(dir)?;
-    let points = gas_delta::ensemble_with(scale, &sets(scale))?;
+    let points = gas_delta::ensemble_with(scale, &sets(scale, STEPS_PER_CONTACT))?;
     let ratios: Vec<f64> = points
         .iter()
         .map(|p| p.stat("diluteness").0)
@@ -65,7 +106,15 @@ pub fn delta(scale: &Scale, dir: &Path) -> Result<Vec<Verdict>, String> {
         .iter()
         .fold((f64::INFINITY, 0.0f64), |a, &r| (a.0.min(r), a.1.max(r)));
     let note = format!(" [soft engine, t0 = {:.3}: t0/τ_free {lo:.2}–{hi:.2}]", t0(scale));
+    let check = integrator_check(scale, &points)?;
     let mut v = gas_delta::fig_3_3(scale, &points, &sub)?;
+    for v in v.iter_mut() {
+        for (m, words) in &check {
+            if v.claim.starts_with(&format!("model {}:", m.name())) {
+                v.measured.push_str(words);
+            }
+        }
+    }
     v.extend(gas_profiles::fig_3_4_5(scale, &points, &sub)?);
     Ok(relocate(v, &note))
 }
@@ -73,7 +122,7 @@ pub fn delta(scale: &Scale, dir: &Path) -> Result<Vec<Verdict>, String> {
 /// Figs 3.6-3.9 with finite contacts: the length series on the soft engine.
 pub fn lengths(scale: &Scale, dir: &Path) -> Result<Vec<Verdict>, String> {
     let sub = out_dir(dir)?;
-    let v = gas_length::run_with(scale, &sub, &sets(scale))?;
+    let v = gas_length::run_with(scale, &sub, &sets(scale, STEPS_PER_CONTACT))?;
     Ok(relocate(
         v,
         &format!(" [soft engine, t0 = {:.3}]", t0(scale)),

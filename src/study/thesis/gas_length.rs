@@ -175,18 +175,25 @@ pub fn run_with(scale: &Scale, dir: &Path, sets: &[String]) -> Result<Vec<Verdic
                 .map(|(l, st)| format!("L {l}: {:.4}±{:.4}", st[0].0, st[0].1))
                 .collect::<Vec<_>>()
                 .join(", ");
+            // Where some Q_cold ≤ 0 (no log slope), the slope of Q_cold itself against ln L.
+            let lin: Vec<(f64, f64, f64)> =
+                stats.iter().map(|(l, st)| (l.ln(), st[0].0, st[0].1)).collect();
+            let (b, bse) = slope_se(&lin);
+            let positive = stats.iter().all(|(_, st)| st[0].0 > 0.0);
             let v = if rescaled {
-                let flat = s.abs() < 0.03 || s.abs() < 2.0 * se;
+                let (flat, how) = if positive {
+                    let flat = s.abs() < 0.03 || s.abs() < 2.0 * se;
+                    (flat, format!("d ln Q_cold / d ln L = {s:.3} ± {se:.3} (flat if |slope| < 0.03 or within 2 s.e.)"))
+                } else {
+                    (b.abs() < 2.0 * bse, format!("Q_cold ≤ 0 at some L, so d Q_cold / d ln L = {b:.4} ± {bse:.4} (flat if within 2 s.e.)"))
+                };
                 Verdict::new(
                     fig,
                     &format!(
                         "model {}, γL fixed: the heat flux does not depend on L",
                         model.name()
                     ),
-                    format!(
-                        "Q_cold: {flux}; d ln Q_cold / d ln L = {s:.3} ± {se:.3} (flat if |slope| \
-                         < 0.03 or within 2 s.e.)"
-                    ),
+                    format!("Q_cold: {flux}; {how}"),
                     Status::from_bool(flat),
                 )
             } else {
@@ -201,9 +208,19 @@ pub fn run_with(scale: &Scale, dir: &Path, sets: &[String]) -> Result<Vec<Verdic
                         model.name()
                     ),
                     format!(
-                        "Q_cold: {flux}; d ln Q_cold / d ln L = {s:.3} ± {se:.3}; hot-wall \
+                        "Q_cold: {flux}; {}; hot-wall \
                          injection {:.4} → {:.4}; dissipation {:.4} → {:.4} (L {} → {})",
-                        first.1[2].0, last.1[2].0, first.1[5].0, last.1[5].0, first.0, last.0
+                        if positive {
+                            format!("d ln Q_cold / d ln L = {s:.3} ± {se:.3}")
+                        } else {
+                            format!("Q_cold ≤ 0 at some L, d Q_cold / d ln L = {b:.4} ± {bse:.4}")
+                        },
+                        first.1[2].0,
+                        last.1[2].0,
+                        first.1[5].0,
+                        last.1[5].0,
+                        first.0,
+                        last.0
                     ),
                     Status::from_parts(&[falls, inj_falls, dis_grows]),
                 )
