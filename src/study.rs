@@ -5,6 +5,7 @@ pub mod accuracy;
 pub mod accuracy_dilute;
 pub mod accuracy_gas;
 pub mod dilute_report;
+pub mod dilute_speed;
 pub mod plan;
 pub mod slurm;
 pub mod svg;

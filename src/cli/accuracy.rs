@@ -25,6 +25,10 @@ pub struct AccuracyArgs {
     /// Gas: the long study (4× the scene's t_end, 32 seeds) instead of the quick one (8 seeds).
     #[arg(long)]
     pub full: bool,
+    /// Gas: a compiled C event-driven peer (shared/peers/gas_event.c) to time at N = L = 1000
+    /// beside the engines.
+    #[arg(long, value_name = "BIN")]
+    pub peer: Option<PathBuf>,
 }
 
 pub fn main(args: &AccuracyArgs) -> CliResult {

@@ -26,6 +26,7 @@ pub fn main(
     let opts = accuracy_dilute::Options {
         full: args.full,
         presets: PRESETS.iter().map(|s| s.to_string()).collect(),
+        peer: args.peer.clone(),
     };
     let study = accuracy_dilute::study(&args.scene, &args.sets, &opts, report)
         .map_err(|e| Failure::Input(anyhow::anyhow!(e)))?;

@@ -77,6 +77,8 @@ pub struct DiluteStudy {
     pub models: Vec<ModelStudy>,
     /// Where the thesis' presets sit (event engine, measured).
     pub presets: Vec<Preset>,
+    /// Speed at the thesis' scale (N = L = 1000): event, soft at two t0, the C peer if given.
+    pub speed: Vec<super::dilute_speed::SpeedRow>,
     /// A full study was interrupted: what is here is what was finished.
     pub interrupted: bool,
 }
@@ -166,6 +168,8 @@ pub struct Options {
     pub full: bool,
     /// Thesis presets whose ratio is measured (names), run on the event engine.
     pub presets: Vec<String>,
+    /// A compiled C event-driven peer to time beside the engines at N = L = 1000.
+    pub peer: Option<std::path::PathBuf>,
 }
 
 /// The study on `base` (+ `sets`): the scene's γ, walls, N and L, for its model and the other.
@@ -190,7 +194,7 @@ pub fn study(
     let seeds: u64 = if opts.full { 32 } else { 8 };
     let (min_rows, max_rows) = (5usize, if opts.full { 10 } else { 9 });
     let models = [d.model, other(d.model)];
-    let total = models.len() * (max_rows + 2) + opts.presets.len();
+    let total = models.len() * (max_rows + 2) + opts.presets.len() + 1;
     let mut done = 0usize;
     let mut out = DiluteStudy {
         scene: loaded.scene.name.clone(),
@@ -201,6 +205,7 @@ pub fn study(
         steps_per_contact: STEPS_PER_CONTACT,
         models: Vec::new(),
         presets: Vec::new(),
+        speed: Vec::new(),
         interrupted: false,
     };
     let obs = setup.observe.clone();
@@ -299,6 +304,17 @@ pub fn study(
                 name: name.clone(),
                 diluteness: r,
             });
+        }
+    }
+    if !out.interrupted {
+        progress(done, total, "speed at N = L = 1000");
+        match super::dilute_speed::measure(opts.peer.as_deref()) {
+            Ok(rows) => out.speed = rows,
+            Err(e) if crate::run::interrupted() => {
+                let _ = e;
+                out.interrupted = true;
+            }
+            Err(e) => return Err(e),
         }
     }
     Ok(out)

@@ -82,10 +82,48 @@ pub fn text(s: &DiluteStudy) -> String {
             let _ = writeln!(out, "  {:<20} {:.2}", p.name, p.diluteness);
         }
     }
+    speed(&mut out, &s.speed);
     if s.interrupted {
         let _ = writeln!(out, "\ninterrupted: the study is incomplete");
     }
     out
+}
+
+/// The speed table at N = L = 1000, with ratios to the event engine and to the C peer.
+fn speed(out: &mut String, rows: &[super::dilute_speed::SpeedRow]) {
+    if rows.is_empty() {
+        return;
+    }
+    let _ = writeln!(
+        out,
+        "\nspeed at the thesis' scale ({}, N = L = 1000, one run each, one core; soft dt = t0/20):\n",
+        super::dilute_speed::SCENE
+    );
+    let _ = writeln!(
+        out,
+        "| run | wall s | collisions | collisions/s | wall s per unit t | × event's wall per unit t | × peer's collisions/s |"
+    );
+    let _ = writeln!(out, "|---|---|---|---|---|---|---|");
+    let ev = rows.first().and_then(|r| r.wall_per_time);
+    let peer = rows
+        .iter()
+        .find(|r| r.sim_time.is_none())
+        .map(|r| r.collisions_per_s);
+    for r in rows {
+        let per = r.wall_per_time.map_or("—".into(), |w| format!("{w:.3e}"));
+        let x_ev = match (r.wall_per_time, ev) {
+            (Some(w), Some(e)) => format!("{:.1}", w / e),
+            _ => "—".into(),
+        };
+        let x_peer = peer.map_or("— (no --peer)".into(), |p| {
+            format!("{:.4}", r.collisions_per_s / p)
+        });
+        let _ = writeln!(
+            out,
+            "| {} | {:.3} | {} | {:.3e} | {per} | {x_ev} | {x_peer} |",
+            r.what, r.wall_s, r.collisions, r.collisions_per_s
+        );
+    }
 }
 
 /// Two panels in one SVG: relative differences (± 2 SE) vs t0/τ_free, and wall time per unit
