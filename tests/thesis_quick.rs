@@ -102,6 +102,37 @@ fn quick_reproduction() {
             }
         }
     }
+    // Finite contacts: a section with one row per claim of Figs 3.3-3.9, its files, and the
+    // soft engine at the thesis' t0 carrying far less heat than the instantaneous maps.
+    assert!(text.contains("## Beyond the thesis: its gas figures with finite contacts"));
+    assert_eq!(
+        text.lines().filter(|l| l.starts_with("| 3.")).count(),
+        outcome.finite.len()
+    );
+    for n in 3..=9 {
+        assert!(
+            outcome.finite.iter().any(|v| v.figure.contains(&format!("3.{n}"))),
+            "no finite-contact verdict for Fig 3.{n}"
+        );
+    }
+    for v in &outcome.finite {
+        for f in &v.files {
+            assert!(out.join(f).exists(), "{}: missing {f}", v.figure);
+        }
+    }
+    let soft = csv(&out, "finite-t0/fig3_3_net_transport.csv");
+    for model in ["M", "D"] {
+        let (e, s) = (
+            q.iter().rfind(|r| r["model"] == model).unwrap(),
+            soft.iter().rfind(|r| r["model"] == model).unwrap(),
+        );
+        assert!(
+            x(s, "q_cold") < 0.1 * x(e, "q_cold"),
+            "model {model}: soft Q_cold {} vs event {}",
+            x(s, "q_cold"),
+            x(e, "q_cold")
+        );
+    }
     // Chain (when this build has the chain engine): the BCA error in sonic vacuum.
     let chain = outcome
         .verdicts

@@ -78,16 +78,16 @@ fn peer_row(peer: &Path) -> Result<SpeedRow, String> {
     })
 }
 
-/// The rows: event (t = 1000), soft at t0 = 2.22 (t = 50), soft at DILUTE_T0 (t = 2), peer.
+/// The rows: event (t = 2000), soft at t0 = 2.22 (t = 400), soft at DILUTE_T0 (t = 8), peer.
 pub fn measure(peer: Option<&Path>) -> Result<Vec<SpeedRow>, String> {
     let mut rows = vec![
-        engine_row("event-driven, t = 1000", GasEngine::Event, None, 1000.0)?,
-        engine_row("soft, t0 = 2.22 (thesis), t = 50", GasEngine::Soft, None, 50.0)?,
+        engine_row("event-driven, t = 2000", GasEngine::Event, None, 2000.0)?,
+        engine_row("soft, t0 = 2.22 (thesis), t = 400", GasEngine::Soft, None, 400.0)?,
         engine_row(
-            &format!("soft, t0 = {DILUTE_T0} (dilute), t = 2"),
+            &format!("soft, t0 = {DILUTE_T0} (dilute), t = 8"),
             GasEngine::Soft,
             Some(DILUTE_T0),
-            2.0,
+            8.0,
         )?,
     ];
     if let Some(p) = peer {

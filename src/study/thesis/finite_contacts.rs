@@ -191,6 +191,65 @@ pub fn section(scale: &Scale, event: &[Verdict], finite: &[Verdict], wall_s: f64
     s
 }
 
+/// (model, ΔT, Q_cold, se) rows of a Fig 3.3 CSV.
+pub fn q_cold_rows(path: &Path) -> Vec<(String, f64, f64, f64)> {
+    let Ok(text) = std::fs::read_to_string(path) else {
+        return Vec::new();
+    };
+    let mut lines = text.lines();
+    let header: Vec<&str> = lines.next().unwrap_or("").split(',').collect();
+    let col = |name: &str| header.iter().position(|h| *h == name);
+    let (Some(m), Some(d), Some(q), Some(e)) =
+        (col("model"), col("delta_t"), col("q_cold"), col("q_cold_se"))
+    else {
+        return Vec::new();
+    };
+    lines
+        .filter_map(|l| {
+            let c: Vec<&str> = l.split(',').collect();
+            let x = |i: usize| c.get(i)?.parse::<f64>().ok();
+            Some((c.get(m)?.to_string(), x(d)?, x(q)?, x(e)?))
+        })
+        .collect()
+}
+
+/// Heat reaching the cold wall at the largest ΔT, instantaneous against finite contacts.
+fn headline(dir: &Path) -> String {
+    let ev = q_cold_rows(&dir.join("fig3_3_net_transport.csv"));
+    let soft = q_cold_rows(&dir.join(DIR).join("fig3_3_net_transport.csv"));
+    let mut words = Vec::new();
+    for model in ["M", "D"] {
+        let last = |rows: &[(String, f64, f64, f64)]| {
+            rows.iter()
+                .filter(|r| r.0 == model)
+                .max_by(|a, b| a.1.total_cmp(&b.1))
+                .cloned()
+        };
+        if let (Some(e), Some(s)) = (last(&ev), last(&soft)) {
+            words.push(format!(
+                "model {model} {:.3} ± {:.3} with instantaneous collisions, {:.3} ± {:.3} with \
+                 contacts lasting t0 (× {:.3})",
+                e.2,
+                e.3,
+                s.2,
+                s.3,
+                s.2 / e.2
+            ));
+        }
+        let dt = last(&ev).map_or(f64::NAN, |e| e.1);
+        if model == "M" && !words.is_empty() {
+            words[0] = format!("at ΔT = {dt}: {}", words[0]);
+        }
+    }
+    if words.is_empty() {
+        return String::new();
+    }
+    format!(
+        "**Heat reaching the cold wall** (Fig 3.3's Q_cold) {}.\n",
+        words.join("; ")
+    )
+}
+
 /// Append the section to REPORT.md and write its verdicts as `finite-t0/verdicts.json`.
 pub fn append(
     dir: &Path,
@@ -205,6 +264,11 @@ pub fn append(
     let path = dir.join("REPORT.md");
     let mut text = std::fs::read_to_string(&path).map_err(|e| format!("{}: {e}", path.display()))?;
     text.push_str(&section(scale, event, finite, wall_s));
+    let h = headline(dir);
+    if !h.is_empty() {
+        text.push('\n');
+        text.push_str(&h);
+    }
     std::fs::write(&path, text).map_err(|e| format!("{}: {e}", path.display()))?;
     let json = serde_json::to_string_pretty(&serde_json::json!({
         "t0": t0(scale),
