@@ -26,7 +26,10 @@ fn warned(v: &Value) -> bool {
 fn dense_event_runs_are_warned_with_their_measured_ratio() {
     for name in ["gas-m-3-6", "gas-d-3-6"] {
         let (v, ratio, limit) = run(name, &["run.t_end=40", "gas.grains=200", "gas.length=200"]);
-        assert!(ratio > limit, "{name}: ratio {ratio} should be far above {limit}");
+        assert!(
+            ratio > limit,
+            "{name}: ratio {ratio} should be far above {limit}"
+        );
         let w = v["diluteness_warning"].as_str().expect("warned");
         assert!(w.contains(&format!("{ratio:.3}")), "{name}: {w}");
         let lines = summary::lines(name, &v).join("\n");
@@ -43,7 +46,10 @@ fn dilute_soft_and_elastic_runs_are_not_warned() {
             name,
             &["run.t_end=20000", "gas.grains=20", "gas.length=20000"],
         );
-        assert!(ratio < limit, "{name}: ratio {ratio} should be below {limit}");
+        assert!(
+            ratio < limit,
+            "{name}: ratio {ratio} should be below {limit}"
+        );
         assert!(!warned(&v), "{name}: {v}");
         let lines = summary::lines(name, &v).join("\n");
         assert!(!lines.contains("warning"), "{lines}");

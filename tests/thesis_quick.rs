@@ -111,7 +111,10 @@ fn quick_reproduction() {
     );
     for n in 3..=9 {
         assert!(
-            outcome.finite.iter().any(|v| v.figure.contains(&format!("3.{n}"))),
+            outcome
+                .finite
+                .iter()
+                .any(|v| v.figure.contains(&format!("3.{n}"))),
             "no finite-contact verdict for Fig 3.{n}"
         );
     }

@@ -82,7 +82,12 @@ fn peer_row(peer: &Path) -> Result<SpeedRow, String> {
 pub fn measure(peer: Option<&Path>) -> Result<Vec<SpeedRow>, String> {
     let mut rows = vec![
         engine_row("event-driven, t = 2000", GasEngine::Event, None, 2000.0)?,
-        engine_row("soft, t0 = 2.22 (thesis), t = 400", GasEngine::Soft, None, 400.0)?,
+        engine_row(
+            "soft, t0 = 2.22 (thesis), t = 400",
+            GasEngine::Soft,
+            None,
+            400.0,
+        )?,
         engine_row(
             &format!("soft, t0 = {DILUTE_T0} (dilute), t = 8"),
             GasEngine::Soft,

@@ -49,7 +49,11 @@ fn integrator_check(
         .collect();
     let half = sets(scale, 2.0 * STEPS_PER_CONTACT);
     let runs = par_map(&tasks, |&(m, seed)| {
-        drive(&gas_delta::spec(scale, m, t_hot, seed).scene_with(&half)?, None).map(|d| d.summary)
+        drive(
+            &gas_delta::spec(scale, m, t_hot, seed).scene_with(&half)?,
+            None,
+        )
+        .map(|d| d.summary)
     });
     let mut words = Vec::new();
     for model in gas_delta::MODELS {
@@ -105,7 +109,10 @@ pub fn delta(scale: &Scale, dir: &Path) -> Result<Vec<Verdict>, String> {
     let (lo, hi) = ratios
         .iter()
         .fold((f64::INFINITY, 0.0f64), |a, &r| (a.0.min(r), a.1.max(r)));
-    let note = format!(" [soft engine, t0 = {:.3}: t0/τ_free {lo:.2}–{hi:.2}]", t0(scale));
+    let note = format!(
+        " [soft engine, t0 = {:.3}: t0/τ_free {lo:.2}–{hi:.2}]",
+        t0(scale)
+    );
     let check = integrator_check(scale, &points)?;
     let mut v = gas_delta::fig_3_3(scale, &points, &sub)?;
     for v in v.iter_mut() {
@@ -182,7 +189,11 @@ pub fn section(scale: &Scale, event: &[Verdict], finite: &[Verdict], wall_s: f64
         let _ = writeln!(
             s,
             "| {} | {} | {ev} | {} | **{}** |",
-            cell(v.figure.trim_start_matches("Figs ").trim_start_matches("Fig ")),
+            cell(
+                v.figure
+                    .trim_start_matches("Figs ")
+                    .trim_start_matches("Fig ")
+            ),
             cell(&v.claim),
             cell(&v.measured),
             survives(v.status)
@@ -199,9 +210,12 @@ pub fn q_cold_rows(path: &Path) -> Vec<(String, f64, f64, f64)> {
     let mut lines = text.lines();
     let header: Vec<&str> = lines.next().unwrap_or("").split(',').collect();
     let col = |name: &str| header.iter().position(|h| *h == name);
-    let (Some(m), Some(d), Some(q), Some(e)) =
-        (col("model"), col("delta_t"), col("q_cold"), col("q_cold_se"))
-    else {
+    let (Some(m), Some(d), Some(q), Some(e)) = (
+        col("model"),
+        col("delta_t"),
+        col("q_cold"),
+        col("q_cold_se"),
+    ) else {
         return Vec::new();
     };
     lines
@@ -262,7 +276,8 @@ pub fn append(
         return Ok(());
     }
     let path = dir.join("REPORT.md");
-    let mut text = std::fs::read_to_string(&path).map_err(|e| format!("{}: {e}", path.display()))?;
+    let mut text =
+        std::fs::read_to_string(&path).map_err(|e| format!("{}: {e}", path.display()))?;
     text.push_str(&section(scale, event, finite, wall_s));
     let h = headline(dir);
     if !h.is_empty() {

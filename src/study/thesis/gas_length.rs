@@ -176,16 +176,28 @@ pub fn run_with(scale: &Scale, dir: &Path, sets: &[String]) -> Result<Vec<Verdic
                 .collect::<Vec<_>>()
                 .join(", ");
             // Where some Q_cold ≤ 0 (no log slope), the slope of Q_cold itself against ln L.
-            let lin: Vec<(f64, f64, f64)> =
-                stats.iter().map(|(l, st)| (l.ln(), st[0].0, st[0].1)).collect();
+            let lin: Vec<(f64, f64, f64)> = stats
+                .iter()
+                .map(|(l, st)| (l.ln(), st[0].0, st[0].1))
+                .collect();
             let (b, bse) = slope_se(&lin);
             let positive = stats.iter().all(|(_, st)| st[0].0 > 0.0);
             let v = if rescaled {
                 let (flat, how) = if positive {
                     let flat = s.abs() < 0.03 || s.abs() < 2.0 * se;
-                    (flat, format!("d ln Q_cold / d ln L = {s:.3} ± {se:.3} (flat if |slope| < 0.03 or within 2 s.e.)"))
+                    (
+                        flat,
+                        format!(
+                            "d ln Q_cold / d ln L = {s:.3} ± {se:.3} (flat if |slope| < 0.03 or within 2 s.e.)"
+                        ),
+                    )
                 } else {
-                    (b.abs() < 2.0 * bse, format!("Q_cold ≤ 0 at some L, so d Q_cold / d ln L = {b:.4} ± {bse:.4} (flat if within 2 s.e.)"))
+                    (
+                        b.abs() < 2.0 * bse,
+                        format!(
+                            "Q_cold ≤ 0 at some L, so d Q_cold / d ln L = {b:.4} ± {bse:.4} (flat if within 2 s.e.)"
+                        ),
+                    )
                 };
                 Verdict::new(
                     fig,
