@@ -72,3 +72,36 @@ fn dilute_soft_and_elastic_runs_are_not_warned() {
     assert!(ratio > 1.0);
     assert!(!warned(&v));
 }
+
+#[test]
+fn the_tui_cell_flags_only_an_event_run_above_its_model_limit() {
+    let load = |sets: &[&str]| {
+        let sets: Vec<String> = sets.iter().map(|s| s.to_string()).collect();
+        scene::load("gas-m-3-6", &sets)
+            .unwrap()
+            .scene
+            .gas()
+            .unwrap()
+            .gas
+            .clone()
+    };
+    let num = |x: f64| format!("{x:.2}");
+    let m = load(&[]);
+    let (lim, _) = dilute_check::applies(&m).expect("event, dissipative");
+    assert_eq!(
+        dilute_check::cell(&m, Some(4.05), num).unwrap(),
+        format!("4.05 > {lim}!")
+    );
+    assert_eq!(
+        dilute_check::cell(&m, Some(lim / 2.0), num).unwrap(),
+        num(lim / 2.0)
+    );
+    assert_eq!(dilute_check::cell(&m, None, num), None);
+    let soft = load(&["integrator.method=soft"]);
+    assert_eq!(dilute_check::cell(&soft, Some(4.05), num).unwrap(), "4.05");
+    let d = load(&["effects.dissipation.model=momentum-dissipating"]);
+    assert!(
+        dilute_check::applies(&d).unwrap().0 != lim,
+        "per-model limits"
+    );
+}
