@@ -51,6 +51,11 @@ fn figure(model: Model, rescaled: bool) -> (&'static str, u32) {
 }
 
 pub fn run(scale: &Scale, dir: &Path) -> Result<Vec<Verdict>, String> {
+    run_with(scale, dir, &[])
+}
+
+/// The length series with `sets` applied to every scene (e.g. the soft engine).
+pub fn run_with(scale: &Scale, dir: &Path, sets: &[String]) -> Result<Vec<Verdict>, String> {
     let mut tasks = Vec::new();
     for model in [Model::D, Model::M] {
         for rescaled in [false, true] {
@@ -75,7 +80,7 @@ pub fn run(scale: &Scale, dir: &Path) -> Result<Vec<Verdict>, String> {
             warmup_fraction: scale.warmup,
             placement: "lattice",
         };
-        drive(&spec.scene()?, None).map(|d| d.summary)
+        drive(&spec.scene_with(sets)?, None).map(|d| d.summary)
     });
     let mut by_key: Vec<((Model, bool, f64), Vec<serde_json::Value>)> = Vec::new();
     for (&(m, r, l, _), res) in tasks.iter().zip(results) {
@@ -170,18 +175,37 @@ pub fn run(scale: &Scale, dir: &Path) -> Result<Vec<Verdict>, String> {
                 .map(|(l, st)| format!("L {l}: {:.4}±{:.4}", st[0].0, st[0].1))
                 .collect::<Vec<_>>()
                 .join(", ");
+            // Where some Q_cold ≤ 0 (no log slope), the slope of Q_cold itself against ln L.
+            let lin: Vec<(f64, f64, f64)> = stats
+                .iter()
+                .map(|(l, st)| (l.ln(), st[0].0, st[0].1))
+                .collect();
+            let (b, bse) = slope_se(&lin);
+            let positive = stats.iter().all(|(_, st)| st[0].0 > 0.0);
             let v = if rescaled {
-                let flat = s.abs() < 0.03 || s.abs() < 2.0 * se;
+                let (flat, how) = if positive {
+                    let flat = s.abs() < 0.03 || s.abs() < 2.0 * se;
+                    (
+                        flat,
+                        format!(
+                            "d ln Q_cold / d ln L = {s:.3} ± {se:.3} (flat if |slope| < 0.03 or within 2 s.e.)"
+                        ),
+                    )
+                } else {
+                    (
+                        b.abs() < 2.0 * bse,
+                        format!(
+                            "Q_cold ≤ 0 at some L, so d Q_cold / d ln L = {b:.4} ± {bse:.4} (flat if within 2 s.e.)"
+                        ),
+                    )
+                };
                 Verdict::new(
                     fig,
                     &format!(
                         "model {}, γL fixed: the heat flux does not depend on L",
                         model.name()
                     ),
-                    format!(
-                        "Q_cold: {flux}; d ln Q_cold / d ln L = {s:.3} ± {se:.3} (flat if |slope| \
-                         < 0.03 or within 2 s.e.)"
-                    ),
+                    format!("Q_cold: {flux}; {how}"),
                     Status::from_bool(flat),
                 )
             } else {
@@ -196,9 +220,19 @@ pub fn run(scale: &Scale, dir: &Path) -> Result<Vec<Verdict>, String> {
                         model.name()
                     ),
                     format!(
-                        "Q_cold: {flux}; d ln Q_cold / d ln L = {s:.3} ± {se:.3}; hot-wall \
+                        "Q_cold: {flux}; {}; hot-wall \
                          injection {:.4} → {:.4}; dissipation {:.4} → {:.4} (L {} → {})",
-                        first.1[2].0, last.1[2].0, first.1[5].0, last.1[5].0, first.0, last.0
+                        if positive {
+                            format!("d ln Q_cold / d ln L = {s:.3} ± {se:.3}")
+                        } else {
+                            format!("Q_cold ≤ 0 at some L, d Q_cold / d ln L = {b:.4} ± {bse:.4}")
+                        },
+                        first.1[2].0,
+                        last.1[2].0,
+                        first.1[5].0,
+                        last.1[5].0,
+                        first.0,
+                        last.0
                     ),
                     Status::from_parts(&[falls, inj_falls, dis_grows]),
                 )
