@@ -1,9 +1,15 @@
 #!/usr/bin/env bash
 # Cost of damped contacts, measured through `grainline run` as a user types it (headless,
-# recording off, active region off so every run integrates the same grains), interleaved:
+# recording off), interleaved, medians of REPS runs, as ratios in this one run:
 #  1. the conservative chain before this work (BASE_BIN, built from BASE_REV) vs now;
-#  2. the damped chain (each model) vs the conservative one, same N, dt, method.
-# Reports wall-clock medians and grain-steps per second (from the run's JSON) as ratios.
+#  2. the damped chain (each model, γ = 0.01) vs the conservative one, same N, dt, method,
+#     per grain-step integrated (the run's wall_s over its active.grain_steps), in three
+#     regimes:
+#     - closed: precompression δ = 1, every contact stays closed, active region off;
+#     - vacuum: sonic vacuum, active region off (every grain integrated, most contacts open);
+#     - vacuum-active: sonic vacuum with the active region on (the default): a damped chain
+#       keeps contacts closed behind its pulse, so it integrates more grains; the ratio is
+#       per grain actually integrated, and the ratio of integrated grain-steps is shown.
 # Usage: scripts/bench-diss.sh [BASE_REV] (default: the merge base with main)
 set -euo pipefail
 cd "$(dirname "$0")/.."
@@ -16,28 +22,48 @@ if [ ! -x "$BASE_T/release/grainline" ]; then
   [ -d "$BASE_SRC" ] || git worktree add -f "$BASE_SRC" "$BASE_REV" >/dev/null
   (cd "$BASE_SRC" && CARGO_TARGET_DIR="$BASE_T" cargo build --release --bin grainline >/dev/null)
 fi
-NEW=$T/release/grainline BASE=$BASE_T/release/grainline REPS=${REPS:-5} python3 - <<'PY'
-import os, subprocess, json, time, statistics
+NEW=$T/release/grainline BASE=$BASE_T/release/grainline REPS=${REPS:-3} \
+  METHODS=${METHODS:-gear6 verlet rk4} python3 - <<'PY'
+import os, subprocess, json, statistics
 new, base, reps = os.environ["NEW"], os.environ["BASE"], int(os.environ["REPS"])
-common = ["run", "chain", "--headless", "--json", "--no-record", "--set", "chain.grains=1000",
-          "--set", "run.t_end=200", "--set", "integrator.active_region=false"]
+regimes = {
+    "closed": ["--set", "chain.grains=1000", "--set", "run.t_end=100", "--set",
+               "effects.precompression.delta=1", "--set", "integrator.active_region=false"],
+    "vacuum": ["--set", "chain.grains=1000", "--set", "run.t_end=100", "--set",
+               "integrator.active_region=false"],
+    "vacuum-active": ["--set", "chain.grains=3000", "--set", "run.t_end=2000"],
+}
 def one(binary, extra):
-    t0 = time.perf_counter()
-    out = subprocess.run([binary, *common, *extra], check=True, capture_output=True, text=True).stdout
-    wall = time.perf_counter() - t0
-    return wall, json.loads(out)["grain_steps_per_s"]
+    out = subprocess.run([binary, "run", "chain", "--headless", "--json", "--no-record", *extra],
+                         check=True, capture_output=True, text=True).stdout
+    d = json.loads(out)
+    return d["wall_s"], d["active"]["grain_steps"]
 diss = lambda m: ["--set", f"effects.dissipation.model={m}", "--set", "effects.dissipation.gamma=0.01"]
-for method in ("gear6", "verlet", "rk4"):
-    meth = ["--set", f"integrator.method={method}"]
-    cases = {"base conservative": (base, meth), "conservative": (new, meth),
-             "viscous": (new, meth + diss("viscous")), "kuwabara-kono": (new, meth + diss("kuwabara-kono"))}
-    res = {k: [] for k in cases}
-    for _ in range(reps):
-        for k, (b, e) in cases.items():
-            res[k].append(one(b, e))
-    med = {k: (statistics.median(w for w, _ in v), statistics.median(g for _, g in v)) for k, v in res.items()}
-    c = med["conservative"]
-    print(f"{method}: conservative now/before wall {c[0]/med['base conservative'][0]:.3f}, grain-steps/s {c[1]/med['base conservative'][1]:.3f}")
-    for m in ("viscous", "kuwabara-kono"):
-        print(f"{method}: {m} cost per grain-step vs conservative: wall {med[m][0]/c[0]:.3f}x, from grain-steps/s {c[1]/med[m][1]:.3f}x")
+worst = 0.0
+for regime, reg in regimes.items():
+    for method in os.environ["METHODS"].split():
+        meth = reg + ["--set", f"integrator.method={method}"]
+        cases = {"conservative": (new, meth), "viscous": (new, meth + diss("viscous")),
+                 "kuwabara-kono": (new, meth + diss("kuwabara-kono"))}
+        if regime == "closed":
+            cases["base conservative"] = (base, meth)
+        res = {k: [] for k in cases}
+        for _ in range(reps):
+            for k, (b, e) in cases.items():
+                res[k].append(one(b, e))
+        med = {k: (statistics.median(w for w, _ in v), statistics.median(g for _, g in v))
+               for k, v in res.items()}
+        per = {k: w / g for k, (w, g) in med.items()}
+        c = per["conservative"]
+        line = f"{regime:>13} {method:>6}: conservative {c*1e9:6.2f} ns/grain-step"
+        if "base conservative" in per:
+            line += f" (now/before {c/per['base conservative']:.3f})"
+        print(line)
+        for m in ("viscous", "kuwabara-kono"):
+            r = per[m] / c
+            worst = max(worst, r)
+            print(f"{'':>13} {'':>6}  {m:>13}: {r:.3f}x per grain-step, "
+                  f"{med[m][1]/med['conservative'][1]:.2f}x the grain-steps, "
+                  f"wall {med[m][0]/med['conservative'][0]:.2f}x")
+print(f"largest damped/conservative cost per grain-step: {worst:.3f}x (target 1.3x)")
 PY

@@ -36,6 +36,7 @@
 
 pub(crate) mod differences;
 pub mod dissipative;
+mod two_body;
 mod quadrature;
 
 use differences::{force_rise, g52, g52_slope, h7, h7_slope};

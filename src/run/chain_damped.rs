@@ -23,13 +23,14 @@ pub struct DampedBca {
 }
 
 impl DampedBca {
-    /// Some for a damped chain (None for a conservative one).
-    pub fn of(setup: &ChainSetup) -> Option<DampedBca> {
+    /// Some for a damped chain (None for a conservative one); the BCA is carried as far
+    /// as the first grain it reaches after `t_end` (the run's end).
+    pub fn of(setup: &ChainSetup, t_end: f64) -> Option<DampedBca> {
         let c = &setup.chain;
         let d = c.dissipation?;
         let vacuum = c.precompression.is_none() && c.gravity.is_none();
-        let bca =
-            vacuum.then(|| dissipative::chain(c.b, d.model, d.gamma, c.grains.min(MAX_GRAINS)));
+        let n = c.grains.min(MAX_GRAINS);
+        let bca = vacuum.then(|| dissipative::chain_until(c.b, d.model, d.gamma, n, 1.0, t_end));
         let (lo, hi) = setup.observe.fit_window(c.grains);
         let speed = bca.as_ref().and_then(|b| {
             let pts: Vec<(f64, f64)> = (lo..hi.min(b.grains.len()))

@@ -112,7 +112,7 @@ impl ChainRun {
     /// The damped chain's BCA companion (None: conservative chain).
     fn damped_any(&self) -> Option<&super::chain_damped::DampedBca> {
         self.damped_bca
-            .get_or_init(|| super::chain_damped::DampedBca::of(&self.setup))
+            .get_or_init(|| super::chain_damped::DampedBca::of(&self.setup, self.t_end))
             .as_ref()
     }
 

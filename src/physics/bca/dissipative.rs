@@ -20,18 +20,23 @@
 //! every grain's peak velocity and arrival time; 1/τ(v_k) the local speed and v²/2 the
 //! pulse energy (all of it on one grain at its peak).
 //!
-//! **Integration.** Classical RK4 at a fixed step h = t_H/STEPS, t_H the Hertz half-time
-//! at speed v, events located by bisection on the length of the last sub-step (the right-
-//! hand side is smooth between events, so each located event has the method's accuracy);
-//! the only non-smooth point left is t = 0 (F ∝ t^{3/2}), which costs an O(h^{5/2}) error,
-//! ~1e-12 relative here. Each collision is integrated at h and h/2 and the difference is
-//! reported as its error estimate.
+//! **Integration.** Dormand–Prince 8(5,3) with step control (`bca::two_body`) at a relative
+//! tolerance of 1e-12 (of v and of the Hertz compression): the steps shrink by themselves
+//! where the right-hand side is not smooth (t = 0, F ∝ t^{3/2}; z → 0 at the end of a
+//! weakly damped contact) and stay long elsewhere. Events are located by regula falsi on the
+//! length of the last step (the right-hand side is smooth between events, so
+//! each located event has the method's accuracy). Each collision is integrated again at 1e3 times the
+//! tolerance and the difference is reported as its error estimate.
 
 use crate::physics::chain::params::DampingModel;
+use super::two_body::{Tol, Y, until};
 use serde::Serialize;
 
-/// Steps per Hertz half-collision time at the finer of the two resolutions.
-const STEPS: f64 = 40_000.0;
+/// Relative tolerance of the two-body integration (of the impact speed and the Hertz
+/// compression; see `two_body::Tol`).
+const TOL: f64 = 1e-12;
+/// The error estimate's second run has this times the tolerance (~2.4x longer steps).
+const COARSE: f64 = 1e3;
 
 /// One damped two-grain collision.
 #[derive(Clone, Copy, Debug, PartialEq, Serialize)]
@@ -73,62 +78,27 @@ impl Law {
         };
         (f + self.gamma * g * w).max(0.0)
     }
-    fn rk4(&self, (z, w): (f64, f64), h: f64) -> (f64, f64) {
-        let a = |z, w| -2.0 * self.force(z, w);
-        let (k1z, k1w) = (w, a(z, w));
-        let (k2z, k2w) = (w + 0.5 * h * k1w, a(z + 0.5 * h * k1z, w + 0.5 * h * k1w));
-        let (k3z, k3w) = (w + 0.5 * h * k2w, a(z + 0.5 * h * k2z, w + 0.5 * h * k2w));
-        let (k4z, k4w) = (w + h * k3w, a(z + h * k3z, w + h * k3w));
-        (
-            z + h / 6.0 * (k1z + 2.0 * k2z + 2.0 * k3z + k4z),
-            w + h / 6.0 * (k1w + 2.0 * k2w + 2.0 * k3w + k4w),
-        )
-    }
-    /// Steps from `y` at `t` until `done(y)`, then bisects the last step's length: the time
-    /// and state at the event.
-    fn until(
-        &self,
-        mut y: (f64, f64),
-        mut t: f64,
-        h: f64,
-        done: &dyn Fn((f64, f64)) -> bool,
-    ) -> (f64, (f64, f64)) {
-        // A collision ends within a few half-times; the cap only guards against NaN input.
-        for _ in 0..(200.0 * STEPS) as usize {
-            let next = self.rk4(y, h);
-            if done(next) {
-                let (mut lo, mut hi) = (0.0, h);
-                for _ in 0..80 {
-                    let mid = 0.5 * (lo + hi);
-                    if mid <= lo || mid >= hi {
-                        break;
-                    }
-                    if done(self.rk4(y, mid)) {
-                        hi = mid;
-                    } else {
-                        lo = mid;
-                    }
-                }
-                return (t + hi, self.rk4(y, hi));
-            }
-            y = next;
-            t += h;
-        }
-        (t, y)
-    }
-    fn collide(&self, v: f64, h: f64) -> (f64, f64, f64, f64, f64) {
-        let (t1, y1) = self.until((0.0, v), 0.0, h, &|(_, w)| w <= 0.0);
-        let end = |(z, w): (f64, f64)| {
-            z <= 0.0 || {
-                let f = z * z.sqrt() + self.b * z.powi(6);
-                let g = match self.model {
-                    DampingModel::Viscous => 1.0,
-                    DampingModel::KuwabaraKono => z.sqrt(),
-                };
-                f + self.gamma * g * w <= 0.0
-            }
+    fn collide(&self, v: f64, t_h: f64, tol: f64) -> (f64, f64, f64, f64, f64) {
+        let tol = Tol {
+            tol,
+            scale: ((0.625 * v * v).powf(0.4), v),
         };
-        let (t2, (_, w_end)) = self.until(y1, t1, h, &end);
+        let rhs = |(z, w): Y| (w, -2.0 * self.force(z, w));
+        let (t1, y1, h) = until(&rhs, (0.0, v), 0.0, t_h * 1e-3, tol, &|(_, w)| w);
+        // The unclipped force, continued by z once the grains separate (both ≤ 0 at once:
+        // Kuwabara–Kono's force vanishes with z; the viscous one is γw < 0 just before).
+        let end = |(z, w): Y| {
+            if z <= 0.0 {
+                return z;
+            }
+            let f = z * z.sqrt() + self.b * z.powi(6);
+            let g = match self.model {
+                DampingModel::Viscous => 1.0,
+                DampingModel::KuwabaraKono => z.sqrt(),
+            };
+            f + self.gamma * g * w
+        };
+        let (t2, (_, w_end), _) = until(&rhs, y1, t1, h, tol, &end);
         ((v - w_end) / 2.0, (v + w_end) / 2.0, t1, t2, y1.0)
     }
 }
@@ -138,9 +108,8 @@ pub fn collision(b: f64, model: DampingModel, gamma: f64, v: f64) -> Collision {
     let law = Law { b, model, gamma };
     // Hertz half-time: z_m = (5v²/8)^{2/5}, t = 1.4716 z_m / v.
     let t_h = 1.4716 * (0.625 * v * v).powf(0.4) / v;
-    let h = t_h / STEPS;
-    let coarse = law.collide(v, 2.0 * h);
-    let (phi, left, tau, t_end, z_max) = law.collide(v, h);
+    let coarse = law.collide(v, t_h, TOL * COARSE);
+    let (phi, left, tau, t_end, z_max) = law.collide(v, t_h, TOL);
     Collision {
         v,
         transmitted: phi,
@@ -190,10 +159,24 @@ pub fn chain_from(
     grains: usize,
     v0: f64,
 ) -> DissipativeBca {
-    let mut out = Vec::with_capacity(grains);
+    chain_until(b, model, gamma, grains, v0, f64::INFINITY)
+}
+
+/// [`chain_from`] stopped at the first grain the pulse reaches after `t_max` (a run that
+/// ends at t_max sees no later arrival): that grain is the last, with no collision.
+pub fn chain_until(
+    b: f64,
+    model: DampingModel,
+    gamma: f64,
+    grains: usize,
+    v0: f64,
+    t_max: f64,
+) -> DissipativeBca {
+    let mut out = Vec::with_capacity(grains.min(4096));
     let (mut v, mut t) = (v0, 0.0);
     for k in 1..=grains {
-        let c = (k < grains && v > 0.0).then(|| collision(b, model, gamma, v));
+        let late = t > t_max;
+        let c = (k < grains && v > 0.0 && !late).then(|| collision(b, model, gamma, v));
         let speed = c.map_or(f64::NAN, |c| 1.0 / c.residence);
         out.push(BcaGrain {
             grain: k,
@@ -206,6 +189,9 @@ pub fn chain_from(
         if let Some(c) = c {
             v = c.transmitted;
             t += c.residence;
+        }
+        if late {
+            break;
         }
     }
     DissipativeBca {

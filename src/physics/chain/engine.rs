@@ -153,7 +153,7 @@ pub(crate) fn build(chain: &ChainParams, integ: &IntegratorParams) -> Box<dyn Co
             m: method_state(n, integ),
         })
     }
-    fn maybe_damped<C: Loaded>(
+    fn maybe_damped<C: Loaded<L: super::damped::SqrtLaw>>(
         c: C,
         chain: &ChainParams,
         integ: &IntegratorParams,
