@@ -36,14 +36,17 @@ fn energy_balance_closes_for_each_model_and_method() {
         let chain = ChainParams::sonic_vacuum(30, 1e-5).damped(model, 0.05);
         for (method, dt, bound) in [
             (Method::Rk4, 5e-4, 1e-9),
-            (Method::Gear6, 5e-4, 1e-8),
-            // Known weakness: the step control watches x and v, not E_dis, and the rate has
-            // kinks (clipping; the viscous jump at closing): 5e-8 (viscous), 2.4e-7 (KK) at
-            // tolerance 1e-12. Fixed-step RK4 closes to 1e-9.
-            (Method::Dop853, 1e-3, 1e-6),
+            (Method::Gear6, 2.5e-4, 1e-9),
+            // E_dis is a component of DOP853's system and of its error norm (the rate's
+            // kinks set the step): at tolerance 1e-13 it closes as the fixed-step methods do
+            // (before it entered the norm: 1e-6, whatever the tolerance).
+            (Method::Dop853, 1e-3, 1e-9),
+            // Second order: 1e-6 at this step (1e-9 needs dt ~ 3e-5).
             (Method::Verlet, 2.5e-4, 1e-6),
         ] {
-            let sim = run(&chain, &integ(method, dt), 40.0);
+            let mut i = integ(method, dt);
+            i.tolerance = 1e-13;
+            let sim = run(&chain, &i, 40.0);
             let (b, dis) = (balance(&sim), sim.dissipated());
             // Something was dissipated (else the test could not fail), and it is accounted for.
             assert!(dis > 0.05, "{model:?} {method:?}: E_dis = {dis}");

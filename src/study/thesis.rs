@@ -2,6 +2,8 @@
 //! plus its CSV data, and REPORT.md setting each figure against the thesis' statement with a
 //! verdict computed from the numbers. `--quick` scales everything down (and says how).
 
+pub mod beyond;
+pub mod beyond_report;
 pub mod chain_limit;
 pub mod chain_pulse;
 pub mod chain_run;
@@ -174,6 +176,10 @@ pub fn run(opts: &Options, progress: &(dyn Fn(&str) + Sync)) -> Result<Outcome, 
         (
             "chain: pulse dynamics (Figs 3.12, 3.13, 3.15, 3.17)",
             Box::new(move || chain_pulse::run(s, dir, ch)),
+        ),
+        (
+            "beyond the thesis: damped chains",
+            Box::new(move || beyond::run_all(s, dir)),
         ),
     ];
     let jobs = if opts.jobs == 0 {

@@ -97,10 +97,6 @@ where
     }
 }
 
-/// Contacts per pass of [`Damped`]'s block kernel: the rates of a pass go to a stack
-/// buffer, summed into the lanes afterwards (a multiple of `LANES`).
-const PASS: usize = 256;
-
 impl<C: Loaded, M: Damping> Contacts for Damped<C, M>
 where
     C::L: SqrtLaw,
@@ -135,57 +131,44 @@ where
 
     #[inline(always)]
     fn block_v(&self, g: &mut [f64], u: &[f64], w: &[f64], s: f64, j0: usize) -> f64 {
-        // Two plain loops per pass, as the conservative kernels are written: forces and
-        // rates contact by contact (vectorised: no branch, no reduction), then the rates
-        // summed into 8 lanes in a fixed order, contact k into lane k mod 8.
+        // Lanes of 8 contacts, as the conservative kernels: forces and rates of a lane
+        // branch-free (vectorised), the rates added to an 8-wide accumulator (contact k into
+        // lane k mod 8, in order: a fixed summation order). Sonic vacuum: a lane with no
+        // contact closed is zeros, skipped as the conservative kernel skips it.
         let n = g.len();
+        let (ul, ur) = (&u[..n], &u[1..n + 1]);
+        let (wl, wr) = (&w[..n], &w[1..n + 1]);
         let mut acc = [0.0f64; LANES];
-        let mut rate = [0.0f64; PASS];
-        let mut p0 = 0;
-        while p0 < n {
-            let m = (n - p0).min(PASS);
-            let (gp, rp) = (&mut g[p0..p0 + m], &mut rate[..m]);
-            let (ul, ur) = (&u[p0..p0 + m], &u[p0 + 1..p0 + m + 1]);
-            let (wl, wr) = (&w[p0..p0 + m], &w[p0 + 1..p0 + m + 1]);
+        let mut i = 0;
+        while i + LANES <= n {
             if C::VACUUM {
-                // As the conservative kernel does: a lane with no contact closed is zeros.
-                let mut i = 0;
-                while i + LANES <= m {
-                    let mut any = false;
-                    for l in 0..LANES {
-                        any |= ul[i + l] - ur[i + l] > D_MIN;
-                    }
-                    if any {
-                        for l in i..i + LANES {
-                            let rd = (wl[l] - wr[l]) * s;
-                            (gp[l], rp[l]) = self.one(ul[l] - ur[l], 0.0, rd);
-                        }
-                    } else {
-                        gp[i..i + LANES].fill(0.0);
-                        rp[i..i + LANES].fill(0.0);
-                    }
+                let mut any = false;
+                for l in 0..LANES {
+                    any |= ul[i + l] - ur[i + l] > D_MIN;
+                }
+                if !any {
+                    g[i..i + LANES].fill(0.0);
                     i += LANES;
-                }
-                for l in i..m {
-                    let rd = (wl[l] - wr[l]) * s;
-                    (gp[l], rp[l]) = self.one(ul[l] - ur[l], 0.0, rd);
-                }
-            } else {
-                for l in 0..m {
-                    let (d0, f0) = self.c.stat(j0 + p0 + l);
-                    let rd = (wl[l] - wr[l]) * s;
-                    (gp[l], rp[l]) = self.one(d0 + (ul[l] - ur[l]), f0, rd);
+                    continue;
                 }
             }
-            let mut chunks = rp.chunks_exact(LANES);
-            for ch in &mut chunks {
-                let ch: &[f64; LANES] = ch.try_into().expect("chunks of LANES");
-                acc = std::array::from_fn(|l| acc[l] + ch[l]);
+            let gi = &mut g[i..i + LANES];
+            let mut rate = [0.0f64; LANES];
+            for l in 0..LANES {
+                let k = i + l;
+                let (d0, f0) = self.c.stat(j0 + k);
+                let rd = (wl[k] - wr[k]) * s;
+                (gi[l], rate[l]) = self.one(d0 + (ul[k] - ur[k]), f0, rd);
             }
-            for (l, x) in chunks.remainder().iter().enumerate() {
-                acc[l] += x;
-            }
-            p0 += m;
+            acc = std::array::from_fn(|l| acc[l] + rate[l]);
+            i += LANES;
+        }
+        for k in i..n {
+            let (d0, f0) = self.c.stat(j0 + k);
+            let rd = (wl[k] - wr[k]) * s;
+            let (gk, pk) = self.one(d0 + (ul[k] - ur[k]), f0, rd);
+            g[k] = gk;
+            acc[k - i] += pk;
         }
         let mut p = 0.0;
         for a in acc {

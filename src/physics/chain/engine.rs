@@ -242,6 +242,7 @@ impl<C: Contacts> Core for Engine<C> {
                 }
                 let mut h = dt;
                 let mut rejected = false;
+                w.e_dis = self.dis.first().copied().unwrap_or(0.0);
                 // Stepping cannot fail: after 60 rejections (or a non-finite error) the step
                 // is taken anyway and the energy guard reports the trouble.
                 for _ in 0..60 {

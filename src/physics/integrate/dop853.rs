@@ -22,6 +22,9 @@ pub struct DopWork {
     pub pw: [f64; STAGES],
     /// Energy dissipated over the last attempted step: h Σ b_j pw_j (eighth order).
     pub de: f64,
+    /// Energy dissipated before the step (set by the caller; damped contacts only): the
+    /// scale of the dissipated energy's own error in the step control.
+    pub e_dis: f64,
 }
 
 impl DopWork {
@@ -36,6 +39,7 @@ impl DopWork {
             g: z(),
             pw: [0.0; STAGES],
             de: 0.0,
+            e_dis: 0.0,
         }
     }
 }
@@ -81,6 +85,7 @@ pub fn attempt<C: Contacts>(
         g,
         pw,
         de,
+        e_dis,
     } = w;
     kv[0][lo..hi].copy_from_slice(&v[lo..hi]);
     for i in 1..STAGES {
@@ -135,6 +140,25 @@ pub fn attempt<C: Contacts>(
             e5m = e5m.max((e5 / sc).abs());
             e3m = e3m.max((e3 / sc).abs());
         }
+    }
+    if C::DAMPED {
+        // The dissipated energy is a component of the system, E_dis' = P(x, v): its error
+        // counts as the others' do, on the scale of E_dis plus the span's kinetic energy (so
+        // that it is relative to the energy at stake even before anything was dissipated).
+        // The rate has kinks (clipping, the viscous force's jump at closing) that x and v
+        // hardly show; this is what makes the step resolve them.
+        let ke = 0.5 * v[lo..hi].iter().map(|x| x * x).sum::<f64>();
+        let (mut e5, mut e3) = (0.0, 0.0);
+        for j in 0..STAGES {
+            e5 += E5[j] * pw[j];
+            e3 += B[j] * pw[j];
+        }
+        for &(j, b) in &BHH {
+            e3 -= b * pw[j];
+        }
+        let sc = tol.atol + tol.rtol * (e_dis.abs().max((*e_dis + *de).abs()) + ke);
+        e5m = e5m.max((e5 / sc).abs());
+        e3m = e3m.max((e3 / sc).abs());
     }
     if e5m == 0.0 && e3m == 0.0 {
         return 0.0;

@@ -40,7 +40,21 @@ fn sweep<C: super::Contacts>(
     let mut st = lo;
     while st < hi {
         let en = (st + BLOCK).min(hi);
-        {
+        let c0 = if st > lo { st - 1 } else { lo };
+        let nc = en - 1 - c0;
+        if C::DAMPED {
+            // The predicted velocities v* = v_{n+1/2} + dt/2·a_n of grains c0..en, made in
+            // the drift loop (grain c0 = st − 1 kept from the previous block's).
+            ws[0] = w_last;
+            let (px, pv, pa) = (&mut x[st..en], &mut v[st..en], &acc[st..en]);
+            let wb = &mut ws[st - c0..st - c0 + en - st];
+            for k in 0..en - st {
+                let vh = hdt.mul_add(pa[k], pv[k]);
+                pv[k] = vh;
+                px[k] = dt.mul_add(vh, px[k]);
+                wb[k] = hdt.mul_add(pa[k], vh);
+            }
+        } else {
             let (px, pv, pa) = (&mut x[st..en], &mut v[st..en], &acc[st..en]);
             for k in 0..en - st {
                 let vh = hdt.mul_add(pa[k], pv[k]);
@@ -48,14 +62,9 @@ fn sweep<C: super::Contacts>(
                 px[k] = dt.mul_add(vh, px[k]);
             }
         }
-        let c0 = if st > lo { st - 1 } else { lo };
-        let nc = en - 1 - c0;
         fb[0] = carry;
         if C::DAMPED {
-            let w = &mut ws[..nc + 1];
-            for (i, wi) in w.iter_mut().enumerate() {
-                *wi = hdt.mul_add(acc[c0 + i], v[c0 + i]);
-            }
+            let w = &ws[..nc + 1];
             w_last = w[nc];
             *power += c.block_v(&mut fb[1..1 + nc], &x[c0..en], w, 1.0, c0);
         } else {

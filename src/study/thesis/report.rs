@@ -84,7 +84,9 @@ pub fn write(
     let _ = writeln!(s, "## Verdicts\n");
     let _ = writeln!(s, "| Figure | Thesis says | Measured here | Verdict |");
     let _ = writeln!(s, "|---|---|---|---|");
-    for v in verdicts {
+    let (beyond, verdicts_thesis): (Vec<&Verdict>, Vec<&Verdict>) =
+        verdicts.iter().partition(|v| v.figure.starts_with("Beyond"));
+    for v in verdicts_thesis {
         let _ = writeln!(
             s,
             "| {} | {} | {} | **{}** |",
@@ -94,6 +96,7 @@ pub fn write(
             v.status.as_str()
         );
     }
+    super::beyond_report::section(&mut s, &beyond);
     let _ = writeln!(s, "\n## Files\n");
     let mut seen: Vec<&str> = Vec::new();
     for v in verdicts {
