@@ -2,6 +2,7 @@
 //! replay, help. Reads Status and Frames, sends Commands; no physics here.
 
 pub mod app;
+pub mod chain_damped_rows;
 pub mod chain_view;
 pub mod columns;
 pub mod complete;

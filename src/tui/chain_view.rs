@@ -59,12 +59,11 @@ impl Widget for ChainView<'_> {
             ("grain-steps/s", Some(num(st.grain_steps_per_s))),
             ("speed cap", Some(rate)),
         ];
-        // Damped chains: the pulse's peak velocity against the dissipative BCA's there.
-        if let Some(b) = s.live("bca_peak") {
-            let v = s.live("max_velocity").map_or("—".into(), num);
-            rows.push(("v peak / BCA", Some(format!("{v} / {}", num(b)))));
-        }
-        let rows = if s.replay { &rows[..8] } else { &rows[..] };
+        // Damped chains: peak velocity vs the dissipative BCA, E_dis and balance.
+        let damped = super::chain_damped_rows::rows(s);
+        let k = damped.len();
+        rows.splice(4..4, damped);
+        let rows = if s.replay { &rows[..8 + k] } else { &rows[..] };
         panels::readouts(buf, inner, rows, t);
 
         let n = (st.snapshot.extent as usize).max(grains);
