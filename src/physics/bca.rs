@@ -36,8 +36,8 @@
 
 pub(crate) mod differences;
 pub mod dissipative;
-mod two_body;
 mod quadrature;
+mod two_body;
 
 use differences::{force_rise, g52, g52_slope, h7, h7_slope};
 use serde::Serialize;

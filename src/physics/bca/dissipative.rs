@@ -28,8 +28,8 @@
 //! each located event has the method's accuracy). Each collision is integrated again at 1e3 times the
 //! tolerance and the difference is reported as its error estimate.
 
-use crate::physics::chain::params::DampingModel;
 use super::two_body::{Tol, Y, until};
+use crate::physics::chain::params::DampingModel;
 use serde::Serialize;
 
 /// Relative tolerance of the two-body integration (of the impact speed and the Hertz

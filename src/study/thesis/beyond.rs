@@ -43,7 +43,11 @@ fn run(chain: &ChainParams, i: &IntegratorParams, t: f64) -> Result<ChainSim, St
 }
 
 pub fn run_all(scale: &Scale, dir: &Path) -> Result<Vec<Verdict>, String> {
-    Ok(vec![decay(scale, dir)?, two_wave(dir)?, balance(scale, dir)?])
+    Ok(vec![
+        decay(scale, dir)?,
+        two_wave(dir)?,
+        balance(scale, dir)?,
+    ])
 }
 
 /// Grains of the decay runs: at least 100 (the table's grain 80 needs room ahead).
@@ -246,7 +250,14 @@ fn balance(scale: &Scale, dir: &Path) -> Result<Verdict, String> {
             sim.dissipated() / e0,
         ))
     });
-    let mut csv = Csv::new(&["model", "gamma", "method", "dt", "balance", "e_dis_fraction"]);
+    let mut csv = Csv::new(&[
+        "model",
+        "gamma",
+        "method",
+        "dt",
+        "balance",
+        "e_dis_fraction",
+    ]);
     let mut worst = 0.0f64;
     let mut worst_case = String::new();
     let mut per_method = vec![0.0f64; methods.len()];

@@ -84,8 +84,9 @@ pub fn write(
     let _ = writeln!(s, "## Verdicts\n");
     let _ = writeln!(s, "| Figure | Thesis says | Measured here | Verdict |");
     let _ = writeln!(s, "|---|---|---|---|");
-    let (beyond, verdicts_thesis): (Vec<&Verdict>, Vec<&Verdict>) =
-        verdicts.iter().partition(|v| v.figure.starts_with("Beyond"));
+    let (beyond, verdicts_thesis): (Vec<&Verdict>, Vec<&Verdict>) = verdicts
+        .iter()
+        .partition(|v| v.figure.starts_with("Beyond"));
     for v in verdicts_thesis {
         let _ = writeln!(
             s,
