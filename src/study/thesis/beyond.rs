@@ -273,7 +273,7 @@ fn balance(scale: &Scale, dir: &Path) -> Result<Verdict, String> {
         ]);
         let i = methods.iter().position(|m| m.0 == method).unwrap_or(0);
         per_method[i] = per_method[i].max(b.abs());
-        if !(b.abs() <= worst) {
+        if b.abs() > worst || b.is_nan() {
             worst = b.abs();
             worst_case = format!("{} γ {gamma:e} {}", model.name(), method.name());
         }
