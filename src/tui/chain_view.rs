@@ -60,11 +60,9 @@ impl Widget for ChainView<'_> {
             ("speed cap", Some(rate)),
             super::wave_line::vs_wave_row(s),
         ];
-        // Damped chains: the pulse's peak velocity against the dissipative BCA's there.
-        if let Some(b) = s.live("bca_peak") {
-            let v = s.live("max_velocity").map_or("—".into(), num);
-            rows.push(("v peak / BCA", Some(format!("{v} / {}", num(b)))));
-        }
+        // Damped chains: peak velocity vs the dissipative BCA, E_dis and balance (after the
+        // conservative BCA's rows, so they fit at 80x24).
+        rows.splice(4..4, super::chain_damped_rows::rows(s));
         // The header shows the simulated time; a replay has no wall-clock rate or cap.
         if s.replay {
             rows.retain(|r| !matches!(r.0, "steps/s" | "grain-steps/s" | "speed cap"));
