@@ -66,7 +66,12 @@ fn zero_gamma_reproduces_the_conservative_engine_bit_for_bit() {
         for method in Method::ALL {
             let mut i = IntegratorParams::new(method, 1e-3);
             i.alpha0 = Alpha0::ThreeSixteenths;
-            let a = run(&base, &i, 20.0);
+            // Damped contacts switch on at the law's own clamp (D_MIN); the conservative
+            // engine's sonic-vacuum overlap floor (`law::CONTACT_FLOOR`, schema 3) is a policy
+            // of its own, so the conservative reference runs with the law's clamp too.
+            let mut unfloored = i.clone();
+            unfloored.unfloored_contacts = true;
+            let a = run(&base, &unfloored, 20.0);
             let b = run(
                 &base.clone().damped(DampingModel::KuwabaraKono, 0.0),
                 &i,

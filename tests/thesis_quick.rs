@@ -46,8 +46,18 @@ fn quick_reproduction() {
         }
     }
     // Every figure of the results chapter has a verdict row, and each row parses.
+    // (The "beyond the thesis" verdicts have a table of their own: tests/beyond_thesis.rs.)
     let rows = report::parse_verdicts(&text);
-    assert_eq!(rows.len(), outcome.verdicts.len());
+    let thesis_verdicts = outcome
+        .verdicts
+        .iter()
+        .filter(|v| !v.figure.starts_with("Beyond"))
+        .count();
+    assert_eq!(rows.len(), thesis_verdicts);
+    assert!(
+        text.contains("Beyond"),
+        "REPORT.md lacks the beyond-the-thesis section"
+    );
     let allowed = [
         "reproduced",
         "partly reproduced",

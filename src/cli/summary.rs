@@ -105,19 +105,21 @@ pub fn lines(name: &str, v: &Value) -> Vec<String> {
             n("collision_rate"),
             "per unit of simulated time (window)",
         );
-        row(
-            "t0/τ_free",
-            n("diluteness"),
-            &format!(
-                "contact duration t0 = {} over the measured mean free time{}",
-                n("t0"),
-                if v.get("diluteness_warning").is_some() {
-                    ": TOO DENSE for the event engine (below)"
-                } else {
-                    ""
-                }
-            ),
-        );
+        if f("diluteness").is_some() {
+            row(
+                "t0/τ_free",
+                n("diluteness"),
+                &format!(
+                    "contact duration t0 = {} over the measured mean free time{}",
+                    n("t0"),
+                    if v.get("diluteness_warning").is_some() {
+                        ": TOO DENSE for the event engine (below)"
+                    } else {
+                        ""
+                    }
+                ),
+            );
+        }
     }
     if let Some(r) = v.get("recording") {
         let path = r.get("path").and_then(Value::as_str).unwrap_or("?");

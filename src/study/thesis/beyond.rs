@@ -38,7 +38,15 @@ fn integ(method: Method, dt: f64) -> IntegratorParams {
 
 fn run(chain: &ChainParams, i: &IntegratorParams, t: f64) -> Result<ChainSim, String> {
     let mut sim = ChainSim::new(chain, i, &ChainObserve::for_grains(chain.grains));
-    sim.run_until(t, 1000).map_err(|e| format!("{e:?}"))?;
+    // In 50 slices, so Ctrl-C / SIGTERM stops the section within a slice (stopping at the
+    // slices' ends takes the same steps as one run to t: the clock is n·dt).
+    for k in 1..=50 {
+        sim.run_until(t * k as f64 / 50.0, 1000)
+            .map_err(|e| format!("{e:?}"))?;
+        if crate::run::interrupted() {
+            return Err("interrupted".into());
+        }
+    }
     Ok(sim)
 }
 

@@ -287,13 +287,15 @@ pub fn drive(scene: &Scene, sample_dt: Option<f64>) -> Result<Driven, String> {
         if sim.finished() {
             break;
         }
+        // An atomic load: asked often, so a soft-engine step (O(N)) or a run just started
+        // still stops within milliseconds of Ctrl-C / SIGTERM.
+        if steps.is_multiple_of(64) && crate::run::interrupted() {
+            return Err("interrupted".into());
+        }
         sim.step();
         steps += 1;
         if steps.is_multiple_of(4096) {
             sim.guard().map_err(|e| e.to_string())?;
-            if crate::run::interrupted() {
-                return Err("interrupted".into());
-            }
         }
     }
     sim.guard().map_err(|e| e.to_string())?;
