@@ -62,7 +62,12 @@ impl Widget for ChainView<'_> {
         ];
         // Damped chains: peak velocity vs the dissipative BCA, E_dis and balance (after the
         // conservative BCA's rows, so they fit at 80x24).
-        rows.splice(4..4, super::chain_damped_rows::rows(s));
+        let damped = super::chain_damped_rows::rows(s);
+        if !damped.is_empty() {
+            // The exact-wave prediction is for conservative chains: a damped pulse decays.
+            rows.retain(|r| !matches!(r.0, "predicted" | "vs exact wave"));
+        }
+        rows.splice(4..4, damped);
         // The header shows the simulated time; a replay has no wall-clock rate or cap.
         if s.replay {
             rows.retain(|r| !matches!(r.0, "steps/s" | "grain-steps/s" | "speed cap"));
