@@ -5,17 +5,9 @@
 use grainline::cli::summary;
 use std::process::Command;
 
-fn check(name: &str, got: &str) {
-    let path = format!("{}/tests/snapshots/{name}.txt", env!("CARGO_MANIFEST_DIR"));
-    let update = std::env::var_os("UPDATE_SNAPSHOTS").is_some();
-    match std::fs::read_to_string(&path) {
-        Ok(want) if !update => assert!(
-            want == got,
-            "snapshot {name} differs:\n--- want\n{want}\n--- got\n{got}"
-        ),
-        _ => std::fs::write(&path, got).unwrap(),
-    }
-}
+#[path = "support/snapshot.rs"]
+mod snapshot;
+use snapshot::check;
 
 #[test]
 fn chain_and_gas_summary_layout() {

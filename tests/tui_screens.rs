@@ -11,6 +11,10 @@ use ratatui::style::Color;
 use ratatui::{Terminal, backend::TestBackend};
 use std::sync::Arc;
 
+#[path = "support/snapshot.rs"]
+mod snapshot;
+use snapshot::check;
+
 fn render(app: &App, w: u16, h: u16) -> String {
     let mut term = Terminal::new(TestBackend::new(w, h)).unwrap();
     term.draw(|f| f.render_widget(app, f.area())).unwrap();
@@ -25,18 +29,6 @@ fn render(app: &App, w: u16, h: u16) -> String {
         out.push('\n');
     }
     out
-}
-
-fn check(name: &str, got: &str) {
-    let path = format!("{}/tests/snapshots/{name}.txt", env!("CARGO_MANIFEST_DIR"));
-    let update = std::env::var_os("UPDATE_SNAPSHOTS").is_some();
-    match std::fs::read_to_string(&path) {
-        Ok(want) if !update => assert!(
-            want == got,
-            "snapshot {name} differs:\n--- want\n{want}\n--- got\n{got}"
-        ),
-        _ => std::fs::write(&path, got).unwrap(),
-    }
 }
 
 fn both(name: &str, app: &App) {

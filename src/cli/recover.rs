@@ -5,13 +5,10 @@
 
 use super::{CliResult, Failure};
 use crate::record::proto::Enc;
-use crate::record::schema::{self, MessageDef};
-use crate::record::sink::{CHUNK_SIZE, log_time};
+use crate::record::schema;
+use crate::record::sink::{CHUNK_SIZE, Ids, log_time};
 use crate::record::write::McapWriter;
-use crate::record::{
-    METADATA_NAME, RecordError, Recording, TOPIC_END, TOPIC_KEYFRAME, TOPIC_SCENE, TOPIC_STEER,
-    frame_topic,
-};
+use crate::record::{METADATA_NAME, RecordError, Recording};
 use crate::run::Frame;
 use anyhow::anyhow;
 use serde_json::json;
@@ -121,15 +118,6 @@ pub fn main(args: &RecoverArgs) -> CliResult {
     Ok(())
 }
 
-/// Channel ids of the copy.
-struct Ids {
-    frame: u16,
-    keyframe: u16,
-    steer: u16,
-    scene: u16,
-    end: u16,
-}
-
 /// A keyframe or steer, in the order the run wrote them.
 enum Event<'a> {
     Key(&'a crate::record::KeyframeEntry),
@@ -176,26 +164,7 @@ fn copy(rec: &Recording, file: std::fs::File) -> Result<(), RecordError> {
         .collect();
         w.metadata("grainline.recovered", &note)?;
     }
-    let descriptor = schema::descriptor_set();
-    let mut channel = |def: &MessageDef, topic: &str| -> u16 {
-        let sid = w.schema(&schema::full_name(def), "protobuf", &descriptor);
-        w.channel(sid, topic, "protobuf")
-    };
-    let gas = meta.kind == "gas";
-    let ids = Ids {
-        frame: channel(
-            if gas {
-                &schema::GAS_EVENT
-            } else {
-                &schema::CHAIN_STEP
-            },
-            frame_topic(&meta.kind),
-        ),
-        keyframe: channel(&schema::KEYFRAME, TOPIC_KEYFRAME),
-        steer: channel(&schema::STEER, TOPIC_STEER),
-        scene: channel(&schema::SCENE, TOPIC_SCENE),
-        end: channel(&schema::RUN_END, TOPIC_END),
-    };
+    let ids = Ids::define(&mut w, &meta.kind);
     // One sequence for every message, as a run numbers them.
     let seq = Cell::new(0u32);
     let alone = |w: &mut McapWriter, ch: u16, t: f64, data: &[u8]| {

@@ -22,13 +22,37 @@ use std::sync::{Arc, Mutex};
 /// short, large enough for zstd to find the repetition between frames.
 pub const CHUNK_SIZE: usize = 512 * 1024;
 
+/// The channel ids of a recording (the run's and a recovered copy's).
 #[derive(Clone, Copy)]
-struct Ids {
-    frame: u16,
-    keyframe: u16,
-    steer: u16,
-    scene: u16,
-    end: u16,
+pub(crate) struct Ids {
+    pub frame: u16,
+    pub keyframe: u16,
+    pub steer: u16,
+    pub scene: u16,
+    pub end: u16,
+}
+
+impl Ids {
+    /// Defines the schemas and channels of a recording of `kind` ("chain" or "gas").
+    pub(crate) fn define(w: &mut McapWriter, kind: &str) -> Ids {
+        let descriptor = schema::descriptor_set();
+        let mut channel = |def: &MessageDef, topic: &str| -> u16 {
+            let sid = w.schema(&schema::full_name(def), "protobuf", &descriptor);
+            w.channel(sid, topic, "protobuf")
+        };
+        let frame = if kind == "gas" {
+            &schema::GAS_EVENT
+        } else {
+            &schema::CHAIN_STEP
+        };
+        Ids {
+            frame: channel(frame, frame_topic(kind)),
+            keyframe: channel(&schema::KEYFRAME, TOPIC_KEYFRAME),
+            steer: channel(&schema::STEER, TOPIC_STEER),
+            scene: channel(&schema::SCENE, TOPIC_SCENE),
+            end: channel(&schema::RUN_END, TOPIC_END),
+        }
+    }
 }
 
 /// How a recording went, readable from outside the run (the sink itself belongs to the
@@ -143,26 +167,7 @@ impl McapSink {
             pending.into_iter().for_each(Pending::abandon);
             return Err(e);
         }
-        let descriptor = schema::descriptor_set();
-        let mut channel = |def: &MessageDef, topic: &str| -> u16 {
-            let sid = w.schema(&schema::full_name(def), "protobuf", &descriptor);
-            w.channel(sid, topic, "protobuf")
-        };
-        let gas = meta.kind == "gas";
-        let ids = Ids {
-            frame: channel(
-                if gas {
-                    &schema::GAS_EVENT
-                } else {
-                    &schema::CHAIN_STEP
-                },
-                frame_topic(&meta.kind),
-            ),
-            keyframe: channel(&schema::KEYFRAME, TOPIC_KEYFRAME),
-            steer: channel(&schema::STEER, TOPIC_STEER),
-            scene: channel(&schema::SCENE, TOPIC_SCENE),
-            end: channel(&schema::RUN_END, TOPIC_END),
-        };
+        let ids = Ids::define(&mut w, &meta.kind);
         let health = RecordingHealth {
             path: path.clone(),
             shared: w.shared(),

@@ -4,11 +4,17 @@
 
 use super::frame::{Frame, Live, Snapshot};
 use super::simulation::{Simulation, Steer};
-use super::sink::{EndReason, RunEnd, RunMeta, Sink, SinkError};
+use super::sink::{EndReason, RunEnd, RunMeta, Sink};
 use std::sync::atomic::{AtomicBool, Ordering};
 use std::sync::mpsc::{Receiver, RecvTimeoutError};
 use std::sync::{Arc, Mutex};
 use std::time::{Duration, Instant};
+
+mod feed;
+mod publish;
+
+use feed::{FRAME_BATCH, Stride, active, each_frames, each_sink, each_sink_rec};
+use publish::{ViewCost, publish};
 
 /// What a view can ask of a running simulation.
 #[derive(Clone, Debug, PartialEq)]
@@ -286,31 +292,14 @@ impl Controller {
             if frameless {
                 self.sim.advance(n);
             } else {
-                for _ in 0..n {
-                    let frame = self.sim.step();
-                    let i = frame.index();
-                    if listening && every.hit(i) {
-                        pending.push(frame);
-                        if pending.len() == FRAME_BATCH {
-                            each_frames(&mut self.slots, &mut errors, recording, &mut pending);
-                        }
-                    }
-                    if listening && kf_every.hit(i) {
-                        each_frames(&mut self.slots, &mut errors, recording, &mut pending);
-                        let kf = self.sim.keyframe();
-                        let t = self.sim.time();
-                        each_sink_rec(&mut self.slots, &mut errors, recording, |s| {
-                            s.keyframe(i, t, &kf)
-                        });
-                    }
-                    if self.sim.finished() {
-                        break;
-                    }
-                    // Steps can grow dearer as a run goes on: never hold commands for long.
-                    if (i & 63) == 0 && t0.elapsed() > Duration::from_millis(20) {
-                        break;
-                    }
-                }
+                let mut out = feed::Out {
+                    slots: &mut self.slots,
+                    errors: &mut errors,
+                    recording,
+                    pending: &mut pending,
+                };
+                let strides = (&mut every, &mut kf_every);
+                feed::steps(&mut *self.sim, &mut out, strides, listening, n, t0);
             }
             each_frames(&mut self.slots, &mut errors, recording, &mut pending);
             pacer.observed(self.sim.index() - i_before, self.sim.time() - t_before);
@@ -393,165 +382,5 @@ impl Controller {
             eprintln!("warning: {e}");
         }
         end
-    }
-}
-
-/// When the last view snapshot was taken and what it cost.
-struct ViewCost {
-    last: Instant,
-    cost: Duration,
-}
-
-#[allow(clippy::too_many_arguments)]
-fn publish(
-    st: &Arc<Mutex<Status>>,
-    sim: &dyn Simulation,
-    snapshots: Option<&mut ViewCost>,
-    paused: bool,
-    recording: bool,
-    steps_per_s: f64,
-    errors: &[String],
-    end: Option<RunEnd>,
-) {
-    // Decimated by the engine (a status is copied again by every reader, 30 times a
-    // second), and only as often as keeps it under 2 % of the simulation thread: a view of
-    // the front of a 10^6-grain chain reads its 8 MB of velocities.
-    let snapshot = match snapshots {
-        Some(v) if v.last.elapsed() >= v.cost * 50 || end.is_some() => {
-            let t0 = Instant::now();
-            let snap = sim.view(super::frame::VIEW_POINTS);
-            (v.last, v.cost) = (Instant::now(), t0.elapsed());
-            Some(snap)
-        }
-        Some(_) => None,
-        None => Some(Snapshot::default()),
-    };
-    let live = sim.live();
-    let mut s = st.lock().expect("status lock");
-    if let Some(snapshot) = snapshot {
-        s.snapshot = snapshot;
-    }
-    s.index = sim.index();
-    s.t = sim.time();
-    s.paused = paused;
-    s.recording = recording;
-    s.steps_per_s = steps_per_s;
-    s.grain_steps_per_s = steps_per_s * sim.grains() as f64;
-    s.live = live;
-    s.sink_errors = errors.to_vec();
-    if end.is_some() {
-        s.end = end;
-    }
-}
-
-/// Frames handed to the sinks at once (the simulation thread buffers at most this many).
-const FRAME_BATCH: usize = 256;
-
-/// Whether any sink gets frames now.
-fn active(slots: &[Slot], recording: bool) -> bool {
-    slots
-        .iter()
-        .any(|s| !s.failed && (recording || s.role != SinkRole::Recording))
-}
-
-/// `i % every == 0` for the (normally consecutive) indices of a run without a division per
-/// step (two per step were ~5% of a recorded gas run); jumps either way resynchronise.
-struct Stride {
-    every: u64,
-    next: u64,
-}
-
-impl Stride {
-    fn new(every: u64) -> Stride {
-        Stride {
-            every: every.max(1),
-            next: 0,
-        }
-    }
-
-    #[inline]
-    fn hit(&mut self, i: u64) -> bool {
-        if i >= self.next || i.saturating_add(self.every) < self.next {
-            self.next = i.next_multiple_of(self.every);
-        }
-        if i == self.next {
-            self.next += self.every;
-            true
-        } else {
-            false
-        }
-    }
-}
-
-/// Hand the buffered frames to every sink that takes them, and empty the buffer.
-fn each_frames(
-    slots: &mut [Slot],
-    errors: &mut Vec<String>,
-    recording: bool,
-    frames: &mut Vec<Frame>,
-) {
-    if frames.is_empty() {
-        return;
-    }
-    for slot in slots.iter_mut() {
-        if slot.failed || (!recording && slot.role == SinkRole::Recording) {
-            continue;
-        }
-        if let Err(e) = slot.sink.frames(frames) {
-            slot.failed = true;
-            errors.push(format!("sink stopped: {e}"));
-        }
-    }
-    frames.clear();
-}
-
-fn each_sink_rec(
-    slots: &mut [Slot],
-    errors: &mut Vec<String>,
-    recording: bool,
-    f: impl FnMut(&mut dyn Sink) -> Result<(), SinkError>,
-) {
-    let role = if recording {
-        None
-    } else {
-        Some(SinkRole::Stream)
-    };
-    each_sink(slots, errors, role, f)
-}
-
-fn each_sink(
-    slots: &mut [Slot],
-    errors: &mut Vec<String>,
-    only: Option<SinkRole>,
-    mut f: impl FnMut(&mut dyn Sink) -> Result<(), SinkError>,
-) {
-    for slot in slots.iter_mut() {
-        if slot.failed || only.is_some_and(|r| r != slot.role) {
-            continue;
-        }
-        if let Err(e) = f(slot.sink.as_mut()) {
-            slot.failed = true;
-            errors.push(format!("sink stopped: {e}"));
-        }
-    }
-}
-
-#[cfg(test)]
-mod tests {
-    use super::Stride;
-
-    /// Same answers as `i % every == 0`, for consecutive indices and after jumps both ways.
-    #[test]
-    fn stride_matches_the_modulo() {
-        for every in [1, 2, 7, 10_000] {
-            let mut s = Stride::new(every);
-            let seq = (0..25_000u64)
-                .chain(40_000..40_100)
-                .chain(3..30_000)
-                .chain([12]);
-            for i in seq {
-                assert_eq!(s.hit(i), i.is_multiple_of(every), "every {every}, i {i}");
-            }
-        }
     }
 }

@@ -44,6 +44,21 @@ pub trait Simulation: Send {
         }
         k
     }
+    /// Up to `max` steps, each frame pushed onto `out`, stopping once `finished`: the same
+    /// frames as `max` calls of `step`, in one call into the engine (the recording path
+    /// takes steps in runs of up to 64; this default is monomorphised per engine, so `step`
+    /// inlines into its loop). Returns the steps taken.
+    fn step_frames(&mut self, max: u64, out: &mut Vec<Frame>) -> u64 {
+        let mut k = 0;
+        while k < max {
+            out.push(self.step());
+            k += 1;
+            if self.finished() {
+                break;
+            }
+        }
+        k
+    }
     /// Has the scene's stop condition (t_end, collisions) been reached?
     fn finished(&self) -> bool;
     /// How far the run is towards its stop condition (0..1), and of what ("simulated
