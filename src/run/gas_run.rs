@@ -127,11 +127,17 @@ impl Simulation for GasRun {
             || self.t_end.is_some_and(|t| self.sim.reached(t))
             || self.collisions.is_some_and(|c| self.sim.collisions() >= c)
     }
+    /// With both stop conditions set, the one nearer to stopping the run (it stops at
+    /// whichever comes first: a collision count that t_end cuts short is not at 50 % when
+    /// the run ends).
     fn progress(&self) -> Option<(f64, &'static str)> {
-        match (self.collisions, self.t_end) {
-            (Some(c), _) => Some((self.sim.collisions() as f64 / c as f64, "collisions")),
-            (None, Some(t)) => Some((self.sim.time() / t, "simulated time")),
-            (None, None) => None,
+        let by_count = self
+            .collisions
+            .map(|c| (self.sim.collisions() as f64 / c as f64, "collisions"));
+        let by_time = self.t_end.map(|t| (self.sim.time() / t, "simulated time"));
+        match (by_count, by_time) {
+            (Some(c), Some(t)) => Some(if t.0 > c.0 { t } else { c }),
+            (c, t) => c.or(t),
         }
     }
     fn guard(&self) -> Result<(), Unstable> {
