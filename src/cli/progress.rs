@@ -35,6 +35,11 @@ impl Progress {
         if self.quiet || self.last.is_some_and(|l| l.elapsed() < self.every) {
             return;
         }
+        // A batch log gets its first line once the run has gone a period: a run shorter
+        // than that leaves only its result there, not an "85.6 % … eta 0s" line.
+        if !self.tty && self.last.is_none() && self.start.elapsed() < self.every {
+            return;
+        }
         self.last = Some(Instant::now());
         let f = fraction.clamp(0.0, 1.0);
         let el = self.start.elapsed().as_secs_f64();
