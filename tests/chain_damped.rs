@@ -63,15 +63,14 @@ fn zero_gamma_reproduces_the_conservative_engine_bit_for_bit() {
         ChainParams::column(40, 4.0, 1e-3),
     ];
     for base in loadings {
-        for method in Method::ALL {
+        for (method, unfloored) in Method::ALL.into_iter().flat_map(|m| [(m, false), (m, true)]) {
             let mut i = IntegratorParams::new(method, 1e-3);
             i.alpha0 = Alpha0::ThreeSixteenths;
-            // Damped contacts switch on at the law's own clamp (D_MIN); the conservative
-            // engine's sonic-vacuum overlap floor (`law::CONTACT_FLOOR`, schema 3) is a policy
-            // of its own, so the conservative reference runs with the law's clamp too.
-            let mut unfloored = i.clone();
-            unfloored.unfloored_contacts = true;
-            let a = run(&base, &unfloored, 20.0);
+            // Damped contacts carry nothing at or below the loading's floor, as conservative
+            // ones do: the sonic vacuum's `law::CONTACT_FLOOR` (schema 3), or the law's own
+            // clamp with `unfloored_contacts` (schema ≤ 2). Both engines at each floor.
+            i.unfloored_contacts = unfloored;
+            let a = run(&base, &i, 20.0);
             let b = run(
                 &base.clone().damped(DampingModel::KuwabaraKono, 0.0),
                 &i,

@@ -4,9 +4,12 @@
 //! see it: [`Contacts::DAMPED`] is true here only.
 //!
 //! At γ = 0 every force is the wrapped loading's, bit for bit: f = max(F(d) + 0, 0) = F(d)
-//! and F(d) − F(δ) is the same expression the loading evaluates.
+//! and F(d) − F(δ) is the same expression the loading evaluates. The wrapped loading's floor
+//! (`Contacts::floor`: the sonic vacuum's `law::CONTACT_FLOOR`, else the law's clamp) gates
+//! the damping too: a contact at or below it carries exactly nothing, so grains at rest
+//! behind a pulse freeze as in conservative chains.
 
-use super::law::{D_MIN, DoublePower, Hertz, Law};
+use super::law::{DoublePower, Hertz, Law};
 use super::load::Loaded;
 use crate::physics::integrate::Contacts;
 
@@ -16,34 +19,26 @@ pub trait Damping: Copy + Send + Sync + 'static {
     fn g(self, s: f64) -> f64;
 }
 
-/// A law that also hands back the √d it computes, so Kuwabara–Kono's g = √d costs no
-/// second square root. `force_sqrt(d).0` is `Law::force(d)` bit for bit (same operations).
+/// A law evaluated from an overlap and its square root, so Kuwabara–Kono's g = √d and the
+/// law's d^{3/2} = d·√d share one square root. `force_at(d, d.sqrt())` is `Law::force(d)`
+/// bit for bit for d > D_MIN (the same operations).
 pub trait SqrtLaw: Law {
-    /// (F(d), √d) for d > D_MIN, (0, 0) otherwise.
-    fn force_sqrt(self, d: f64) -> (f64, f64);
-}
-
-#[inline(always)]
-fn clamp(d: f64) -> f64 {
-    if d > D_MIN { d } else { 0.0 }
+    /// F(d) from d > D_MIN (or d = 0, giving +0) and s = √d.
+    fn force_at(self, d: f64, s: f64) -> f64;
 }
 
 impl SqrtLaw for Hertz {
     #[inline(always)]
-    fn force_sqrt(self, d: f64) -> (f64, f64) {
-        let d = clamp(d);
-        let s = d.sqrt();
-        (d * s, s)
+    fn force_at(self, d: f64, s: f64) -> f64 {
+        d * s
     }
 }
 
 impl SqrtLaw for DoublePower {
     #[inline(always)]
-    fn force_sqrt(self, d: f64) -> (f64, f64) {
-        let d = clamp(d);
+    fn force_at(self, d: f64, s: f64) -> f64 {
         let d3 = d * d * d;
-        let s = d.sqrt();
-        (self.b.mul_add(d3 * d3, d * s), s)
+        self.b.mul_add(d3 * d3, d * s)
     }
 }
 
@@ -77,23 +72,62 @@ pub struct Damped<C, M> {
     pub gamma: f64,
 }
 
-/// Contacts summed per lane of the dissipation rate: an 8-wide accumulator keeps the
-/// kernel vectorised (a single running sum would serialise it) and fixes the order.
+/// Contacts summed per lane of the dissipation rate: contact k of a pass adds to lane
+/// k mod 8, a fixed summation order that an 8-wide vector add keeps.
 const LANES: usize = 8;
+
+/// Contacts per pass of the block kernel: their rates go to a stack buffer (in L1), summed
+/// into the lanes after the force loop (a multiple of `LANES`).
+const PASS: usize = 256;
 
 impl<C: Loaded, M: Damping> Damped<C, M>
 where
     C::L: SqrtLaw,
 {
-    /// (G' of the contact, its dissipation rate) at overlap d = δ + r, static force f0,
-    /// relative velocity rd. Branch-free (selects), so the block loop vectorises.
+    /// (G of the contact, its dissipation rate) at overlap d = δ + r, static force f0,
+    /// relative velocity rd, with no force at or below the floor `fl` (≥ D_MIN). One square
+    /// root (F's d^{3/2} = d·√d and g = √d), selects instead of branches (`f > 0 ? f : 0`
+    /// is a vector max), so the loops calling it vectorise.
     #[inline(always)]
-    fn one(&self, d: f64, f0: f64, rd: f64) -> (f64, f64) {
-        let (e, s) = self.c.law().force_sqrt(d);
+    fn one(&self, d: f64, f0: f64, rd: f64, fl: f64) -> (f64, f64) {
+        let on = d > fl;
+        let dc = if on { d } else { 0.0 };
+        let s = dc.sqrt();
+        let e = self.c.law().force_at(dc, s);
         let damp = self.gamma * self.m.g(s) * rd;
-        let damp = if d > D_MIN { damp } else { 0.0 };
-        let f = (e + damp).max(0.0);
+        let t = e + if on { damp } else { 0.0 };
+        let f = if t > 0.0 { t } else { 0.0 };
         (f - f0, (f - e) * rd)
+    }
+
+    /// Forces `g[k]` and rates `r[k]` of contacts j0..j0 + g.len(): one plain loop (the
+    /// loop vectoriser's shape: no reduction, no branch).
+    #[inline(always)]
+    fn run(&self, g: &mut [f64], r: &mut [f64], u: &[f64], w: &[f64], s: f64, j0: usize) {
+        let n = g.len();
+        let (r, fl) = (&mut r[..n], self.c.floor());
+        let (ul, ur) = (&u[..n], &u[1..n + 1]);
+        let (wl, wr) = (&w[..n], &w[1..n + 1]);
+        for k in 0..n {
+            let rd = (wl[k] - wr[k]) * s;
+            let x = ul[k] - ur[k];
+            (g[k], r[k]) = if C::VACUUM {
+                self.one(x, 0.0, rd, fl)
+            } else {
+                let (d0, f0) = self.c.stat(j0 + k);
+                self.one(d0 + x, f0, rd, fl)
+            };
+        }
+    }
+
+    /// Sonic vacuum: no contact of lane `i..i + LANES` (of a pass at `u`) is above the floor.
+    #[inline(always)]
+    fn lane_open(u: &[f64], i: usize, fl: f64) -> bool {
+        let mut any = false;
+        for l in 0..LANES {
+            any |= u[i + l] - u[i + l + 1] > fl;
+        }
+        !any
     }
 }
 
@@ -129,46 +163,58 @@ where
         self.c.free_when_open()
     }
 
+    fn floor(&self) -> f64 {
+        self.c.floor()
+    }
+
     #[inline(always)]
     fn block_v(&self, g: &mut [f64], u: &[f64], w: &[f64], s: f64, j0: usize) -> f64 {
-        // Lanes of 8 contacts, as the conservative kernels: forces and rates of a lane
-        // branch-free (vectorised), the rates added to an 8-wide accumulator (contact k into
-        // lane k mod 8, in order: a fixed summation order). Sonic vacuum: a lane with no
-        // contact closed is zeros, skipped as the conservative kernel skips it.
+        // Passes of PASS contacts: forces and rates in plain vectorised loops, then the
+        // rates summed into 8 lanes (contact k of the pass into lane k mod 8, in order).
+        // Sonic vacuum: lanes of 8 contacts none above the floor are zeros (as the
+        // conservative kernel skips them); the closed lanes between go through the plain
+        // loop as runs, so the loop vectoriser still sees long loops.
         let n = g.len();
-        let (ul, ur) = (&u[..n], &u[1..n + 1]);
-        let (wl, wr) = (&w[..n], &w[1..n + 1]);
+        let fl = self.c.floor();
         let mut acc = [0.0f64; LANES];
-        let mut i = 0;
-        while i + LANES <= n {
+        let mut rate = [0.0f64; PASS];
+        let mut p0 = 0;
+        while p0 < n {
+            let m = (n - p0).min(PASS);
+            let (gp, rp) = (&mut g[p0..p0 + m], &mut rate[..m]);
+            let (up, wp) = (&u[p0..p0 + m + 1], &w[p0..p0 + m + 1]);
             if C::VACUUM {
-                let mut any = false;
-                for l in 0..LANES {
-                    any |= ul[i + l] - ur[i + l] > D_MIN;
+                let full = m - m % LANES;
+                let mut i = 0;
+                while i < full {
+                    if Self::lane_open(up, i, fl) {
+                        gp[i..i + LANES].fill(0.0);
+                        rp[i..i + LANES].fill(0.0);
+                        i += LANES;
+                        continue;
+                    }
+                    let mut e = i + LANES;
+                    while e < full && !Self::lane_open(up, e, fl) {
+                        e += LANES;
+                    }
+                    let (ge, re) = (&mut gp[i..e], &mut rp[i..e]);
+                    self.run(ge, re, &up[i..e + 1], &wp[i..e + 1], s, j0 + p0 + i);
+                    i = e;
                 }
-                if !any {
-                    g[i..i + LANES].fill(0.0);
-                    i += LANES;
-                    continue;
-                }
+                let (gt, rt) = (&mut gp[full..], &mut rp[full..]);
+                self.run(gt, rt, &up[full..], &wp[full..], s, j0 + p0 + full);
+            } else {
+                self.run(gp, rp, up, wp, s, j0 + p0);
             }
-            let gi = &mut g[i..i + LANES];
-            let mut rate = [0.0f64; LANES];
-            for l in 0..LANES {
-                let k = i + l;
-                let (d0, f0) = self.c.stat(j0 + k);
-                let rd = (wl[k] - wr[k]) * s;
-                (gi[l], rate[l]) = self.one(d0 + (ul[k] - ur[k]), f0, rd);
+            let mut chunks = rp.chunks_exact(LANES);
+            for ch in &mut chunks {
+                let ch: &[f64; LANES] = ch.try_into().expect("chunks of LANES");
+                acc = std::array::from_fn(|l| acc[l] + ch[l]);
             }
-            acc = std::array::from_fn(|l| acc[l] + rate[l]);
-            i += LANES;
-        }
-        for k in i..n {
-            let (d0, f0) = self.c.stat(j0 + k);
-            let rd = (wl[k] - wr[k]) * s;
-            let (gk, pk) = self.one(d0 + (ul[k] - ur[k]), f0, rd);
-            g[k] = gk;
-            acc[k - i] += pk;
+            for (l, x) in chunks.remainder().iter().enumerate() {
+                acc[l] += x;
+            }
+            p0 += m;
         }
         let mut p = 0.0;
         for a in acc {
@@ -180,7 +226,7 @@ where
     #[inline(always)]
     fn end_v(&self, u_last: f64, v_last: f64) -> (f64, f64) {
         match self.c.wall_stat() {
-            Some((d0, f0)) => self.one(d0 + u_last, f0, v_last),
+            Some((d0, f0)) => self.one(d0 + u_last, f0, v_last, self.c.floor()),
             None => (0.0, 0.0),
         }
     }

@@ -196,9 +196,8 @@ pub(crate) fn build(chain: &ChainParams, integ: &IntegratorParams) -> Box<dyn Co
     }
     let n = chain.grains;
     let wall = chain.bottom_wall;
-    // Damped contacts gate their damping at the law's own clamp (`chain::damped`), so their
-    // elastic part keeps it too.
-    let floor = if integ.unfloored_contacts || chain.dissipation.is_some() {
+    // Damped contacts gate their damping at the same floor (`chain::damped`).
+    let floor = if integ.unfloored_contacts {
         super::law::D_MIN
     } else {
         super::law::CONTACT_FLOOR
