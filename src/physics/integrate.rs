@@ -61,6 +61,14 @@ pub trait Contacts: Send + Sync + 'static {
         self.block(g, u, j0);
         0.0
     }
+    /// [`Contacts::block_v`] with velocities `v[i] + h·a[i]` (fused, `mul_add`), made only
+    /// where a contact needs them (velocity Verlet's predicted velocities).
+    #[inline(always)]
+    fn block_va(&self, g: &mut [f64], u: &[f64], v: &[f64], a: &[f64], h: f64, j0: usize) -> f64 {
+        let _ = (v, a, h);
+        self.block(g, u, j0);
+        0.0
+    }
     /// The end contact at the last grain's displacement and velocity: (force, rate).
     #[inline(always)]
     fn end_v(&self, u_last: f64, v_last: f64) -> (f64, f64) {

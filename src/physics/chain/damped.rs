@@ -76,9 +76,9 @@ pub struct Damped<C, M> {
 /// k mod 8, a fixed summation order that an 8-wide vector add keeps.
 const LANES: usize = 8;
 
-/// Contacts per pass of the block kernel: their rates go to a stack buffer (in L1), summed
-/// into the lanes after the force loop (a multiple of `LANES`).
-const PASS: usize = 256;
+/// Contacts per pass of the block kernel: their rates go to a stack buffer, summed into the
+/// lanes after the force loop (a multiple of `LANES`; small, as the buffer is zeroed per call).
+const PASS: usize = 64;
 
 impl<C: Loaded, M: Damping> Damped<C, M>
 where
@@ -100,16 +100,27 @@ where
         (f - f0, (f - e) * rd)
     }
 
-    /// Forces `g[k]` and rates `r[k]` of contacts j0..j0 + g.len(): one plain loop (the
-    /// loop vectoriser's shape: no reduction, no branch).
+    /// Forces `g[k]` and rates `r[k]` of contacts j0..j0 + g.len(), the grains' velocities
+    /// (w_k + ca·a_k)·s: one plain loop (the loop vectoriser's shape: no reduction, no
+    /// branch); the rates are added to `acc`, contact k into lane k mod 8.
+    #[allow(clippy::too_many_arguments)]
     #[inline(always)]
-    fn run(&self, g: &mut [f64], r: &mut [f64], u: &[f64], w: &[f64], s: f64, j0: usize) {
+    fn run(
+        &self,
+        g: &mut [f64],
+        r: &mut [f64],
+        (u, w, a): (&[f64], &[f64], &[f64]),
+        (ca, s): (f64, f64),
+        j0: usize,
+        acc: &mut [f64; LANES],
+    ) {
         let n = g.len();
         let (r, fl) = (&mut r[..n], self.c.floor());
         let (ul, ur) = (&u[..n], &u[1..n + 1]);
         let (wl, wr) = (&w[..n], &w[1..n + 1]);
+        let (al, ar) = (&a[..n], &a[1..n + 1]);
         for k in 0..n {
-            let rd = (wl[k] - wr[k]) * s;
+            let rd = (ca.mul_add(al[k], wl[k]) - ca.mul_add(ar[k], wr[k])) * s;
             let x = ul[k] - ur[k];
             (g[k], r[k]) = if C::VACUUM {
                 self.one(x, 0.0, rd, fl)
@@ -118,14 +129,73 @@ where
                 self.one(d0 + x, f0, rd, fl)
             };
         }
+        let mut chunks = r.chunks_exact(LANES);
+        for ch in &mut chunks {
+            let ch: &[f64; LANES] = ch.try_into().expect("chunks of LANES");
+            *acc = std::array::from_fn(|l| acc[l] + ch[l]);
+        }
+        for (l, x) in chunks.remainder().iter().enumerate() {
+            acc[l] += x;
+        }
+    }
+
+    /// `Contacts::block_v` with velocities (w + ca·a)·s (Verlet: its predicted velocities
+    /// v* = v_{n+1/2} + dt/2·a_n made here, only for the contacts that need them).
+    #[inline(always)]
+    fn kernel(&self, g: &mut [f64], (u, w, a): (&[f64], &[f64], &[f64]), sc: (f64, f64), j0: usize) -> f64 {
+        // Passes of PASS contacts: forces and rates in plain vectorised loops, the rates of
+        // each run summed into 8 lanes right after it (in order: a fixed summation order).
+        // Sonic vacuum: lanes of 8 contacts none above the floor are zeros (as the
+        // conservative kernel skips them, and they dissipate nothing); the closed lanes
+        // between go through the plain loop as runs, so the loop vectoriser sees long loops.
+        let n = g.len();
+        let fl = self.c.floor();
+        let mut acc = [0.0f64; LANES];
+        let mut rate = [0.0f64; PASS];
+        let mut p0 = 0;
+        while p0 < n {
+            let m = (n - p0).min(PASS);
+            let gp = &mut g[p0..p0 + m];
+            let q = p0..p0 + m + 1;
+            let (up, wp, ap) = (&u[q.clone()], &w[q.clone()], &a[q]);
+            if C::VACUUM {
+                let full = m - m % LANES;
+                let mut i = 0;
+                while i < full {
+                    if Self::lane_open(up, i, fl) {
+                        gp[i..i + LANES].fill(0.0);
+                        i += LANES;
+                        continue;
+                    }
+                    let mut e = i + LANES;
+                    while e < full && !Self::lane_open(up, e, fl) {
+                        e += LANES;
+                    }
+                    let arrays = (&up[i..e + 1], &wp[i..e + 1], &ap[i..e + 1]);
+                    self.run(&mut gp[i..e], &mut rate, arrays, sc, j0 + p0 + i, &mut acc);
+                    i = e;
+                }
+                let arrays = (&up[full..], &wp[full..], &ap[full..]);
+                self.run(&mut gp[full..], &mut rate, arrays, sc, j0 + p0 + full, &mut acc);
+            } else {
+                self.run(gp, &mut rate, (up, wp, ap), sc, j0 + p0, &mut acc);
+            }
+            p0 += m;
+        }
+        let mut p = 0.0;
+        for a in acc {
+            p += a;
+        }
+        p
     }
 
     /// Sonic vacuum: no contact of lane `i..i + LANES` (of a pass at `u`) is above the floor.
     #[inline(always)]
     fn lane_open(u: &[f64], i: usize, fl: f64) -> bool {
+        let (a, b) = (&u[i..i + LANES], &u[i + 1..i + 1 + LANES]);
         let mut any = false;
         for l in 0..LANES {
-            any |= u[i + l] - u[i + l + 1] > fl;
+            any |= a[l] - b[l] > fl;
         }
         !any
     }
@@ -169,58 +239,12 @@ where
 
     #[inline(always)]
     fn block_v(&self, g: &mut [f64], u: &[f64], w: &[f64], s: f64, j0: usize) -> f64 {
-        // Passes of PASS contacts: forces and rates in plain vectorised loops, then the
-        // rates summed into 8 lanes (contact k of the pass into lane k mod 8, in order).
-        // Sonic vacuum: lanes of 8 contacts none above the floor are zeros (as the
-        // conservative kernel skips them); the closed lanes between go through the plain
-        // loop as runs, so the loop vectoriser still sees long loops.
-        let n = g.len();
-        let fl = self.c.floor();
-        let mut acc = [0.0f64; LANES];
-        let mut rate = [0.0f64; PASS];
-        let mut p0 = 0;
-        while p0 < n {
-            let m = (n - p0).min(PASS);
-            let (gp, rp) = (&mut g[p0..p0 + m], &mut rate[..m]);
-            let (up, wp) = (&u[p0..p0 + m + 1], &w[p0..p0 + m + 1]);
-            if C::VACUUM {
-                let full = m - m % LANES;
-                let mut i = 0;
-                while i < full {
-                    if Self::lane_open(up, i, fl) {
-                        gp[i..i + LANES].fill(0.0);
-                        rp[i..i + LANES].fill(0.0);
-                        i += LANES;
-                        continue;
-                    }
-                    let mut e = i + LANES;
-                    while e < full && !Self::lane_open(up, e, fl) {
-                        e += LANES;
-                    }
-                    let (ge, re) = (&mut gp[i..e], &mut rp[i..e]);
-                    self.run(ge, re, &up[i..e + 1], &wp[i..e + 1], s, j0 + p0 + i);
-                    i = e;
-                }
-                let (gt, rt) = (&mut gp[full..], &mut rp[full..]);
-                self.run(gt, rt, &up[full..], &wp[full..], s, j0 + p0 + full);
-            } else {
-                self.run(gp, rp, up, wp, s, j0 + p0);
-            }
-            let mut chunks = rp.chunks_exact(LANES);
-            for ch in &mut chunks {
-                let ch: &[f64; LANES] = ch.try_into().expect("chunks of LANES");
-                acc = std::array::from_fn(|l| acc[l] + ch[l]);
-            }
-            for (l, x) in chunks.remainder().iter().enumerate() {
-                acc[l] += x;
-            }
-            p0 += m;
-        }
-        let mut p = 0.0;
-        for a in acc {
-            p += a;
-        }
-        p
+        self.kernel(g, (u, w, w), (0.0, s), j0)
+    }
+
+    #[inline(always)]
+    fn block_va(&self, g: &mut [f64], u: &[f64], v: &[f64], a: &[f64], h: f64, j0: usize) -> f64 {
+        self.kernel(g, (u, v, a), (h, 1.0), j0)
     }
 
     #[inline(always)]

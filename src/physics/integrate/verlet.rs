@@ -33,28 +33,13 @@ fn sweep<C: super::Contacts>(
     }
     let hdt = 0.5 * dt;
     let mut fb = [0.0f64; BLOCK + 2];
-    // Damped forces only: the predicted velocities v* of the block's grains.
-    let mut ws = [0.0f64; BLOCK + 2];
-    let mut w_last = 0.0;
     let mut carry = 0.0;
     let mut st = lo;
     while st < hi {
         let en = (st + BLOCK).min(hi);
         let c0 = if st > lo { st - 1 } else { lo };
         let nc = en - 1 - c0;
-        if C::DAMPED {
-            // The predicted velocities v* = v_{n+1/2} + dt/2·a_n of grains c0..en, made in
-            // the drift loop (grain c0 = st − 1 kept from the previous block's).
-            ws[0] = w_last;
-            let (px, pv, pa) = (&mut x[st..en], &mut v[st..en], &acc[st..en]);
-            let wb = &mut ws[st - c0..st - c0 + en - st];
-            for k in 0..en - st {
-                let vh = hdt.mul_add(pa[k], pv[k]);
-                pv[k] = vh;
-                px[k] = dt.mul_add(vh, px[k]);
-                wb[k] = hdt.mul_add(pa[k], vh);
-            }
-        } else {
+        {
             let (px, pv, pa) = (&mut x[st..en], &mut v[st..en], &acc[st..en]);
             for k in 0..en - st {
                 let vh = hdt.mul_add(pa[k], pv[k]);
@@ -64,9 +49,10 @@ fn sweep<C: super::Contacts>(
         }
         fb[0] = carry;
         if C::DAMPED {
-            let w = &ws[..nc + 1];
-            w_last = w[nc];
-            *power += c.block_v(&mut fb[1..1 + nc], &x[c0..en], w, 1.0, c0);
+            // The predicted velocities v* = v_{n+1/2} + dt/2·a_n of grains c0..en (none of
+            // them kicked yet: the kick below lags the forces by one grain), made in the kernel.
+            let (vb, ab) = (&v[c0..en], &acc[c0..en]);
+            *power += c.block_va(&mut fb[1..1 + nc], &x[c0..en], vb, ab, hdt, c0);
         } else {
             c.block(&mut fb[1..1 + nc], &x[c0..en], c0);
         }
@@ -86,7 +72,7 @@ fn sweep<C: super::Contacts>(
     }
     let k = hi - 1;
     let right = if C::DAMPED {
-        let (f, p) = span.right_force_v(c, x[k], w_last);
+        let (f, p) = span.right_force_v(c, x[k], hdt.mul_add(acc[k], v[k]));
         *power += p;
         f
     } else {
