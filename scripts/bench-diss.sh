@@ -3,8 +3,11 @@
 # recording off), interleaved, medians of REPS runs, as ratios in this one run:
 #  1. the conservative chain before this work (BASE_BIN, built from BASE_REV) vs now;
 #  2. the damped chain (each model, γ = 0.01) vs the conservative one, same N, dt, method,
-#     per grain-step integrated (the run's wall_s over its active.grain_steps), in three
-#     regimes:
+#     per grain-step integrated, in three regimes. The cost is the run's CPU time (user +
+#     sys of the `grainline` process, robust to other load on the machine, unlike wall
+#     time), marginal: each case runs to t_end and to t_end/2 and the cost per grain-step
+#     is the difference of CPU times over the difference of active.grain_steps, so the
+#     fixed costs of a run (start-up, the wave prediction, the BCA tables) cancel:
 #     - closed: precompression δ = 1, every contact stays closed, active region off;
 #     - vacuum: sonic vacuum, active region off (every grain integrated, most contacts open);
 #     - vacuum-active: sonic vacuum with the active region on (the default): a damped chain
@@ -31,13 +34,24 @@ regimes = {
                "effects.precompression.delta=1", "--set", "integrator.active_region=false"],
     "vacuum": ["--set", "chain.grains=1000", "--set", "run.t_end=100", "--set",
                "integrator.active_region=false"],
-    "vacuum-active": ["--set", "chain.grains=3000", "--set", "run.t_end=2000"],
+    "vacuum-active": ["--set", "chain.grains=2000", "--set", "run.t_end=1000"],
 }
 def one(binary, extra):
+    before = os.times()
     out = subprocess.run([binary, "run", "chain", "--headless", "--json", "--no-record", *extra],
                          check=True, capture_output=True, text=True).stdout
+    after = os.times()
+    cpu = (after.children_user - before.children_user) + (after.children_system - before.children_system)
     d = json.loads(out)
-    return d["wall_s"], d["active"]["grain_steps"]
+    return cpu, d["active"]["grain_steps"], d["wall_s"]
+def t_end(reg):
+    return float(next(a for a in reg if a.startswith("run.t_end=")).split("=")[1])
+def pair(binary, reg, extra):
+    """(marginal CPU s per grain-step, grain-steps, sim wall s) of the run to t_end."""
+    half = reg + extra + ["--set", f"run.t_end={t_end(reg) / 2}"]
+    c1, g1, w1 = one(binary, reg + extra)
+    c0, g0, _ = one(binary, half)
+    return (c1 - c0) / max(g1 - g0, 1), g1, w1
 diss = lambda m: ["--set", f"effects.dissipation.model={m}", "--set", "effects.dissipation.gamma=0.01"]
 worst = 0.0
 for regime, reg in regimes.items():
@@ -50,20 +64,19 @@ for regime, reg in regimes.items():
         res = {k: [] for k in cases}
         for _ in range(reps):
             for k, (b, e) in cases.items():
-                res[k].append(one(b, e))
-        med = {k: (statistics.median(w for w, _ in v), statistics.median(g for _, g in v))
-               for k, v in res.items()}
-        per = {k: w / g for k, (w, g) in med.items()}
+                res[k].append(pair(b, reg, e[len(reg):]))
+        med = {k: [statistics.median(x[i] for x in v) for i in range(3)] for k, v in res.items()}
+        per = {k: m[0] for k, m in med.items()}
         c = per["conservative"]
-        line = f"{regime:>13} {method:>6}: conservative {c*1e9:6.2f} ns/grain-step"
+        line = f"{regime:>13} {method:>6}: conservative {c*1e9:6.2f} ns CPU/grain-step"
         if "base conservative" in per:
             line += f" (now/before {c/per['base conservative']:.3f})"
         print(line)
         for m in ("viscous", "kuwabara-kono"):
             r = per[m] / c
             worst = max(worst, r)
-            print(f"{'':>13} {'':>6}  {m:>13}: {r:.3f}x per grain-step, "
+            print(f"{'':>13} {'':>6}  {m:>13}: {r:.3f}x per grain-step (CPU), "
                   f"{med[m][1]/med['conservative'][1]:.2f}x the grain-steps, "
-                  f"wall {med[m][0]/med['conservative'][0]:.2f}x")
+                  f"sim wall {med[m][2]/med['conservative'][2]:.2f}x", flush=True)
 print(f"largest damped/conservative cost per grain-step: {worst:.3f}x (target 1.3x)")
 PY

@@ -5,6 +5,7 @@ pub mod damped;
 pub mod decay;
 mod energy;
 mod engine;
+mod gear_start;
 pub mod law;
 pub mod load;
 pub mod observe;

@@ -520,10 +520,15 @@ impl<C: Contacts> Core for Engine<C> {
         let p = crate::physics::integrate::accel_v(&self.c, &u, &vel, &mut a, &mut g, span);
         match &mut self.m {
             MethodState::Gear { r, .. } => {
-                for k in span.lo..span.hi {
-                    r[2][k] = a[k] * (0.5 * dt * dt);
+                // The solution's own Taylor polynomial (`chain::gear_start`), not zero
+                // higher derivatives: the start error would make the method second order.
+                let st = super::gear_start::damped_start(&self.c, &u, &vel, span, dt);
+                for (k, rk) in (span.lo..span.hi).zip(&st.r) {
+                    for (j, x) in rk.iter().enumerate() {
+                        r[2 + j][k] = *x;
+                    }
                 }
-                self.dis[1] = p * dt;
+                self.dis[1..6].copy_from_slice(&st.e);
             }
             MethodState::Verlet { a: acc, .. } => {
                 acc[span.lo..span.hi].copy_from_slice(&a[span.lo..span.hi]);
