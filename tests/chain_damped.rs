@@ -55,6 +55,23 @@ fn energy_balance_closes_for_each_model_and_method() {
     }
 }
 
+/// Verlet is second order: the balance closes to 1e-9 at a converged step, dt = 3e-5 (at
+/// dt = 1e-4 it is up to 5.8e-9), on the dissipative presets' chain (sessions/chain-damped-*:
+/// N = 100, B̃ = 1e-5, γ = 1e-3, 1e-2, 1e-1, both models, t_end = 150).
+#[test]
+fn verlet_balance_closes_on_every_preset_at_a_converged_step() {
+    for model in MODELS {
+        for gamma in [1e-3, 1e-2, 1e-1] {
+            let chain = ChainParams::sonic_vacuum(100, 1e-5).damped(model, gamma);
+            let sim = run(&chain, &integ(Method::Verlet, 3e-5), 150.0);
+            let (b, dis) = (balance(&sim), sim.dissipated());
+            eprintln!("{model:?} γ = {gamma}: balance {b:.2e}, E_dis {dis:.4}");
+            assert!(dis > 0.03, "{model:?} γ = {gamma}: E_dis = {dis}");
+            assert!(b.abs() < 1e-9, "{model:?} γ = {gamma}: balance {b:e}");
+        }
+    }
+}
+
 #[test]
 fn zero_gamma_reproduces_the_conservative_engine_bit_for_bit() {
     let loadings = [
@@ -152,10 +169,10 @@ fn integrators_converge_at_their_orders_on_a_smooth_damped_chain() {
         for (m, h, want) in [
             (Method::Verlet, 0.01, 2.0),
             (Method::Rk4, 0.02, 4.0),
-            // Started, as the engine starts it, with zero third to fifth derivatives: the
-            // start-up error makes it globally second order here (chain_accuracy.rs reaches
-            // 5 on the conservative case only from a Taylor-fitted start).
-            (Method::Gear6, 0.01, 2.0),
+            // Started from the solution's Taylor polynomial (`chain::gear_start`; with zero
+            // third to fifth derivatives it was globally second order here). Gear6 with
+            // α0 = 3/16 is formally below 6 for velocity-dependent forces: 5.0 measured.
+            (Method::Gear6, 0.01, 5.0),
         ] {
             let order = (err(m, h) / err(m, h / 2.0)).log2();
             eprintln!("{model:?} {m:?}: order {order:.2}");

@@ -61,6 +61,10 @@ pub trait Contacts: Send + Sync + 'static {
         self.block(g, u, j0);
         0.0
     }
+    /// The damping coefficient γ of damped contacts (0: none, or damped at γ = 0).
+    fn damping(&self) -> f64 {
+        0.0
+    }
     /// [`Contacts::block_v`] with velocities `v[i] + h·a[i]` (fused, `mul_add`), made only
     /// where a contact needs them (velocity Verlet's predicted velocities).
     #[inline(always)]

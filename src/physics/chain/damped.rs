@@ -105,7 +105,7 @@ where
     /// branch); the rates are added to `acc`, contact k into lane k mod 8.
     #[allow(clippy::too_many_arguments)]
     #[inline(always)]
-    fn run(
+    fn run<const VA: bool>(
         &self,
         g: &mut [f64],
         r: &mut [f64],
@@ -120,7 +120,13 @@ where
         let (wl, wr) = (&w[..n], &w[1..n + 1]);
         let (al, ar) = (&a[..n], &a[1..n + 1]);
         for k in 0..n {
-            let rd = (ca.mul_add(al[k], wl[k]) - ca.mul_add(ar[k], wr[k])) * s;
+            // Without `VA` the velocities are w·s as they come: no `mul_add`, which is a libm
+            // call where the kernel is built without FMA (RK4's and DOP853's).
+            let rd = if VA {
+                (ca.mul_add(al[k], wl[k]) - ca.mul_add(ar[k], wr[k])) * s
+            } else {
+                (wl[k] - wr[k]) * s
+            };
             let x = ul[k] - ur[k];
             (g[k], r[k]) = if C::VACUUM {
                 self.one(x, 0.0, rd, fl)
@@ -142,7 +148,7 @@ where
     /// `Contacts::block_v` with velocities (w + ca·a)·s (Verlet: its predicted velocities
     /// v* = v_{n+1/2} + dt/2·a_n made here, only for the contacts that need them).
     #[inline(always)]
-    fn kernel(&self, g: &mut [f64], (u, w, a): (&[f64], &[f64], &[f64]), sc: (f64, f64), j0: usize) -> f64 {
+    fn kernel<const VA: bool>(&self, g: &mut [f64], (u, w, a): (&[f64], &[f64], &[f64]), sc: (f64, f64), j0: usize) -> f64 {
         // Passes of PASS contacts: forces and rates in plain vectorised loops, the rates of
         // each run summed into 8 lanes right after it (in order: a fixed summation order).
         // Sonic vacuum: lanes of 8 contacts none above the floor are zeros (as the
@@ -172,13 +178,13 @@ where
                         e += LANES;
                     }
                     let arrays = (&up[i..e + 1], &wp[i..e + 1], &ap[i..e + 1]);
-                    self.run(&mut gp[i..e], &mut rate, arrays, sc, j0 + p0 + i, &mut acc);
+                    self.run::<VA>(&mut gp[i..e], &mut rate, arrays, sc, j0 + p0 + i, &mut acc);
                     i = e;
                 }
                 let arrays = (&up[full..], &wp[full..], &ap[full..]);
-                self.run(&mut gp[full..], &mut rate, arrays, sc, j0 + p0 + full, &mut acc);
+                self.run::<VA>(&mut gp[full..], &mut rate, arrays, sc, j0 + p0 + full, &mut acc);
             } else {
-                self.run(gp, &mut rate, (up, wp, ap), sc, j0 + p0, &mut acc);
+                self.run::<VA>(gp, &mut rate, (up, wp, ap), sc, j0 + p0, &mut acc);
             }
             p0 += m;
         }
@@ -236,15 +242,18 @@ where
     fn floor(&self) -> f64 {
         self.c.floor()
     }
+    fn damping(&self) -> f64 {
+        self.gamma
+    }
 
     #[inline(always)]
     fn block_v(&self, g: &mut [f64], u: &[f64], w: &[f64], s: f64, j0: usize) -> f64 {
-        self.kernel(g, (u, w, w), (0.0, s), j0)
+        self.kernel::<false>(g, (u, w, w), (0.0, s), j0)
     }
 
     #[inline(always)]
     fn block_va(&self, g: &mut [f64], u: &[f64], v: &[f64], a: &[f64], h: f64, j0: usize) -> f64 {
-        self.kernel(g, (u, v, a), (h, 1.0), j0)
+        self.kernel::<true>(g, (u, v, a), (h, 1.0), j0)
     }
 
     #[inline(always)]

@@ -519,6 +519,13 @@ impl<C: Contacts> Core for Engine<C> {
         let (mut a, mut g) = (vec![0.0; n], vec![0.0; n]);
         let p = crate::physics::integrate::accel_v(&self.c, &u, &vel, &mut a, &mut g, span);
         match &mut self.m {
+            MethodState::Gear { r, .. } if self.c.damping() == 0.0 => {
+                // γ = 0: the conservative engine's start (zero r3..r5), bit for bit.
+                for k in span.lo..span.hi {
+                    r[2][k] = a[k] * (0.5 * dt * dt);
+                }
+                self.dis[1] = p * dt;
+            }
             MethodState::Gear { r, .. } => {
                 // The solution's own Taylor polynomial (`chain::gear_start`), not zero
                 // higher derivatives: the start error would make the method second order.
