@@ -27,7 +27,7 @@ if [ ! -x "$BASE_T/release/grainline" ]; then
 fi
 NEW=$T/release/grainline BASE=$BASE_T/release/grainline REPS=${REPS:-3} \
   METHODS=${METHODS:-gear6 verlet rk4} python3 - <<'PY'
-import os, subprocess, json, statistics
+import os, subprocess, json, statistics, resource
 new, base, reps = os.environ["NEW"], os.environ["BASE"], int(os.environ["REPS"])
 regimes = {
     "closed": ["--set", "chain.grains=1000", "--set", "run.t_end=100", "--set",
@@ -37,11 +37,11 @@ regimes = {
     "vacuum-active": ["--set", "chain.grains=2000", "--set", "run.t_end=1000"],
 }
 def one(binary, extra):
-    before = os.times()
+    before = resource.getrusage(resource.RUSAGE_CHILDREN)
     out = subprocess.run([binary, "run", "chain", "--headless", "--json", "--no-record", *extra],
                          check=True, capture_output=True, text=True).stdout
-    after = os.times()
-    cpu = (after.children_user - before.children_user) + (after.children_system - before.children_system)
+    after = resource.getrusage(resource.RUSAGE_CHILDREN)
+    cpu = (after.ru_utime - before.ru_utime) + (after.ru_stime - before.ru_stime)
     d = json.loads(out)
     return cpu, d["active"]["grain_steps"], d["wall_s"]
 def t_end(reg):
