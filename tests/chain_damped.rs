@@ -80,7 +80,10 @@ fn zero_gamma_reproduces_the_conservative_engine_bit_for_bit() {
         ChainParams::column(40, 4.0, 1e-3),
     ];
     for base in loadings {
-        for (method, unfloored) in Method::ALL.into_iter().flat_map(|m| [(m, false), (m, true)]) {
+        for (method, unfloored) in Method::ALL
+            .into_iter()
+            .flat_map(|m| [(m, false), (m, true)])
+        {
             let mut i = IntegratorParams::new(method, 1e-3);
             i.alpha0 = Alpha0::ThreeSixteenths;
             // Damped contacts carry nothing at or below the loading's floor, as conservative

@@ -148,7 +148,13 @@ where
     /// `Contacts::block_v` with velocities (w + ca·a)·s (Verlet: its predicted velocities
     /// v* = v_{n+1/2} + dt/2·a_n made here, only for the contacts that need them).
     #[inline(always)]
-    fn kernel<const VA: bool>(&self, g: &mut [f64], (u, w, a): (&[f64], &[f64], &[f64]), sc: (f64, f64), j0: usize) -> f64 {
+    fn kernel<const VA: bool>(
+        &self,
+        g: &mut [f64],
+        (u, w, a): (&[f64], &[f64], &[f64]),
+        sc: (f64, f64),
+        j0: usize,
+    ) -> f64 {
         // Passes of PASS contacts: forces and rates in plain vectorised loops, the rates of
         // each run summed into 8 lanes right after it (in order: a fixed summation order).
         // Sonic vacuum: lanes of 8 contacts none above the floor are zeros (as the
@@ -182,7 +188,14 @@ where
                     i = e;
                 }
                 let arrays = (&up[full..], &wp[full..], &ap[full..]);
-                self.run::<VA>(&mut gp[full..], &mut rate, arrays, sc, j0 + p0 + full, &mut acc);
+                self.run::<VA>(
+                    &mut gp[full..],
+                    &mut rate,
+                    arrays,
+                    sc,
+                    j0 + p0 + full,
+                    &mut acc,
+                );
             } else {
                 self.run::<VA>(gp, &mut rate, (up, wp, ap), sc, j0 + p0, &mut acc);
             }

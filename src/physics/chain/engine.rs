@@ -519,8 +519,13 @@ impl<C: Contacts> Core for Engine<C> {
         let (mut a, mut g) = (vec![0.0; n], vec![0.0; n]);
         let p = crate::physics::integrate::accel_v(&self.c, &u, &vel, &mut a, &mut g, span);
         match &mut self.m {
-            MethodState::Gear { r, .. } if self.c.damping() == 0.0 => {
-                // γ = 0: the conservative engine's start (zero r3..r5), bit for bit.
+            MethodState::Gear { r, .. }
+                if self.c.damping() == 0.0
+                    || !super::gear_start::smooth_at_start(&self.c, &u, &vel, span) =>
+            {
+                // γ = 0: the conservative engine's start (zero r3..r5), bit for bit; a
+                // non-smooth start (a contact closing at t = 0: the kicked sonic vacuum) has
+                // no Taylor polynomial to start from.
                 for k in span.lo..span.hi {
                     r[2][k] = a[k] * (0.5 * dt * dt);
                 }

@@ -21,7 +21,13 @@ const SUB: usize = 16;
 const INV: [[f64; 5]; 5] = [
     [1.0, 0.0, 0.0, 0.0, 0.0],
     [-25.0 / 12.0, 4.0, -3.0, 4.0 / 3.0, -1.0 / 4.0],
-    [35.0 / 24.0, -13.0 / 3.0, 19.0 / 4.0, -7.0 / 3.0, 11.0 / 24.0],
+    [
+        35.0 / 24.0,
+        -13.0 / 3.0,
+        19.0 / 4.0,
+        -7.0 / 3.0,
+        11.0 / 24.0,
+    ],
     [-5.0 / 12.0, 3.0 / 2.0, -2.0, 7.0 / 6.0, -1.0 / 4.0],
     [1.0 / 24.0, -1.0 / 6.0, 1.0 / 4.0, -1.0 / 6.0, 1.0 / 24.0],
 ];
@@ -61,4 +67,20 @@ pub(crate) fn damped_start<C: Contacts>(c: &C, u: &[f64], v: &[f64], span: Span,
         .collect();
     let e = std::array::from_fn(|k| coef(&ps, k) * dt / (k + 1) as f64);
     Start { r, e }
+}
+
+/// The motion is smooth at t = 0: no contact of the span is closing right then (overlap at
+/// or below the floor, grains approaching). Only open-when-free (sonic vacuum) contacts can
+/// be; a kicked sonic vacuum's first contact always is: its force jumps from 0 to the right
+/// limit γ g ḋ (and d^{3/2} is not analytic at d = 0), so the trajectory has no Taylor
+/// polynomial there and a fitted start is worse than Gear's plain one (zero r3..r5).
+pub(crate) fn smooth_at_start<C: Contacts>(c: &C, u: &[f64], v: &[f64], span: Span) -> bool {
+    if !c.free_when_open() {
+        return true;
+    }
+    let (lo, hi, fl) = (span.lo, span.hi, c.floor());
+    let closing = |d: f64, w: f64| d <= fl && w > 0.0;
+    let inner = (lo..hi.saturating_sub(1)).any(|j| closing(u[j] - u[j + 1], v[j] - v[j + 1]));
+    let wall = hi == span.n && hi > lo && c.end(u[hi - 1]) == 0.0 && closing(u[hi - 1], v[hi - 1]);
+    !(inner || wall)
 }
