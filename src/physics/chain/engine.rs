@@ -196,9 +196,8 @@ pub(crate) fn build(chain: &ChainParams, integ: &IntegratorParams) -> Box<dyn Co
     }
     let n = chain.grains;
     let wall = chain.bottom_wall;
-    // Damped contacts gate their damping at the law's own clamp (`chain::damped`), so their
-    // elastic part keeps it too.
-    let floor = if integ.unfloored_contacts || chain.dissipation.is_some() {
+    // Damped contacts gate their damping at the same floor (`chain::damped`).
+    let floor = if integ.unfloored_contacts {
         super::law::D_MIN
     } else {
         super::law::CONTACT_FLOOR
@@ -520,11 +519,28 @@ impl<C: Contacts> Core for Engine<C> {
         let (mut a, mut g) = (vec![0.0; n], vec![0.0; n]);
         let p = crate::physics::integrate::accel_v(&self.c, &u, &vel, &mut a, &mut g, span);
         match &mut self.m {
-            MethodState::Gear { r, .. } => {
+            MethodState::Gear { r, .. }
+                if self.c.damping() == 0.0
+                    || !super::gear_start::smooth_at_start(&self.c, &u, &vel, span) =>
+            {
+                // γ = 0: the conservative engine's start (zero r3..r5), bit for bit; a
+                // non-smooth start (a contact closing at t = 0: the kicked sonic vacuum) has
+                // no Taylor polynomial to start from.
                 for k in span.lo..span.hi {
                     r[2][k] = a[k] * (0.5 * dt * dt);
                 }
                 self.dis[1] = p * dt;
+            }
+            MethodState::Gear { r, .. } => {
+                // The solution's own Taylor polynomial (`chain::gear_start`), not zero
+                // higher derivatives: the start error would make the method second order.
+                let st = super::gear_start::damped_start(&self.c, &u, &vel, span, dt);
+                for (k, rk) in (span.lo..span.hi).zip(&st.r) {
+                    for (j, x) in rk.iter().enumerate() {
+                        r[2 + j][k] = *x;
+                    }
+                }
+                self.dis[1..6].copy_from_slice(&st.e);
             }
             MethodState::Verlet { a: acc, .. } => {
                 acc[span.lo..span.hi].copy_from_slice(&a[span.lo..span.hi]);
