@@ -71,9 +71,9 @@ def table():
                                                  "err_pred", "err_bca", "cost_ms"))
     worst = 0.0
     for row in data["cases"]:
-        args = [exe, "bca", "--b", repr(row["b"]), "--json"]
+        args = [exe, "bca", "--b", repr(row["b"]), "--json", "--grains", str(row["N"])]
         if row["g"] > 0:
-            args += ["--g", repr(row["g"]), "--grains", str(row["N"])]
+            args += ["--g", repr(row["g"])]
         elif row["delta"] > 0:
             args += ["--delta", repr(row["delta"])]
         out = json.loads(subprocess.run(args, check=True, capture_output=True, text=True).stdout)

@@ -54,7 +54,9 @@ fn the_prediction_beats_the_bca_in_every_case_and_meets_half_a_percent_where_the
         } else {
             let sim = c["pulse_speed"].as_f64().unwrap();
             let bca = c["bca_speed"].as_f64().unwrap();
-            let p = predict::kicked(b, delta).unwrap().speed;
+            let p = predict::kicked(b, delta, c["N"].as_u64().unwrap() as usize)
+                .unwrap()
+                .speed;
             ((p - sim).abs() / sim, (bca - sim).abs() / bca)
         };
         assert!(

@@ -20,8 +20,8 @@ pub struct BcaArgs {
     /// Gravity g (> 0): a vertical column; needs --grains.
     #[arg(long, requires = "grains")]
     pub g: Option<f64>,
-    /// Number of grains of the column (with --g) or of the damped chain (with
-    /// --dissipation; default 100).
+    /// Number of grains: of the column (with --g), of the damped chain (with
+    /// --dissipation; default 100), or the chain the prediction fits (default 200).
     #[arg(long)]
     pub grains: Option<usize>,
     /// Damped contacts: the dissipative BCA (sonic vacuum) for this model.
@@ -38,6 +38,9 @@ pub struct BcaArgs {
     pub json: bool,
 }
 
+/// Chain length the prediction assumes without --grains (sonic or precompressed).
+const DEFAULT_GRAINS: usize = 200;
+
 /// Most grains of a BCA column (a result line each; 10^7 is ~0.6 GB of output).
 const MAX_BCA_GRAINS: usize = 10_000_000;
 
@@ -52,9 +55,10 @@ pub fn main(a: &BcaArgs) -> CliResult {
     if let Some(model) = &a.dissipation {
         return super::bca_damped::main(a, model);
     }
-    if a.grains.is_some() && a.g.is_none() {
+    let grains = a.grains.unwrap_or(DEFAULT_GRAINS);
+    if a.g.is_none() && !(6..=MAX_BCA_GRAINS).contains(&grains) {
         return Err(Failure::Input(anyhow::anyhow!(
-            "--grains needs --g (a column) or --dissipation (a damped chain)"
+            "--grains {grains}: expected a whole number in [6, 1e7]"
         )));
     }
     if let Some(d) = a.delta
@@ -68,9 +72,9 @@ pub fn main(a: &BcaArgs) -> CliResult {
         }
         let n = a.grains.unwrap_or(0);
         // One result (56 bytes, one output line) a grain: bounded before it is allocated.
-        if !(2..=MAX_BCA_GRAINS).contains(&n) {
+        if !(6..=MAX_BCA_GRAINS).contains(&n) {
             return Err(Failure::Input(anyhow::anyhow!(
-                "--grains {n}: expected a whole number in [2, 1e7]"
+                "--grains {n}: expected a whole number in [6, 1e7]"
             )));
         }
         let col = bca::gravity(a.b, g, n);
@@ -85,9 +89,9 @@ pub fn main(a: &BcaArgs) -> CliResult {
         if a.json {
             let mut v = serde_json::to_value(&col).expect("json");
             v["prediction"] = serde_json::json!({
-                "method": "exact solitary wave carrying the kick's energy 1/2 at the local δ_k",
-                "window": w, "local": local, "hop_speed": pred.hop_speed,
-                "nodes": pred.nodes, "cost_ms": cost_ms});
+                "method": crate::run::chain_wave::METHOD_COLUMN,
+                "window": w, "local": local, "arrival": pred.arrival,
+                "steps": pred.steps, "cost_ms": cost_ms});
             println!("{}", serde_json::to_string_pretty(&v).expect("json"));
         } else {
             println!(
@@ -106,7 +110,8 @@ pub fn main(a: &BcaArgs) -> CliResult {
             }
             println!("total time {:.6}", col.total_time);
             println!(
-                "prediction (exact solitary wave with the kick's energy at the local δ_k), {w}-grain windows, {cost_ms:.1} ms:"
+                "prediction ({}), {w}-grain windows, {cost_ms:.1} ms:",
+                crate::run::chain_wave::METHOD_COLUMN
             );
             for lo in (0..=n - w).step_by(w) {
                 let bca_local = col_speed(&col, lo, lo + w);
@@ -126,13 +131,13 @@ pub fn main(a: &BcaArgs) -> CliResult {
         None => bca::sonic(a.b),
     };
     let t0 = std::time::Instant::now();
-    let p = predict::kicked(a.b, a.delta.unwrap_or(0.0))
+    let p = predict::kicked(a.b, a.delta.unwrap_or(0.0), grains)
         .map_err(|e| Failure::Input(anyhow::anyhow!("{e}")))?;
     let cost_ms = t0.elapsed().as_secs_f64() * 1e3;
     if a.json {
         let mut pv = serde_json::to_value(&p).expect("json");
         pv["cost_ms"] = cost_ms.into();
-        pv["method"] = "exact solitary wave carrying the kick's energy 1/2".into();
+        pv["method"] = crate::run::chain_wave::METHOD.into();
         let v = serde_json::json!({"b": a.b, "delta": a.delta.unwrap_or(0.0), "speed": r.speed, "residence_time": r.time, "z_max": r.z_max, "prediction": pv});
         println!("{}", serde_json::to_string_pretty(&v).expect("json"));
     } else {
@@ -145,10 +150,17 @@ pub fn main(a: &BcaArgs) -> CliResult {
         println!("  residence time   {:.12}", r.time);
         println!("  max compression  {:.12}", r.z_max);
         println!(
-            "prediction: the exact solitary wave carrying the kick's energy 1/2 ({cost_ms:.1} ms)"
+            "prediction for N = {grains} ({}, {cost_ms:.1} ms)",
+            crate::run::chain_wave::METHOD
         );
         println!("  pulse speed      {:.12} grains per unit time", p.speed);
         println!("  amplitude        {:.12}", p.amplitude);
+        match (p.settled_at, p.wave_speed) {
+            (Some(k), Some(c)) => {
+                println!("  settled by grain {k}: exact wave speed {c:.12}")
+            }
+            _ => println!("  still forming at the end of the fit window"),
+        }
         if p.delta > 0.0 {
             println!("  sound speed      {:.12}", p.sound_speed);
         }

@@ -27,6 +27,7 @@
 
 pub mod compare;
 mod fft;
+pub mod formation;
 mod grid;
 mod law;
 mod measure;
@@ -55,6 +56,10 @@ pub enum WaveError {
         "amplitude {amp} is too weak for δ = {delta}: the wave is ~{width:.0} grains wide and needs more than {MAX_POINTS} grid points (accepted: A/δ ≳ 1e-5)"
     )]
     TooWide { amp: f64, delta: f64, width: f64 },
+    #[error("grains = {0}: a prediction needs a chain of at least 6 grains")]
+    Grains(usize),
+    #[error("the formation run did not bring the pulse to grain {0}")]
+    Formation(usize),
     #[error(
         "the iteration did not converge (b = {b}, δ = {delta}, A = {amp}; grid L = {length}, m = {per_grain})"
     )]
@@ -364,6 +369,15 @@ pub fn speed(b: f64, delta: f64, amp: f64) -> Result<f64, WaveError> {
         return Err(WaveError::Amplitude(amp));
     }
     Ok(quick(&law, amp)?.0)
+}
+
+/// Speed c(A) on the `Fast` base grid (c to ~1e-9): for predictions.
+pub fn speed_fast(b: f64, delta: f64, amp: f64) -> Result<f64, WaveError> {
+    let law = check(b, delta)?;
+    if !(amp.is_finite() && amp > 0.0) {
+        return Err(WaveError::Amplitude(amp));
+    }
+    Ok(quick_at(&law, amp, Precision::Fast)?.0.c2.sqrt())
 }
 
 /// The amplitude whose wave has speed `c`: secant iteration in (ln A, ln(c² − c0²)), which

@@ -8,6 +8,11 @@ use crate::physics::wave::{compare, predict};
 use crate::scene::ChainSetup;
 use serde_json::{Map, Value, json};
 
+/// How the prediction is made (`predict.rs`).
+pub const METHOD: &str =
+    "formation run in a co-moving window, then the exact solitary wave of the settled amplitude";
+pub const METHOD_COLUMN: &str = "formation run in a co-moving window down the column (local δ_k)";
+
 /// First grain of the speed fit compared with the exact wave: the pulse has formed by then.
 pub const FORMED: usize = 30;
 
@@ -21,9 +26,12 @@ pub fn predicted_speed(setup: &ChainSetup) -> Option<f64> {
             let (lo, hi) = setup.observe.fit_window(c.grains);
             predict::column(c.b, g, c.grains).ok()?.speed(lo, hi)
         }
-        None => predict::kicked(c.b, c.precompression.unwrap_or(0.0))
-            .ok()
-            .map(|p| p.speed),
+        None => {
+            let (lo, hi) = setup.observe.fit_window(c.grains);
+            predict::kicked_fit(c.b, c.precompression.unwrap_or(0.0), c.grains, lo, hi)
+                .ok()
+                .map(|p| p.speed)
+        }
     }
 }
 
@@ -54,7 +62,7 @@ pub fn add(setup: &ChainSetup, sim: &ChainSim, o: &mut Map<String, Value>) {
                 let p = col.speed(lo, hi);
                 o.insert(
                     "prediction".into(),
-                    json!({"method": "exact solitary wave of the kick's energy at the local δ_k",
+                    json!({"method": METHOD_COLUMN,
                            "speed": p, "rel_error": p.and_then(rel)}),
                 );
             }
@@ -65,9 +73,11 @@ pub fn add(setup: &ChainSetup, sim: &ChainSim, o: &mut Map<String, Value>) {
         return;
     }
     let delta = c.precompression.unwrap_or(0.0);
-    let pred = match predict::kicked(c.b, delta) {
-        Ok(p) => json!({"method": "exact solitary wave of the kick's energy",
-                        "speed": p.speed, "amplitude": p.amplitude, "rel_error": rel(p.speed)}),
+    let (lo, hi) = setup.observe.fit_window(c.grains);
+    let pred = match predict::kicked_fit(c.b, delta, c.grains, lo, hi) {
+        Ok(p) => json!({"method": METHOD,
+                        "speed": p.speed, "amplitude": p.amplitude, "rel_error": rel(p.speed),
+                        "settled_at": p.settled_at, "wave_speed": p.wave_speed}),
         Err(e) => json!({"error": e.to_string()}),
     };
     o.insert("prediction".into(), pred);

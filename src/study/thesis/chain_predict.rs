@@ -3,9 +3,9 @@
 
 use crate::physics::wave::predict;
 
-/// Sonic vacuum (δ = 0) or constant precompression δ.
-pub fn speed(b: f64, delta: f64) -> f64 {
-    predict::kicked(b, delta).map_or(f64::NAN, |p| p.speed)
+/// Sonic vacuum (δ = 0) or constant precompression δ, a chain of `grains` grains.
+pub fn speed(b: f64, delta: f64, grains: usize) -> f64 {
+    predict::kicked(b, delta, grains).map_or(f64::NAN, |p| p.speed)
 }
 
 /// Column under gravity g: the predicted local speed of the `window` grains from `lo`

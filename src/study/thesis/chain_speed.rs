@@ -53,7 +53,7 @@ pub fn fig_3_14(scale: &Scale, dir: &Path, chain: &Result<(), String>) -> Result
             Err(_) => (f64::NAN, f64::NAN),
         };
         errs.push((s.b, rel(c_b, c_n)));
-        let c_p = chain_predict::speed(s.b, 0.0);
+        let c_p = chain_predict::speed(s.b, 0.0, s.grains);
         csv.row(vec![
             f(s.b),
             f(c_b),
@@ -186,8 +186,11 @@ pub fn fig_3_16(scale: &Scale, dir: &Path, chain: &Result<(), String>) -> Result
                 f(c_n),
                 f(rel(c_b, c_n)),
                 f(drift),
-                f(chain_predict::speed(b, d)),
-                f(chain_predict::rel(chain_predict::speed(b, d), c_n)),
+                f(chain_predict::speed(b, d, s.grains)),
+                f(chain_predict::rel(
+                    chain_predict::speed(b, d, s.grains),
+                    c_n,
+                )),
             ]);
             bca_pts.push((d, c_b));
             sim_pts.push((d, c_n));
