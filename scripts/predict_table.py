@@ -7,7 +7,7 @@ mpmath). The speed is the same fit as grainline's `pulse_speed`: least-squares s
 index vs the time of each grain's velocity maximum over grains [skip, N - tail),
 skip = min(20, N/5), tail = min(10, N/10). Gravity: local speeds over 10-grain windows.
 
-    python3 scripts/predict_table.py --simulate   # scipy runs -> scripts/predict_table.json (~3 min)
+    python3 scripts/predict_table.py --simulate   # scipy runs -> scripts/predict_table.json (~15 min)
     python3 scripts/predict_table.py              # the table: grainline's prediction and the BCA
                                                   # against the stored simulation
 
@@ -26,6 +26,11 @@ CASES += [("precomp-b%s-d%s" % (b, d), 200, float(b), float(d), 0.0)
           for b in ("1e-5", "4") for d in ("0.01", "0.05", "0.2", "0.5", "1", "3")]
 CASES += [("gravity-b%s-g%s" % (b, g), 100, float(b), 0.0, float(g))
           for b in ("1e-5", "4") for g in ("1e-3", "1e-2")]
+# where the pulse is still forming at grain 200 the fitted speed depends on the chain's
+# length: the same scenes on N = 600 (fit over grains 20..590) check that the prediction
+# follows it rather than one chain length
+CASES += [("precomp-b%s-d%s-n600" % (b, d), 600, float(b), float(d), 0.0)
+          for (b, d) in (("1e-5", "1"), ("1e-5", "3"), ("4", "3"))]
 WINDOW = 10
 
 

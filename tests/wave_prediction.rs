@@ -10,26 +10,17 @@ fn stored() -> serde_json::Value {
     serde_json::from_str(&std::fs::read_to_string(path).unwrap()).unwrap()
 }
 
-/// Where the kick is weak against the precompression the leading pulse is still forming
-/// over the whole 200-grain chain (it radiates energy into a dispersive tail): there the
-/// prediction (the asymptotic wave of the kick's energy) is above the fitted speed by up to
-/// ~0.9 %, still ten times better than the BCA. These are the cases of issue 19's table that
-/// miss its 0.5 % target; every other case must meet it.
-const FORMING: &[&str] = &[
-    "precomp-b1e-5-d0.5",
-    "precomp-b1e-5-d1",
-    "precomp-b1e-5-d3",
-    "precomp-b4-d1",
-    "precomp-b4-d3",
-    // the column's bottom carries N·g = 1: δ up to 1, where the pulse is still forming
-    "gravity-b1e-5-g1e-2",
-];
+/// Issue 19's bound on every case.
+const TARGET: f64 = 5e-3;
+/// What the formation run reaches (measured worst 1.8e-5: the step's fourth-order error,
+/// `tests/wave_formation.rs`): a tighter regression bound, with a margin of ~3x.
+const REACHED: f64 = 5e-5;
 
 #[test]
-fn the_prediction_beats_the_bca_in_every_case_and_meets_half_a_percent_where_the_pulse_forms() {
+fn the_prediction_is_within_half_a_percent_of_the_simulated_speed_in_every_case() {
     let data = stored();
     let cases = data["cases"].as_array().unwrap();
-    assert_eq!(cases.len(), 21);
+    assert_eq!(cases.len(), 24);
     for c in cases {
         let name = c["case"].as_str().unwrap();
         let (b, delta, g) = (
@@ -63,10 +54,12 @@ fn the_prediction_beats_the_bca_in_every_case_and_meets_half_a_percent_where_the
             worst_p < worst_b,
             "{name}: prediction {worst_p:e} vs BCA {worst_b:e}"
         );
-        if FORMING.contains(&name) {
-            assert!(worst_p < 1e-2, "{name}: {worst_p:e}");
-        } else {
-            assert!(worst_p < 5e-3, "{name}: {worst_p:e} (BCA {worst_b:e})");
-        }
+        assert!(worst_p < TARGET, "{name}: {worst_p:e} (BCA {worst_b:e})");
+        assert!(worst_p < REACHED, "{name}: {worst_p:e}");
+        // ten times better than the BCA at least, everywhere
+        assert!(
+            10.0 * worst_p < worst_b,
+            "{name}: {worst_p:e} vs BCA {worst_b:e}"
+        );
     }
 }

@@ -46,6 +46,7 @@ pub fn fig_3_14(scale: &Scale, dir: &Path, chain: &Result<(), String>) -> Result
         "predicted_rel_error",
     ]);
     let mut errs = Vec::new();
+    let mut pred = Vec::new();
     for (i, s) in specs.iter().enumerate() {
         let c_b = s.bca_speed();
         let (c_n, drift) = match &sims {
@@ -54,6 +55,7 @@ pub fn fig_3_14(scale: &Scale, dir: &Path, chain: &Result<(), String>) -> Result
         };
         errs.push((s.b, rel(c_b, c_n)));
         let c_p = chain_predict::speed(s.b, 0.0, s.grains);
+        pred.push((s.b, c_p, chain_predict::rel(c_p, c_n)));
         csv.row(vec![
             f(s.b),
             f(c_b),
@@ -69,6 +71,10 @@ pub fn fig_3_14(scale: &Scale, dir: &Path, chain: &Result<(), String>) -> Result
         points: specs.iter().map(|s| (s.b, s.bca_speed())).collect(),
         line: true,
     }];
+    series.push(chain_predict::series(
+        "prediction".into(),
+        pred.iter().map(|p| (p.0, p.1)).collect(),
+    ));
     if let Ok(r) = &sims {
         series.push(Series {
             label: "simulation".into(),
@@ -125,7 +131,7 @@ pub fn fig_3_14(scale: &Scale, dir: &Path, chain: &Result<(), String>) -> Result
         "Fig 3.14",
         claim,
         format!(
-            "ε: {}; max {:.2}% (need < 2.5%); ε(B̃ = {}) < ε(B̃ = {}): {improving}",
+            "ε: {}; max {:.2}% (need < 2.5%); ε(B̃ = {}) < ε(B̃ = {}): {improving}; {}",
             errs.iter()
                 .map(|(b, e)| format!("B̃ {b}: {:.3}%", 100.0 * e))
                 .collect::<Vec<_>>()
@@ -133,6 +139,10 @@ pub fn fig_3_14(scale: &Scale, dir: &Path, chain: &Result<(), String>) -> Result
             100.0 * max,
             errs.last().unwrap().0,
             errs[0].0,
+            chain_predict::verdict(
+                &pred.iter().map(|p| p.2).collect::<Vec<_>>(),
+                &errs.iter().map(|e| e.1).collect::<Vec<_>>()
+            ),
         ),
         Status::from_parts(&[max < 0.025, improving]),
     )
@@ -164,15 +174,18 @@ pub fn fig_3_16(scale: &Scale, dir: &Path, chain: &Result<(), String>) -> Result
     ]);
     let mut series = Vec::new();
     let mut rows = Vec::new();
+    let mut pred_errs = Vec::new();
     for &b in &bs {
         let mut bca_pts = Vec::new();
         let mut sim_pts = Vec::new();
+        let mut pred_pts = Vec::new();
         for (i, s) in specs.iter().enumerate().filter(|(_, s)| s.b == b) {
             let Config::Precompressed(d) = s.config else {
                 unreachable!()
             };
             let c_b = s.bca_speed();
             let c0 = stiffness(b, d).sqrt();
+            let c_p = chain_predict::speed(b, d, s.grains);
             let (c_n, drift) = match &sims {
                 Ok(r) => (r[i].pulse_speed, r[i].max_energy_drift),
                 Err(_) => (f64::NAN, f64::NAN),
@@ -186,12 +199,11 @@ pub fn fig_3_16(scale: &Scale, dir: &Path, chain: &Result<(), String>) -> Result
                 f(c_n),
                 f(rel(c_b, c_n)),
                 f(drift),
-                f(chain_predict::speed(b, d, s.grains)),
-                f(chain_predict::rel(
-                    chain_predict::speed(b, d, s.grains),
-                    c_n,
-                )),
+                f(c_p),
+                f(chain_predict::rel(c_p, c_n)),
             ]);
+            pred_pts.push((d, c_p));
+            pred_errs.push(chain_predict::rel(c_p, c_n));
             bca_pts.push((d, c_b));
             sim_pts.push((d, c_n));
             rows.push((b, d, c_b, c0, rel(c_b, c_n)));
@@ -201,6 +213,10 @@ pub fn fig_3_16(scale: &Scale, dir: &Path, chain: &Result<(), String>) -> Result
             points: bca_pts,
             line: true,
         });
+        series.push(chain_predict::series(
+            format!("prediction, B̃ = {b}"),
+            pred_pts,
+        ));
         if sims.is_ok() {
             series.push(Series {
                 label: format!("simulation, B̃ = {b}"),
@@ -263,7 +279,7 @@ pub fn fig_3_16(scale: &Scale, dir: &Path, chain: &Result<(), String>) -> Result
         format!(
             "max ε for δ ≤ 0.13: {:.2}% (need < 8%); max ε over all δ ≤ {}: {:.2}%; points with \
              ε ≥ 8% (where the claim stops holding): {}; from the smallest to the largest δ: {}; \
-             {bca_txt}",
+             {bca_txt}; {}",
             100.0 * max_in,
             scale.deltas.last().unwrap(),
             100.0 * max_all,
@@ -272,7 +288,8 @@ pub fn fig_3_16(scale: &Scale, dir: &Path, chain: &Result<(), String>) -> Result
             } else {
                 beyond.join(", ")
             },
-            trend.join(", ")
+            trend.join(", "),
+            chain_predict::verdict(&pred_errs, &rows.iter().map(|r| r.4).collect::<Vec<_>>())
         ),
         Status::from_bool(max_in < 0.08),
     )
@@ -303,6 +320,7 @@ pub fn fig_3_18(scale: &Scale, dir: &Path, chain: &Result<(), String>) -> Result
     let mut series = Vec::new();
     let mut summary = Vec::new();
     let mut ok = Vec::new();
+    let (mut pred_errs, mut bca_errs) = (Vec::new(), Vec::new());
     for (i, s) in specs.iter().enumerate() {
         let col = bca::gravity(s.b, scale.g, s.grains);
         let arr: Vec<(usize, f64)> = col
@@ -343,12 +361,22 @@ pub fn fig_3_18(scale: &Scale, dir: &Path, chain: &Result<(), String>) -> Result
         for (((b, n), e), p) in bca_local.iter().zip(&sim_local).zip(&errs).zip(&pred) {
             let pe = chain_predict::rel(*p, n.1);
             csv.row(vec![f(s.b), f(b.0), f(b.1), f(n.1), f(*e), f(*p), f(pe)]);
+            pred_errs.push(pe);
         }
+        bca_errs.extend(&errs);
         series.push(Series {
             label: format!("BCA, B̃ = {}", s.b),
             points: bca_local.clone(),
             line: true,
         });
+        series.push(chain_predict::series(
+            format!("prediction, B̃ = {}", s.b),
+            bca_local
+                .iter()
+                .zip(&pred)
+                .map(|(b, p)| (b.0, *p))
+                .collect(),
+        ));
         if sims.is_ok() {
             series.push(Series {
                 label: format!("simulation, B̃ = {}", s.b),
@@ -405,9 +433,10 @@ pub fn fig_3_18(scale: &Scale, dir: &Path, chain: &Result<(), String>) -> Result
         claim,
         format!(
             "windows of {window} grains from grain {skip} to {} (first grains: pulse formation; last: \
-             the wall): {}",
+             the wall): {}; {}",
             scale.gravity_n - tail,
-            summary.join("; ")
+            summary.join("; "),
+            chain_predict::verdict(&pred_errs, &bca_errs)
         ),
         Status::from_parts(&parts),
     )
