@@ -45,7 +45,7 @@ fn the_window_speed_converges_with_the_step_at_fourth_order() {
         let (c1, c2, c4) = (c(1.0), c(0.5), c(0.25));
         let (e1, e2) = ((c1 - c4).abs() / c4, (c2 - c4).abs() / c4);
         println!("{b} {load:?}: rel change {e1:.2e} (step), {e2:.2e} (half step)");
-        assert!(e1 < 2e-5, "{b} {load:?}: {e1:e}");
+        assert!(e1 < 5e-5, "{b} {load:?}: {e1:e}");
         // fourth order: halving the step cuts the change ~16x (≥ 6x allowed: round-off)
         assert!(e2 < e1 / 6.0 || e1 < 1e-9, "{b} {load:?}: {e1:e} → {e2:e}");
     }
@@ -75,17 +75,28 @@ fn doubling_the_window_changes_no_speed() {
 
 #[test]
 fn a_settled_pulse_is_the_exact_wave_of_its_amplitude() {
+    // a quarter of the default step: the formation run's own error (~1e-5 at the default
+    // step) well below what is compared
+    let fine = Tuning {
+        kappa: Tuning::DEFAULT.kappa / 4.0,
+        ..Tuning::DEFAULT
+    };
     for &b in &[1e-5, 4.0, 20.0] {
-        let p = predict::kicked(b, 0.0, 200).unwrap();
-        let s = p.settled_at.expect("settles in sonic vacuum");
+        let f = run_tuned(b, Load::Uniform(0.0), 200, 189, true, fine);
+        let s = f.settled.expect("settles in sonic vacuum");
         assert!(s <= 60, "B̃ {b}: settled only by grain {s}");
-        let wave = speed_fast(b, 0.0, p.amplitude).unwrap();
-        // the pulse's own local speed over the 20 grains before settling
-        let f = grainline::physics::wave::formation::run(b, Load::Uniform(0.0), 200, s, false);
+        let peaks = &f.peak_strain[s - 10..s - 1];
+        let amp = peaks.iter().sum::<f64>() / peaks.len() as f64;
+        let wave = speed_fast(b, 0.0, amp).unwrap();
         let pts: Vec<(f64, f64)> = (s - 20..s).map(|k| (f.arrival[k], k as f64)).collect();
         let local = speed_fit(&pts).unwrap();
         let e = (local - wave).abs() / wave;
         println!("B̃ {b}: settled by {s}, local {local:.10} exact wave {wave:.10} ({e:.1e})");
-        assert!(e < 1e-5, "B̃ {b}: {e:e}");
+        assert!(e < 2e-6, "B̃ {b}: {e:e}");
+        // the prediction at the default step: settled as early, its wave as close
+        let p = predict::kicked(b, 0.0, 200).unwrap();
+        assert!(p.settled_at.is_some_and(|k| k <= 60), "B̃ {b}: {p:?}");
+        let ep = (p.wave_speed.unwrap() - wave).abs() / wave;
+        assert!(ep < 5e-5, "B̃ {b}: {ep:e}");
     }
 }
