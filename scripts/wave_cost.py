@@ -35,9 +35,17 @@ for w in waves:
     rep = statistics.median(json.loads(o)["wall_ms"] for o in outs)
     print("%-52s %10.1f %10.1f %12.1f" % ("wave " + " ".join(w), ms, ms - base, rep))
 preds = [["--b", "1e-5"], ["--b", "4"], ["--b", "20"], ["--b", "1e-5", "--delta", "0.2"],
-         ["--b", "4", "--delta", "1"], ["--b", "1e-5", "--delta", "3"],
-         ["--b", "1e-5", "--g", "1e-3", "--grains", "100"]]
+         ["--b", "1e-5", "--delta", "0.5"], ["--b", "1e-5", "--delta", "1"],
+         ["--b", "1e-5", "--delta", "3"], ["--b", "4", "--delta", "1"], ["--b", "4", "--delta", "3"],
+         ["--b", "1e-5", "--delta", "3", "--grains", "600"],
+         ["--b", "1e-5", "--g", "1e-3", "--grains", "100"],
+         ["--b", "1e-5", "--g", "1e-2", "--grains", "100"],
+         ["--b", "4", "--g", "1e-3", "--grains", "100"], ["--b", "4", "--g", "1e-2", "--grains", "100"]]
 for p in preds:
     ms, outs = timed(["bca"] + p + ["--json"])
     rep = statistics.median(json.loads(o)["prediction"]["cost_ms"] for o in outs)
     print("%-52s %10.1f %10.1f %12.1f" % ("bca " + " ".join(p), ms, ms - base, rep))
+# the simulation the prediction replaces, run the same way
+for scene in ["chain-sonic-b1e-5", "chain-precomp-d3-b1e-5", "chain-gravity-b1e-5"]:
+    ms, _ = timed(["run", scene, "--headless", "--json"], n=3)
+    print("%-52s %10.1f %10.1f" % ("run %s --headless --json" % scene, ms, ms - base))

@@ -23,7 +23,6 @@
 //! the quintic Hermite interpolant of the step's end values, slopes and curvatures (velocity,
 //! acceleration, jerk).
 
-use super::law::Law;
 use crate::physics::bca;
 
 /// The window and the step: grains kept ahead of the fastest grain (at least) and behind
@@ -37,8 +36,8 @@ pub struct Tuning {
 
 impl Tuning {
     pub const DEFAULT: Tuning = Tuning {
-        ahead: 10,
-        back: 28,
+        ahead: 8,
+        back: 20,
         kappa: 0.25,
     };
 }
@@ -69,6 +68,40 @@ pub struct Formation {
     /// The time step and the RK4 steps taken.
     pub dt: f64,
     pub steps: usize,
+}
+
+/// One contact's static overlap δ and force F(δ): G(w) = F(δ + w) − F(δ) is exactly 0 at
+/// w = 0 (the static state stays at rest), and its round-off, ε·F(δ), is far below the
+/// pulse's force even for the weakest pulses of the table (A/δ ≈ 0.004).
+#[derive(Clone, Copy, Debug)]
+struct Law {
+    delta: f64,
+    f0: f64,
+    b: f64,
+}
+
+impl Law {
+    fn new(b: f64, delta: f64) -> Law {
+        Law {
+            delta,
+            f0: force(b, delta),
+            b,
+        }
+    }
+    fn rise(&self, w: f64) -> f64 {
+        force(self.b, self.delta + w) - self.f0
+    }
+}
+
+/// F(d) = d^{3/2} + B̃ d^6 for d > 0, else 0.
+#[inline]
+fn force(b: f64, d: f64) -> f64 {
+    if d > 0.0 {
+        let d2 = d * d;
+        d * d.sqrt() + b * d2 * d2 * d2
+    } else {
+        0.0
+    }
 }
 
 struct Contacts {
