@@ -240,6 +240,7 @@ pub fn run(b: f64, load: Load, n: usize, last: usize, settle: bool) -> Formation
 }
 
 /// As `run` with another window or step (for convergence checks).
+#[allow(clippy::needless_range_loop)] // grains k and k ± 1 of several arrays at once
 pub fn run_tuned(
     b: f64,
     load: Load,
@@ -360,7 +361,7 @@ pub fn run_tuned(
             if settle
                 && matches!(load, Load::Uniform(_))
                 && done_to >= SETTLE_FROM
-                && done_to % SETTLE_WINDOW == 0
+                && done_to.is_multiple_of(SETTLE_WINDOW)
             {
                 let fit = |from: usize| {
                     let pts: Vec<(f64, f64)> = (from..from + SETTLE_WINDOW)
@@ -385,8 +386,8 @@ pub fn run_tuned(
         }
     }
     let end = settled.unwrap_or(done_to);
-    for k in end + 1..n {
-        arrival[k] = f64::NAN;
+    for t in arrival.iter_mut().skip(end + 1) {
+        *t = f64::NAN;
     }
     Formation {
         arrival,
