@@ -82,7 +82,9 @@ pub fn kicked_fit(
     if grains < 6 {
         return Err(WaveError::Grains(grains));
     }
-    let hi = hi.min(grains).max(lo + 2);
+    // the run does not reach the last four grains (the far end's reflection begins there):
+    // chains shorter than 40 grains leave them out of the fit
+    let hi = hi.min(grains - 4).max(lo + 2);
     let last = (hi - 1).min(grains - 5);
     let f = formation::run(b, Load::Uniform(delta), grains, last, true);
     let mut arrival = f.arrival.clone();
