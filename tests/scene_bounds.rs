@@ -214,7 +214,7 @@ fn seed_bound_and_effect_switches_are_stated() {
             "--grains",
             "9223372036854775807",
         ],
-        &["--grains", "[2, 1e7]"],
+        &["--grains", "[6, 1e7]"],
     );
 }
 
