@@ -16,9 +16,9 @@ pub const METHOD_COLUMN: &str = "formation run in a co-moving window down the co
 /// First grain of the speed fit compared with the exact wave: the pulse has formed by then.
 pub const FORMED: usize = 30;
 
-/// The pulse speed predicted from the scene alone (no chain integrated): the exact wave of
-/// the kick's energy, or under gravity the local waves' arrival times fitted over the same
-/// grains as `pulse_speed`. None where no wave could be solved.
+/// The pulse speed predicted from the scene alone (`predict.rs`: a formation run in a
+/// co-moving window, then the exact wave of the settled amplitude), fitted over the same
+/// grains as `pulse_speed`. None where no prediction could be made.
 pub fn predicted_speed(setup: &ChainSetup) -> Option<f64> {
     let c = &setup.chain;
     match c.gravity {

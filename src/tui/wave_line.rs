@@ -1,6 +1,6 @@
 //! The chain ledger's exact-wave lines (PHYSICS.md §4): the pulse speed predicted from the
-//! scene alone (the exact solitary wave of the kick's energy; under gravity the local waves
-//! fitted over the same grains as the pulse speed), and the simulated pulse against the
+//! scene alone (`physics::wave::predict`: a formation run in a co-moving window, continued by
+//! the exact wave of the settled amplitude; fitted over the same grains as the pulse speed), and the simulated pulse against the
 //! exact wave of its own energy once it has formed (grain ≥ `chain_wave::FORMED`).
 //!
 //! Both are solved in a few ms and cached: the prediction per scene, the pulse comparison
