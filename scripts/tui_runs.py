@@ -3,12 +3,12 @@
 and what it reports: steps (events), the controller's wall time, the summary's `phases`.
 
 A TUI run goes at pace max (`--pace max`, the `m` key); when its screen says `■ finished`
-it is quit with `q`, and the summary table `grainline run` prints once the terminal is
-restored is read back from the pane. Both sides report the simulation thread's own clock
+it is quit with `q`, and the run's `--json` object is read from the file named by
+GRAINLINE_SUMMARY_JSON (the TUI itself prints a person's summary). Both sides report the simulation thread's own clock
 (`wall_s`: from the controller's start to its end), so start-up and drawing after the end
 are not in either. Shared by bench-tui.sh and scaling.sh.
 """
-import json, os, re, subprocess, time
+import json, os, subprocess, tempfile, time
 
 
 def sh(*argv):
@@ -29,16 +29,6 @@ def threads(pid):
     except OSError:
         pass
     return out
-
-
-def table(text):
-    """The `key value` table of a non-JSON `grainline run`, as a dict of raw strings."""
-    rows = {}
-    for line in text.splitlines():
-        m = re.match(r"^([a-z_0-9]+)\s{2,}(.*\S)\s*$", line)
-        if m:
-            rows[m.group(1)] = m.group(2)
-    return rows
 
 
 def result(steps, wall, phases, extra=None):
@@ -101,7 +91,12 @@ def tui(binary, scene, sets, record=None, session=None, fps_probe=0.0, timeout=1
     for s in sets:
         cmd += ["--set", s]
     cmd += ["--record", record, "--force"] if record else ["--no-record"]
-    line = " ".join(f"'{c}'" for c in cmd) + "; echo EXIT=$?; sleep 600"
+    # The TUI prints a person's summary when it quits; the `--json` object goes to a file.
+    summary_file = os.path.join(tempfile.gettempdir(), f"{session}-summary.json")
+    if os.path.exists(summary_file):
+        os.remove(summary_file)
+    line = (f"GRAINLINE_SUMMARY_JSON='{summary_file}' " + " ".join(f"'{c}'" for c in cmd)
+            + "; echo EXIT=$?; sleep 600")
     sh("tmux", "kill-session", "-t", session)
     subprocess.run(["tmux", "new-session", "-d", "-s", session, "-x", "80", "-y", "24", line],
                    check=True)
@@ -144,18 +139,19 @@ def tui(binary, scene, sets, record=None, session=None, fps_probe=0.0, timeout=1
             text = sh("tmux", "capture-pane", "-p", "-J", "-S", "-400", "-t", session)
             if "EXIT=" in text:
                 break
-        rows = table(text)
-        if "wall_s" not in rows:
+        try:
+            with open(summary_file) as f:
+                d = json.load(f)
+        except (OSError, ValueError):
             raise SystemExit(f"FAIL: no summary after the TUI quit:\n{text[-3000:]}")
-        steps = float(rows.get("events", rows.get("steps", "0")))
-        active = json.loads(rows["active"]) if "active" in rows else None
-        phases = json.loads(rows["phases"]) if "phases" in rows else None
+        os.remove(summary_file)
+        steps = float(d.get("events", d.get("steps", 0)))
         ui, sim = cpu.get("grainline", 0.0), cpu.get("simulation", 0.0)
-        return result(steps, float(rows["wall_s"]), phases, {
+        return result(steps, float(d["wall_s"]), d.get("phases"), {
             "sim_cpu_s": sim, "cpu_rate": steps / sim if sim else None,
             "ui_over_sim_cpu": ui / sim if sim > 0 else float("nan"),
             "screen_changes_per_s": changes / probed if probed > 0 else None,
-            "summary": {"active": active} if active else {},
+            "summary": {"active": d["active"]} if "active" in d else {},
         })
     finally:
         sh("tmux", "kill-session", "-t", session)

@@ -291,6 +291,17 @@ pub fn report(
         };
         obj.insert(key.into(), (per / end.wall_s.max(1e-12)).into());
     }
+    // The TUI prints the person's summary; scripts driving it (scripts/tui_runs.py) get the
+    // `--json` object in this file.
+    if let Some(path) = std::env::var_os("GRAINLINE_SUMMARY_JSON").filter(|_| !json) {
+        let text = serde_json::to_string_pretty(&out).expect("serialisable");
+        if let Err(e) = std::fs::write(&path, text) {
+            eprintln!(
+                "warning: GRAINLINE_SUMMARY_JSON: cannot write {}: {e}",
+                std::path::Path::new(&path).display()
+            );
+        }
+    }
     if json {
         println!(
             "{}",
