@@ -2,15 +2,14 @@
 //! the simulation picks the (method × law × loading) combination once at construction and
 //! every hot loop below is monomorphised for it.
 
-use super::damped::{Damped, KuwabaraKono, Viscous};
 use super::energy::Terms;
-use super::law::{DoublePower, Hertz};
-use super::load::{Loaded, Profile, Uniform, Vacuum};
-use super::params::{ChainParams, DampingModel, IntegratorParams, Method};
 use crate::physics::integrate::avec::AVec;
 use crate::physics::integrate::dop853::{self, DopWork, Tol};
 use crate::physics::integrate::rk4::{self, Rk4Work};
 use crate::physics::integrate::{Contacts, Span, gear6, verlet};
+
+mod build;
+pub(crate) use build::build;
 
 /// The method's own arrays (displacements from the static state, never absolute positions).
 // Built once per run and never moved in a hot loop: the size difference costs nothing.
@@ -116,110 +115,6 @@ pub(crate) trait Core: Send {
     /// the end contact.
     fn potential(&self, j: usize, r: f64) -> f64;
     fn end_energy(&self, u_last: f64) -> f64;
-}
-
-fn method_state(n: usize, integ: &IntegratorParams) -> MethodState {
-    let za = || AVec::zeros(n);
-    let zs = |slot| AVec::zeros_staggered(n, slot);
-    match integ.method {
-        Method::Gear6 => MethodState::Gear {
-            r: [zs(0), zs(1), zs(2), zs(3), zs(4), zs(5)],
-            alpha: gear6::alphas(integ.alpha0.value()),
-            fb: AVec::zeros_staggered(gear6::SCRATCH, 6),
-            terms: Terms::default(),
-        },
-        Method::Verlet => MethodState::Verlet {
-            x: zs(0),
-            v: zs(1),
-            a: zs(2),
-        },
-        Method::Rk4 => MethodState::Rk4 {
-            x: za(),
-            v: za(),
-            w: Box::new(Rk4Work::new(n)),
-        },
-        Method::Dop853 => MethodState::Dop {
-            x: za(),
-            v: za(),
-            w: Box::new(DopWork::new(n)),
-            tol: Tol {
-                rtol: integ.tolerance,
-                atol: integ.tolerance * 1e-3,
-            },
-            fresh: true,
-        },
-    }
-}
-
-/// Builds the specialised engine: B̃ = 0 → Hertz law; loading → contact model.
-pub(crate) fn build(chain: &ChainParams, integ: &IntegratorParams) -> Box<dyn Core> {
-    fn with<C: Contacts>(c: C, n: usize, integ: &IntegratorParams) -> Box<dyn Core> {
-        Box::new(Engine {
-            dis: if C::DAMPED {
-                vec![0.0; DIS_LEN]
-            } else {
-                vec![]
-            },
-            c,
-            m: method_state(n, integ),
-        })
-    }
-    fn maybe_damped<C: Loaded<L: super::damped::SqrtLaw>>(
-        c: C,
-        chain: &ChainParams,
-        integ: &IntegratorParams,
-    ) -> Box<dyn Core> {
-        let n = chain.grains;
-        match chain.dissipation {
-            None => with(c, n, integ),
-            Some(d) => match d.model {
-                DampingModel::Viscous => with(
-                    Damped {
-                        c,
-                        m: Viscous,
-                        gamma: d.gamma,
-                    },
-                    n,
-                    integ,
-                ),
-                DampingModel::KuwabaraKono => with(
-                    Damped {
-                        c,
-                        m: KuwabaraKono,
-                        gamma: d.gamma,
-                    },
-                    n,
-                    integ,
-                ),
-            },
-        }
-    }
-    let n = chain.grains;
-    let wall = chain.bottom_wall;
-    // Damped contacts gate their damping at the same floor (`chain::damped`).
-    let floor = if integ.unfloored_contacts {
-        super::law::D_MIN
-    } else {
-        super::law::CONTACT_FLOOR
-    };
-    macro_rules! per_law {
-        ($mk:expr) => {
-            if chain.b == 0.0 {
-                maybe_damped($mk(Hertz), chain, integ)
-            } else {
-                maybe_damped($mk(DoublePower { b: chain.b }), chain, integ)
-            }
-        };
-    }
-    match (chain.precompression, chain.gravity) {
-        (_, Some(g)) => per_law!(|l| Profile::gravity(l, n, g, wall)),
-        (Some(d), None) => per_law!(|l| Uniform::new(l, d, wall)),
-        (None, None) => per_law!(|l| Vacuum {
-            law: l,
-            wall,
-            floor
-        }),
-    }
 }
 
 impl<C: Contacts> Core for Engine<C> {
