@@ -113,14 +113,23 @@ pub fn main(a: &BcaArgs) -> CliResult {
                 "prediction ({}), {w}-grain windows, {cost_ms:.1} ms:",
                 crate::run::chain_wave::METHOD_COLUMN
             );
+            let cell =
+                |x: Option<f64>| x.map_or(format!("{:>12}", "–"), |v| format!("{v:>12.6}"));
+            let mut cut = false;
             for lo in (0..=n - w).step_by(w) {
-                let bca_local = col_speed(&col, lo, lo + w);
+                let p = pred.speed(lo, lo + w);
+                cut |= p.is_none();
                 println!(
-                    "  grains {:>6}..{:<6} predicted {:>12.6}   BCA {:>12.6}",
+                    "  grains {:>6}..{:<6} predicted {}   BCA {}",
                     lo + 1,
                     lo + w,
-                    pred.speed(lo, lo + w).unwrap_or(f64::NAN),
-                    bca_local.unwrap_or(f64::NAN)
+                    cell(p),
+                    cell(col_speed(&col, lo, lo + w))
+                );
+            }
+            if cut {
+                println!(
+                    "  (–: the window reaches the column's last four grains, where the prediction's formation run stops)"
                 );
             }
         }

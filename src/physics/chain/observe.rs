@@ -78,7 +78,8 @@ impl Peak {
         let (t0, v0, t2, v2) = (self.before[0], self.before[1], self.after[0], self.after[1]);
         let (p, q) = ((t1 - t0) * (v1 - v2), (t1 - t2) * (v1 - v0));
         let den = p - q;
-        if den == 0.0 || !den.is_finite() {
+        // Samples out of order only come from a damaged state: never a panic in clamp.
+        if den == 0.0 || !den.is_finite() || t0.partial_cmp(&t2).is_none_or(|o| o.is_gt()) {
             return Some(t1);
         }
         let tv = t1 - 0.5 * ((t1 - t0) * p - (t1 - t2) * q) / den;
