@@ -47,6 +47,16 @@ fn scenes() -> Vec<Scene> {
         scene("chain", &["chain.grains=40", "integrator.method=dop853"]),
         scene("gas", &["gas.grains=30", "observe.bins=8"]),
         scene("gas-soft-m", &["gas.grains=30", "observe.bins=8"]),
+        // Damped chains: their keyframes also hold the decay observers' arrays.
+        scene("chain-damped-viscous-moderate", &["chain.grains=40"]),
+        scene(
+            "chain-damped-kk-strong",
+            &[
+                "chain.grains=40",
+                "integrator.method=verlet",
+                "integrator.dt=2e-4",
+            ],
+        ),
     ]
 }
 
@@ -82,7 +92,7 @@ proptest! {
 
     /// Any byte changed, several at once, or the keyframe cut: no panic.
     #[test]
-    fn damaged_keyframes_never_panic(which in 0usize..4, flips in prop::collection::vec((any::<prop::sample::Index>(), any::<u8>()), 1..4), cut in prop::option::of(any::<prop::sample::Index>())) {
+    fn damaged_keyframes_never_panic(which in 0usize..6, flips in prop::collection::vec((any::<prop::sample::Index>(), any::<u8>()), 1..4), cut in prop::option::of(any::<prop::sample::Index>())) {
         let s = &scenes()[which];
         let mut k = keyframe_after(s, 300);
         for (at, b) in flips {

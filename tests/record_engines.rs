@@ -195,3 +195,28 @@ fn seeks_like_a_straight_run(rec: &Recording, s: &Scene, steps: &[u64]) {
         );
     }
 }
+
+/// Damped chains keep their decay observers' arrays in each keyframe: every method's
+/// recording verifies (from keyframes and straight) and seeks like a straight run.
+#[test]
+fn damped_chain_recordings_verify_and_seek_with_every_method() {
+    let dir = tempfile::tempdir().unwrap();
+    for (preset, method, dt) in [
+        ("chain-damped-viscous-moderate", "gear6", "1e-3"),
+        ("chain-damped-kk-strong", "verlet", "2e-4"),
+        ("chain-damped-viscous-strong", "rk4", "1e-3"),
+        ("chain-damped-kk-weak", "dop853", "1e-3"),
+    ] {
+        let method = format!("integrator.method={method}");
+        let dt = format!("integrator.dt={dt}");
+        let s = scene(preset, &[CHAIN, &[method.as_str(), dt.as_str()]].concat());
+        let rec = record(&dir.path().join(format!("{preset}.mcap")), &s);
+        assert!(
+            rec.finished() && rec.keyframes.len() >= 2,
+            "{preset}: {rec:?}"
+        );
+        verifies_both_ways(&rec);
+        let last = rec.frames.last_index;
+        seeks_like_a_straight_run(&rec, &s, &[0, 1, last / 2, last]);
+    }
+}

@@ -23,7 +23,13 @@ impl ChainState {
             return Err("state was made by another integrator than the scene's".into());
         }
         let fresh = ChainSim::new(chain, integ, observe);
-        let want: Vec<usize> = fresh.core.arrays().iter().map(|a| a.len()).collect();
+        let mut want: Vec<usize> = fresh.core.arrays().iter().map(|a| a.len()).collect();
+        if fresh.secondary.is_some() {
+            // Damped runs keep their observers' per-grain arrays after the method's: the
+            // peak velocities, then the secondary search's five and its next sample time.
+            want.extend([n; 6]);
+            want.push(1);
+        }
         let got: Vec<usize> = self.arrays.iter().map(Vec::len).collect();
         if want != got {
             return Err(format!(
