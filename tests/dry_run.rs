@@ -3,6 +3,9 @@
 
 use std::process::Command;
 
+#[path = "support/cli.rs"]
+mod cli;
+
 fn flatten(prefix: &str, v: &serde_json::Value, out: &mut Vec<(String, serde_json::Value)>) {
     match v {
         serde_json::Value::Object(m) => {
@@ -20,16 +23,7 @@ fn flatten(prefix: &str, v: &serde_json::Value, out: &mut Vec<(String, serde_jso
 }
 
 fn dry_run(spec: &str) -> serde_json::Value {
-    let out = Command::new(env!("CARGO_BIN_EXE_grainline"))
-        .args(["run", spec, "--dry-run", "--json"])
-        .output()
-        .unwrap();
-    assert!(
-        out.status.success(),
-        "{}",
-        String::from_utf8_lossy(&out.stderr)
-    );
-    serde_json::from_slice(&out.stdout).unwrap()
+    cli::json(&["run", spec, "--dry-run", "--json"])
 }
 
 #[test]

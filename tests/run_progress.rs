@@ -1,25 +1,26 @@
 //! A gas run with both stop conditions reports progress towards the one that stops it: its
 //! `phases` cover all ten tenths (with `last_over_first`) whichever comes first.
 
-use std::process::Command;
-
-const BIN: &str = env!("CARGO_BIN_EXE_grainline");
+#[path = "support/cli.rs"]
+mod cli;
 
 fn phases(collisions: &str, t_end: &str) -> serde_json::Value {
-    let out = Command::new(BIN)
-        .args(["run", "gas-m-3-6", "--headless", "--json", "--no-record"])
-        .args(["--set", "gas.grains=100", "--set", "gas.length=100"])
-        .args(["--set", &format!("run.collisions={collisions}")])
-        .args(["--set", &format!("run.t_end={t_end}")])
-        .output()
-        .unwrap();
-    assert!(
-        out.status.success(),
-        "{}",
-        String::from_utf8_lossy(&out.stderr)
+    let (c, t) = (
+        format!("run.collisions={collisions}"),
+        format!("run.t_end={t_end}"),
     );
-    let v: serde_json::Value = serde_json::from_slice(&out.stdout).unwrap();
-    v["phases"].clone()
+    let args = ["run", "gas-m-3-6", "--headless", "--json", "--no-record"];
+    let sets = [
+        "--set",
+        "gas.grains=100",
+        "--set",
+        "gas.length=100",
+        "--set",
+        &c,
+        "--set",
+        &t,
+    ];
+    cli::json(&[&args[..], &sets[..]].concat())["phases"].clone()
 }
 
 #[test]

@@ -22,15 +22,20 @@ const CASES: &[(f64, Load)] = &[
     (1e-5, Load::Gravity(1e-2)),
 ];
 
+/// The chain each case fits: a 100-grain column, 200 grains otherwise.
+fn grains(load: Load) -> usize {
+    if matches!(load, Load::Gravity(_)) {
+        100
+    } else {
+        200
+    }
+}
+
 #[test]
 fn the_window_speed_converges_with_the_step_at_fourth_order() {
     let d = Tuning::DEFAULT;
     for &(b, load) in CASES {
-        let n = if matches!(load, Load::Gravity(_)) {
-            100
-        } else {
-            200
-        };
+        let n = grains(load);
         let c = |k: f64| {
             fitted(
                 b,
@@ -55,11 +60,7 @@ fn the_window_speed_converges_with_the_step_at_fourth_order() {
 fn doubling_the_window_changes_no_speed() {
     let d = Tuning::DEFAULT;
     for &(b, load) in CASES {
-        let n = if matches!(load, Load::Gravity(_)) {
-            100
-        } else {
-            200
-        };
+        let n = grains(load);
         let c1 = fitted(b, load, n, d);
         let wide = Tuning {
             ahead: 2 * d.ahead,
