@@ -302,15 +302,22 @@ pub fn report(
             );
         }
     }
-    if json {
-        println!(
-            "{}",
-            serde_json::to_string_pretty(&out).expect("serialisable")
-        );
-    } else {
-        for line in super::summary::lines(name, &out) {
-            println!("{line}");
-        }
+    // The run and its recording are finished: a reader that closed the pipe early
+    // (`| head`) loses only the rest of this text, never the run (no panic on EPIPE).
+    {
+        use std::io::Write;
+        let mut o = std::io::stdout().lock();
+        let _ = if json {
+            writeln!(
+                o,
+                "{}",
+                serde_json::to_string_pretty(&out).expect("serialisable")
+            )
+        } else {
+            super::summary::lines(name, &out)
+                .iter()
+                .try_for_each(|line| writeln!(o, "{line}"))
+        };
     }
     if let Some((h, e)) = recording.and_then(|h| Some((h, h.error()?))) {
         let kept = if h.finished() {
