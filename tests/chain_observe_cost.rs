@@ -3,6 +3,9 @@
 //! sum within its rounding bound (bit for bit for schema-1 replays); one status publish (`live()`) does the same work however long the run has gone; and
 //! a run asked for t_end takes exactly round(t_end/dt) steps and ends at n·dt.
 
+#[path = "support/cli.rs"]
+mod cli;
+
 use grainline::physics::chain::observe::{LineFit, speed_fit};
 use grainline::physics::chain::params::{ChainObserve, ChainParams, IntegratorParams, Method};
 use grainline::physics::chain::{ChainSim, ChainSummary};
@@ -11,7 +14,6 @@ use grainline::run::chain_run::ChainRun;
 use grainline::scene::{self, Scene, System};
 use std::alloc::{GlobalAlloc, Layout, System as Sys};
 use std::cell::Cell;
-use std::process::Command;
 
 /// Counts this thread's allocations (tests run on parallel threads: a global count would mix
 /// them up).
@@ -293,18 +295,9 @@ fn impact_steps_then_exact_steps_to_t_end() {
 /// The command a user types stops there too.
 #[test]
 fn grainline_run_reports_the_exact_stop() {
-    let out = Command::new(env!("CARGO_BIN_EXE_grainline"))
-        .args(["run", "chain", "--headless", "--no-record", "--json"])
-        .args(["--set", "chain.grains=20", "--set", "integrator.dt=0.001"])
-        .args(["--set", "run.t_end=1000"])
-        .output()
-        .unwrap();
-    assert!(
-        out.status.success(),
-        "{}",
-        String::from_utf8_lossy(&out.stderr)
-    );
-    let v: serde_json::Value = serde_json::from_slice(&out.stdout).unwrap();
+    let args = "run chain --headless --no-record --json --set chain.grains=20 \
+                --set integrator.dt=0.001 --set run.t_end=1000";
+    let v = cli::json(&args.split_whitespace().collect::<Vec<_>>());
     assert_eq!(v["steps"], 1_000_000);
     assert_eq!(v["time"].as_f64(), Some(exact(1_000_000, 1e-3)));
     assert_eq!(v["end"], "finished");

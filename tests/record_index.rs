@@ -19,27 +19,6 @@ fn grainline(args: &[&str], file: &Path) -> std::process::Output {
         .unwrap()
 }
 
-/// A real gas recording of a few chunks, made by the binary.
-fn gas_recording(path: &Path) {
-    let p = path.to_str().unwrap();
-    mock::grainline_ok([
-        "run",
-        "gas-m-3-6",
-        "--headless",
-        "--json",
-        "--set",
-        "gas.grains=50",
-        "--set",
-        "gas.length=50",
-        "--set",
-        "run.collisions=40000",
-        "--set",
-        "record.keyframe_every=15000",
-        "--record",
-        p,
-    ]);
-}
-
 /// The Data End record's CRC set to 0 ("not computed", which MCAP allows), so that only the
 /// chunks' own CRCs guard their bytes.
 fn without_data_crc(b: &mut [u8]) {
@@ -95,7 +74,7 @@ fn files_without_an_index_get_the_checking_pass() {
 fn a_damaged_frame_chunk_is_found_when_verify_reaches_it() {
     let dir = tempfile::tempdir().unwrap();
     let path = dir.path().join("gas.mcap");
-    gas_recording(&path);
+    mock::gas_recording(&path);
     let good = Recording::open(&path).unwrap();
     let chunks = good.frame_chunks();
     assert!(chunks.len() >= 4, "{chunks:?}");
@@ -183,7 +162,7 @@ fn an_index_that_disagrees_with_its_chunk_is_an_error() {
 fn a_damaged_frame_chunk_fails_the_data_crc_and_is_skipped() {
     let dir = tempfile::tempdir().unwrap();
     let path = dir.path().join("gas.mcap");
-    gas_recording(&path);
+    mock::gas_recording(&path);
     let victim = Recording::open(&path).unwrap().frame_chunks()[1];
     let mut bytes = std::fs::read(&path).unwrap();
     // Frame chunk bodies are not loaded when opening from disk; the CRC still reads them.
