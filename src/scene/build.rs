@@ -47,6 +47,15 @@ impl Reader<'_> {
         )
     }
 
+    /// `key` is present and valid, but not for this system: `why` says what it accepts.
+    fn refuse(&self, key: &str, why: String) -> SceneError {
+        let e = self
+            .flat
+            .get(key)
+            .expect("a key read from the scene is present");
+        SceneError::new(e.origin.clone(), key, why)
+    }
+
     fn missing(&self, key: &str, why: &str) -> SceneError {
         let def = self.def(key);
         SceneError::new(

@@ -76,13 +76,9 @@ pub(super) fn build_chain(
         "rk4" => Method::Rk4,
         "dop853" => Method::Dop853,
         other => {
-            let e = r.flat.get("integrator.method").expect("present");
-            return Err(SceneError::new(
-                e.origin.clone(),
+            return Err(r.refuse(
                 "integrator.method",
-                format!(
-                    "`integrator.method` = \"{other}\" is a gas method: a chain accepts one of: gear6, verlet, rk4, dop853"
-                ),
+                format!("`integrator.method` = \"{other}\" is a gas method: a chain accepts one of: gear6, verlet, rk4, dop853"),
             ));
         }
     };

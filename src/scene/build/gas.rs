@@ -95,13 +95,9 @@ pub(super) fn build_gas(
         "event" => GasEngine::Event,
         "soft" => GasEngine::Soft,
         other => {
-            let e = r.flat.get("integrator.method").expect("present");
-            return Err(SceneError::new(
-                e.origin.clone(),
+            return Err(r.refuse(
                 "integrator.method",
-                format!(
-                    "`integrator.method` = \"{other}\" is a chain method: a gas accepts one of: event, soft"
-                ),
+                format!("`integrator.method` = \"{other}\" is a chain method: a gas accepts one of: event, soft"),
             ));
         }
     };
