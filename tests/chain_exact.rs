@@ -1,7 +1,9 @@
 //! Bit-level guarantees of the chain engine: exact static states, the active region being
 //! identical to integrating every grain, and bit-exact restarts.
 
-use grainline::physics::chain::params::{ChainObserve, ChainParams, IntegratorParams, Method};
+use grainline::physics::chain::params::{
+    ChainObserve, ChainParams, DampingModel, IntegratorParams, Method,
+};
 use grainline::physics::chain::{ChainSim, ChainState};
 use grainline::physics::integrate::set_simd;
 
@@ -104,17 +106,26 @@ fn active_region_is_bit_identical_to_the_full_chain() {
     }
 }
 
+/// Every method's kernels, conservative and damped (the double power law's `mul_add`, the
+/// damped kernel's square roots and selects), vector and scalar builds alike.
 #[test]
 fn simd_and_scalar_kernels_give_the_same_bits() {
-    let chain = ChainParams::precompressed(300, 4.0, 0.1);
-    for m in [Method::Gear6, Method::Verlet] {
-        let mut a = sim(&chain, m, 1e-3, false);
-        a.run_until(20.0, 0).unwrap();
-        set_simd(false);
-        let mut b = sim(&chain, m, 1e-3, false);
-        b.run_until(20.0, 0).unwrap();
-        set_simd(true);
-        assert_eq!(a.digest(), b.digest(), "{m:?}");
+    let pre = ChainParams::precompressed(300, 4.0, 0.1);
+    let chains = [
+        pre.clone(),
+        pre.damped(DampingModel::Viscous, 0.05),
+        ChainParams::sonic_vacuum(300, 4.0).damped(DampingModel::KuwabaraKono, 0.05),
+    ];
+    for chain in &chains {
+        for m in Method::ALL {
+            let mut a = sim(chain, m, 1e-3, false);
+            a.run_until(20.0, 0).unwrap();
+            set_simd(false);
+            let mut b = sim(chain, m, 1e-3, false);
+            b.run_until(20.0, 0).unwrap();
+            set_simd(true);
+            assert_eq!(a.digest(), b.digest(), "{m:?} {chain:?}");
+        }
     }
 }
 

@@ -192,25 +192,26 @@ pub(crate) fn simd_allowed() -> bool {
 /// (detected at run time), else for the baseline target. Rust never contracts a*b+c into an
 /// FMA and `sqrt` is correctly rounded, so every variant produces the same bits; only the
 /// vector width differs. (No `-C target-cpu=native` needed, and the binary stays portable.)
-/// The function is generic over one [`Contacts`] type `<C>`, or not generic at all.
+/// The function is generic over one [`Contacts`] type `<C>`, or not generic at all, and may
+/// return a value.
 macro_rules! dispatch_simd {
-    ($(#[$m:meta])* pub fn $name:ident$(<$C:ident>)?($($arg:ident : $ty:ty),* $(,)?) $body:block) => {
+    ($(#[$m:meta])* pub fn $name:ident$(<$C:ident>)?($($arg:ident : $ty:ty),* $(,)?) $(-> $ret:ty)? $body:block) => {
         $(#[$m])*
         #[allow(clippy::too_many_arguments)]
-        pub fn $name$(<$C: $crate::physics::integrate::Contacts>)?($($arg: $ty),*) {
+        pub fn $name$(<$C: $crate::physics::integrate::Contacts>)?($($arg: $ty),*) $(-> $ret)? {
             #[inline(always)]
             #[allow(clippy::too_many_arguments)]
-            fn body$(<$C: $crate::physics::integrate::Contacts>)?($($arg: $ty),*) $body
+            fn body$(<$C: $crate::physics::integrate::Contacts>)?($($arg: $ty),*) $(-> $ret)? $body
             #[cfg(target_arch = "x86_64")]
             #[target_feature(enable = "avx512f,avx512vl,avx512dq,avx2,fma")]
             #[allow(clippy::too_many_arguments)]
-            unsafe fn body_avx512$(<$C: $crate::physics::integrate::Contacts>)?($($arg: $ty),*) {
+            unsafe fn body_avx512$(<$C: $crate::physics::integrate::Contacts>)?($($arg: $ty),*) $(-> $ret)? {
                 body($($arg),*)
             }
             #[cfg(target_arch = "x86_64")]
             #[target_feature(enable = "avx2,fma")]
             #[allow(clippy::too_many_arguments)]
-            unsafe fn body_avx2$(<$C: $crate::physics::integrate::Contacts>)?($($arg: $ty),*) {
+            unsafe fn body_avx2$(<$C: $crate::physics::integrate::Contacts>)?($($arg: $ty),*) $(-> $ret)? {
                 body($($arg),*)
             }
             #[cfg(target_arch = "x86_64")]

@@ -121,7 +121,7 @@ where
         let (al, ar) = (&a[..n], &a[1..n + 1]);
         for k in 0..n {
             // Without `VA` the velocities are w·s as they come: no `mul_add`, which is a libm
-            // call where the kernel is built without FMA (RK4's and DOP853's).
+            // call where the kernel is built without FMA (the scalar fallback).
             let rd = if VA {
                 (ca.mul_add(al[k], wl[k]) - ca.mul_add(ar[k], wr[k])) * s
             } else {

@@ -6,7 +6,7 @@
 
 pub mod tableau;
 
-use super::{Contacts, Span, accel_v};
+use super::{Contacts, Span, accel_v, dispatch_simd};
 use tableau::{A, B, BHH, E5, STAGES};
 
 /// Stage storage for the whole chain; `ka[0]` holds a(x) of the current state (FSAL).
@@ -58,113 +58,119 @@ pub fn init<C: Contacts>(c: &C, x: &[f64], w: &mut DopWork, span: Span) {
     crate::physics::integrate::accel(c, x, &mut w.ka[0], &mut w.g, span);
 }
 
-/// a(x, v) and the dissipation rate into `w.ka[0]`, `w.pw[0]`.
-pub fn init_v<C: Contacts>(c: &C, x: &[f64], v: &[f64], w: &mut DopWork, span: Span) {
-    w.pw[0] = accel_v(c, x, v, &mut w.ka[0], &mut w.g, span);
+dispatch_simd! {
+    /// a(x, v) and the dissipation rate into `w.ka[0]`, `w.pw[0]`.
+    pub fn init_v<C>(c: &C, x: &[f64], v: &[f64], w: &mut DopWork, span: Span) {
+        w.pw[0] = accel_v(c, x, v, &mut w.ka[0], &mut w.g, span);
+    }
 }
 
-/// Tries a step of size h; returns the scaled error (≤ 1 means acceptable). `tol = None`
-/// skips the estimate (fixed-step use, for convergence tests) and returns 0.
-#[allow(clippy::needless_range_loop)] // stage index i selects A[i], kv[i], ka[i] together
-pub fn attempt<C: Contacts>(
-    c: &C,
-    x: &[f64],
-    v: &[f64],
-    w: &mut DopWork,
-    span: Span,
-    h: f64,
-    tol: Option<Tol>,
-) -> f64 {
-    let (lo, hi) = (span.lo, span.hi);
-    let DopWork {
-        kv,
-        ka,
-        xs,
-        xn,
-        vn,
-        g,
-        pw,
-        de,
-        e_dis,
-    } = w;
-    kv[0][lo..hi].copy_from_slice(&v[lo..hi]);
-    for i in 1..STAGES {
-        xs[lo..hi].copy_from_slice(&x[lo..hi]);
-        let (done, rest) = kv.split_at_mut(i);
-        let vi = &mut rest[0];
-        vi[lo..hi].copy_from_slice(&v[lo..hi]);
-        for &(j, aij) in A[i] {
-            let ha = h * aij;
-            let (kvj, kaj) = (&done[j][lo..hi], &ka[j][lo..hi]);
-            for (s, &d) in xs[lo..hi].iter_mut().zip(kvj) {
-                *s += ha * d;
+dispatch_simd! {
+    /// Tries a step of size h; returns the scaled error (≤ 1 means acceptable). `tol = None`
+    /// skips the estimate (fixed-step use, for convergence tests) and returns 0. Compiled for
+    /// the CPU's vector width (`dispatch_simd`; the same bits).
+    // stage index i selects A[i], kv[i], ka[i] together
+    #[allow(clippy::needless_range_loop)]
+    pub fn attempt<C>(
+        c: &C,
+        x: &[f64],
+        v: &[f64],
+        w: &mut DopWork,
+        span: Span,
+        h: f64,
+        tol: Option<Tol>,
+    ) -> f64 {
+        let (lo, hi) = (span.lo, span.hi);
+        let DopWork {
+            kv,
+            ka,
+            xs,
+            xn,
+            vn,
+            g,
+            pw,
+            de,
+            e_dis,
+        } = w;
+        kv[0][lo..hi].copy_from_slice(&v[lo..hi]);
+        for i in 1..STAGES {
+            xs[lo..hi].copy_from_slice(&x[lo..hi]);
+            let (done, rest) = kv.split_at_mut(i);
+            let vi = &mut rest[0];
+            vi[lo..hi].copy_from_slice(&v[lo..hi]);
+            for &(j, aij) in A[i] {
+                let ha = h * aij;
+                let (kvj, kaj) = (&done[j][lo..hi], &ka[j][lo..hi]);
+                for (s, &d) in xs[lo..hi].iter_mut().zip(kvj) {
+                    *s += ha * d;
+                }
+                for (s, &d) in vi[lo..hi].iter_mut().zip(kaj) {
+                    *s += ha * d;
+                }
             }
-            for (s, &d) in vi[lo..hi].iter_mut().zip(kaj) {
-                *s += ha * d;
+            let (_, ka_rest) = ka.split_at_mut(i);
+            pw[i] = accel_v(c, xs, &kv[i], &mut ka_rest[0], g, span);
+        }
+        xn[lo..hi].copy_from_slice(&x[lo..hi]);
+        vn[lo..hi].copy_from_slice(&v[lo..hi]);
+        for j in 0..STAGES {
+            if B[j] == 0.0 {
+                continue;
+            }
+            let hb = h * B[j];
+            for (s, &d) in xn[lo..hi].iter_mut().zip(&kv[j][lo..hi]) {
+                *s += hb * d;
+            }
+            for (s, &d) in vn[lo..hi].iter_mut().zip(&ka[j][lo..hi]) {
+                *s += hb * d;
             }
         }
-        let (_, ka_rest) = ka.split_at_mut(i);
-        pw[i] = accel_v(c, xs, &kv[i], &mut ka_rest[0], g, span);
-    }
-    xn[lo..hi].copy_from_slice(&x[lo..hi]);
-    vn[lo..hi].copy_from_slice(&v[lo..hi]);
-    for j in 0..STAGES {
-        if B[j] == 0.0 {
-            continue;
+        if C::DAMPED {
+            *de = h * (0..STAGES).map(|j| B[j] * pw[j]).sum::<f64>();
         }
-        let hb = h * B[j];
-        for (s, &d) in xn[lo..hi].iter_mut().zip(&kv[j][lo..hi]) {
-            *s += hb * d;
+        let Some(tol) = tol else { return 0.0 };
+        let (mut e5m, mut e3m) = (0.0f64, 0.0f64);
+        for k in lo..hi {
+            for (y, yn, kk) in [(x[k], xn[k], &*kv), (v[k], vn[k], &*ka)] {
+                let (mut e5, mut e3) = (0.0, 0.0);
+                for j in 0..STAGES {
+                    let kj = kk[j][k];
+                    e5 += E5[j] * kj;
+                    e3 += B[j] * kj;
+                }
+                for &(j, b) in &BHH {
+                    e3 -= b * kk[j][k];
+                }
+                let sc = tol.atol + tol.rtol * y.abs().max(yn.abs());
+                e5m = e5m.max((e5 / sc).abs());
+                e3m = e3m.max((e3 / sc).abs());
+            }
         }
-        for (s, &d) in vn[lo..hi].iter_mut().zip(&ka[j][lo..hi]) {
-            *s += hb * d;
-        }
-    }
-    if C::DAMPED {
-        *de = h * (0..STAGES).map(|j| B[j] * pw[j]).sum::<f64>();
-    }
-    let Some(tol) = tol else { return 0.0 };
-    let (mut e5m, mut e3m) = (0.0f64, 0.0f64);
-    for k in lo..hi {
-        for (y, yn, kk) in [(x[k], xn[k], &*kv), (v[k], vn[k], &*ka)] {
+        if C::DAMPED {
+            // The dissipated energy is a component of the system, E_dis' = P(x, v): its error
+            // counts as the others' do, on the scale of E_dis plus the span's kinetic energy (so
+            // that it is relative to the energy at stake even before anything was dissipated).
+            // The rate has kinks (clipping, the viscous force's jump at closing) that x and v
+            // hardly show; this is what makes the step resolve them.
+            let ke = 0.5 * v[lo..hi].iter().map(|x| x * x).sum::<f64>();
             let (mut e5, mut e3) = (0.0, 0.0);
             for j in 0..STAGES {
-                let kj = kk[j][k];
-                e5 += E5[j] * kj;
-                e3 += B[j] * kj;
+                e5 += E5[j] * pw[j];
+                e3 += B[j] * pw[j];
             }
             for &(j, b) in &BHH {
-                e3 -= b * kk[j][k];
+                e3 -= b * pw[j];
             }
-            let sc = tol.atol + tol.rtol * y.abs().max(yn.abs());
+            let sc = tol.atol + tol.rtol * (e_dis.abs().max((*e_dis + *de).abs()) + ke);
             e5m = e5m.max((e5 / sc).abs());
             e3m = e3m.max((e3 / sc).abs());
         }
-    }
-    if C::DAMPED {
-        // The dissipated energy is a component of the system, E_dis' = P(x, v): its error
-        // counts as the others' do, on the scale of E_dis plus the span's kinetic energy (so
-        // that it is relative to the energy at stake even before anything was dissipated).
-        // The rate has kinks (clipping, the viscous force's jump at closing) that x and v
-        // hardly show; this is what makes the step resolve them.
-        let ke = 0.5 * v[lo..hi].iter().map(|x| x * x).sum::<f64>();
-        let (mut e5, mut e3) = (0.0, 0.0);
-        for j in 0..STAGES {
-            e5 += E5[j] * pw[j];
-            e3 += B[j] * pw[j];
+        if e5m == 0.0 && e3m == 0.0 {
+            return 0.0;
         }
-        for &(j, b) in &BHH {
-            e3 -= b * pw[j];
-        }
-        let sc = tol.atol + tol.rtol * (e_dis.abs().max((*e_dis + *de).abs()) + ke);
-        e5m = e5m.max((e5 / sc).abs());
-        e3m = e3m.max((e3 / sc).abs());
+        let e5s = e5m * e5m;
+        h.abs() * e5s / (e5s + 0.01 * e3m * e3m).sqrt()
     }
-    if e5m == 0.0 && e3m == 0.0 {
-        return 0.0;
-    }
-    let e5s = e5m * e5m;
-    h.abs() * e5s / (e5s + 0.01 * e3m * e3m).sqrt()
 }
 
 /// Makes the attempted step the current state and refreshes the FSAL acceleration.
