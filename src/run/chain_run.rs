@@ -263,6 +263,16 @@ impl Simulation for ChainRun {
             o.insert("rel_error".into(), rel.into());
             o.insert("method".into(), self.setup.integrator.method.name().into());
             o.insert("dt".into(), self.setup.integrator.dt.into());
+            // The sampled contact census (`sim::census`; diagnostic, not part of the state, so
+            // counted since this simulation was made or restored): Σ over steps of the
+            // integrated contacts carrying force, and of those the kernels evaluate (sonic
+            // vacuum: in lanes of 8 holding a closed one; else all), estimated.
+            if let Some(a) = o.get_mut("active").and_then(|a| a.as_object_mut()) {
+                let cs = self.sim.contact_steps();
+                a.insert("closed_contact_steps".into(), cs.map(|c| c.0).into());
+                a.insert("evaluated_contact_steps".into(), cs.map(|c| c.1).into());
+                a.insert("census_every".into(), self.sim.census_every().into());
+            }
             if let Some(d) = self.damped_any() {
                 o.insert("bca_dissipative".into(), d.summary(&s));
             }

@@ -9,6 +9,7 @@ use crate::physics::integrate::rk4::{self, Rk4Work};
 use crate::physics::integrate::{Contacts, Span, gear6, verlet};
 
 mod build;
+mod closed;
 pub(crate) use build::build;
 
 /// The method's own arrays (displacements from the static state, never absolute positions).
@@ -115,6 +116,8 @@ pub(crate) trait Core: Send {
     /// the end contact.
     fn potential(&self, j: usize, r: f64) -> f64;
     fn end_energy(&self, u_last: f64) -> f64;
+    /// (closed, evaluated) contacts between the grains of `span` now (`engine::closed`).
+    fn contact_census(&self, span: Span) -> (u64, u64);
 }
 
 impl<C: Contacts> Core for Engine<C> {
@@ -471,5 +474,14 @@ impl<C: Contacts> Core for Engine<C> {
     }
     fn end_energy(&self, u_last: f64) -> f64 {
         self.c.end_energy(u_last)
+    }
+    fn contact_census(&self, span: Span) -> (u64, u64) {
+        let u: &[f64] = match &self.m {
+            MethodState::Gear { r, .. } => &r[0],
+            MethodState::Verlet { x, .. }
+            | MethodState::Rk4 { x, .. }
+            | MethodState::Dop { x, .. } => x,
+        };
+        closed::count(&self.c, &u[span.lo..span.hi], span.lo)
     }
 }

@@ -2,6 +2,7 @@
 //! step at a time. Stepping cannot fail; `guard` reports instabilities.
 
 mod active;
+mod census;
 mod check;
 mod clock;
 mod frozen;
@@ -66,6 +67,8 @@ pub struct ChainSim {
     pub(crate) swept: Vec<(usize, usize)>,
     /// Frame energies taken from the sweep (diagnostic; not part of the state).
     pub(crate) fused_energies: u64,
+    /// Sampled contact counts (diagnostic; not part of the state: `sim::census`).
+    pub(crate) contacts: census::Census,
 }
 
 impl ChainSim {
@@ -139,6 +142,7 @@ impl ChainSim {
             secondary: chain.dissipation.map(|_| super::decay::Secondary::new(n)),
             swept: Vec::new(),
             fused_energies: 0,
+            contacts: census::Census::default(),
         };
         if sim.damped.is_some() {
             let span = sim.span(0, hi);
@@ -196,6 +200,7 @@ impl ChainSim {
         let width = self.active_width();
         self.grain_steps += width as u64;
         self.steps += 1;
+        self.census(1);
         self.t = self.time_after(taken);
         self.dt_last = taken;
         self.dt = next;
@@ -306,6 +311,7 @@ impl ChainSim {
         self.t = self.time_after(dt);
         self.dt_last = dt;
         self.fused_pairs += 1;
+        self.census(2);
         self.after_step();
         true
     }
