@@ -13,6 +13,11 @@
 #     - vacuum-active: sonic vacuum with the active region on (the default): a damped chain
 #       keeps contacts closed behind its pulse, so it integrates more grains; the ratio is
 #       per grain actually integrated, and the ratio of integrated grain-steps is shown.
+#    Next to it, from the run's sampled contact census (`active.closed_contact_steps`,
+#    `active.evaluated_contact_steps`: every `active.census_every` steps, from the positions),
+#    the contacts carrying force per grain-step (conservative → damped) and the cost ratio
+#    per closed contact-step and per evaluated contact-step (those in the lanes of 8 the
+#    sonic-vacuum kernels compute; every contact with a precompression), marginal as well.
 # Usage: scripts/bench-diss.sh [BASE_REV] (default: the merge base with main)
 set -euo pipefail
 cd "$(dirname "$0")/.."
@@ -43,15 +48,22 @@ def one(binary, extra):
     after = resource.getrusage(resource.RUSAGE_CHILDREN)
     cpu = (after.ru_utime - before.ru_utime) + (after.ru_stime - before.ru_stime)
     d = json.loads(out)
-    return cpu, d["active"]["grain_steps"], d["wall_s"]
+    a = d["active"]
+    # a base binary without the census reports none: 0
+    return (cpu, a["grain_steps"], d["wall_s"], a.get("closed_contact_steps") or 0.0,
+            a.get("evaluated_contact_steps") or 0.0)
 def t_end(reg):
     return float(next(a for a in reg if a.startswith("run.t_end=")).split("=")[1])
 def pair(binary, reg, extra):
-    """(marginal CPU s per grain-step, grain-steps, sim wall s) of the run to t_end."""
+    """(marginal CPU s per grain-step, grain-steps, sim wall s, marginal CPU s per closed
+    contact-step, per evaluated contact-step, closed contacts per grain-step) of the run to
+    t_end."""
     half = reg + extra + ["--set", f"run.t_end={t_end(reg) / 2}"]
-    c1, g1, w1 = one(binary, reg + extra)
-    c0, g0, _ = one(binary, half)
-    return (c1 - c0) / max(g1 - g0, 1), g1, w1
+    c1, g1, w1, k1, e1 = one(binary, reg + extra)
+    c0, g0, _, k0, e0 = one(binary, half)
+    dg = max(g1 - g0, 1)
+    return ((c1 - c0) / dg, g1, w1, (c1 - c0) / max(k1 - k0, 1.0),
+            (c1 - c0) / max(e1 - e0, 1.0), (k1 - k0) / dg)
 diss = lambda m: ["--set", f"effects.dissipation.model={m}", "--set", "effects.dissipation.gamma=0.01"]
 worst = 0.0
 for regime, reg in regimes.items():
@@ -65,10 +77,11 @@ for regime, reg in regimes.items():
         for _ in range(reps):
             for k, (b, e) in cases.items():
                 res[k].append(pair(b, reg, e[len(reg):]))
-        med = {k: [statistics.median(x[i] for x in v) for i in range(3)] for k, v in res.items()}
+        med = {k: [statistics.median(x[i] for x in v) for i in range(6)] for k, v in res.items()}
         per = {k: m[0] for k, m in med.items()}
         c = per["conservative"]
-        line = f"{regime:>13} {method:>6}: conservative {c*1e9:6.2f} ns CPU/grain-step"
+        line = (f"{regime:>13} {method:>6}: conservative {c*1e9:6.2f} ns CPU/grain-step, "
+                f"{med['conservative'][5]:.4f} closed contacts/grain-step")
         if "base conservative" in per:
             line += f" (now/before {c/per['base conservative']:.3f})"
         print(line)
@@ -77,6 +90,10 @@ for regime, reg in regimes.items():
             worst = max(worst, r)
             print(f"{'':>13} {'':>6}  {m:>13}: {r:.3f}x per grain-step (CPU), "
                   f"{med[m][1]/med['conservative'][1]:.2f}x the grain-steps, "
-                  f"sim wall {med[m][2]/med['conservative'][2]:.2f}x", flush=True)
+                  f"sim wall {med[m][2]/med['conservative'][2]:.2f}x; "
+                  f"{med[m][5]:.4f} closed contacts/grain-step, "
+                  f"{med[m][3]/med['conservative'][3]:.3f}x per closed contact-step, "
+                  f"{med[m][4]/med['conservative'][4]:.3f}x per evaluated contact-step",
+                  flush=True)
 print(f"largest damped/conservative cost per grain-step: {worst:.3f}x (target 1.3x)")
 PY

@@ -61,6 +61,9 @@ pub trait Contacts: Send + Sync + 'static {
         self.block(g, u, j0);
         0.0
     }
+    /// Contact `j` is closed (its overlap is above the floor, whatever force it carries),
+    /// from the displacements of its two grains. Diagnostic (`chain::engine::closed`).
+    fn closed(&self, j: usize, ul: f64, ur: f64) -> bool;
     /// The damping coefficient γ of damped contacts (0: none, or damped at γ = 0).
     fn damping(&self) -> f64 {
         0.0

@@ -76,8 +76,9 @@ pub struct Damped<C, M> {
 /// k mod 8, a fixed summation order that an 8-wide vector add keeps.
 const LANES: usize = 8;
 
-/// Contacts per pass of the block kernel: their rates go to a stack buffer, summed into the
-/// lanes after the force loop (a multiple of `LANES`; small, as the buffer is zeroed per call).
+/// Contacts per run of the block kernel at most: their rates go to a stack buffer, summed into
+/// the lanes after the force loop (a multiple of `LANES`; small, as the buffer is zeroed per
+/// call).
 const PASS: usize = 64;
 
 impl<C: Loaded, M: Damping> Damped<C, M>
@@ -155,51 +156,46 @@ where
         sc: (f64, f64),
         j0: usize,
     ) -> f64 {
-        // Passes of PASS contacts: forces and rates in plain vectorised loops, the rates of
-        // each run summed into 8 lanes right after it (in order: a fixed summation order).
+        // Runs of at most PASS contacts: forces and rates in plain vectorised loops, the rates
+        // of each run summed into 8 lanes right after it (in order: a fixed summation order,
+        // contact k into lane k mod 8 wherever the runs are cut).
         // Sonic vacuum: lanes of 8 contacts none above the floor are zeros (as the
-        // conservative kernel skips them, and they dissipate nothing); the closed lanes
-        // between go through the plain loop as runs, so the loop vectoriser sees long loops.
+        // conservative kernel skips them, and they dissipate nothing), tested over the whole
+        // block as the conservative kernel tests them; the closed lanes between go through the
+        // plain loop as runs, so the loop vectoriser sees long loops.
         let n = g.len();
         let fl = self.c.floor();
         let mut acc = [0.0f64; LANES];
         let mut rate = [0.0f64; PASS];
-        let mut p0 = 0;
-        while p0 < n {
-            let m = (n - p0).min(PASS);
-            let gp = &mut g[p0..p0 + m];
-            let q = p0..p0 + m + 1;
-            let (up, wp, ap) = (&u[q.clone()], &w[q.clone()], &a[q]);
-            if C::VACUUM {
-                let full = m - m % LANES;
-                let mut i = 0;
-                while i < full {
-                    if Self::lane_open(up, i, fl) {
-                        gp[i..i + LANES].fill(0.0);
-                        i += LANES;
-                        continue;
-                    }
-                    let mut e = i + LANES;
-                    while e < full && !Self::lane_open(up, e, fl) {
-                        e += LANES;
-                    }
-                    let arrays = (&up[i..e + 1], &wp[i..e + 1], &ap[i..e + 1]);
-                    self.run::<VA>(&mut gp[i..e], &mut rate, arrays, sc, j0 + p0 + i, &mut acc);
-                    i = e;
+        if C::VACUUM {
+            let full = n - n % LANES;
+            let mut i = 0;
+            while i < full {
+                if Self::lane_open(u, i, fl) {
+                    g[i..i + LANES].fill(0.0);
+                    i += LANES;
+                    continue;
                 }
-                let arrays = (&up[full..], &wp[full..], &ap[full..]);
-                self.run::<VA>(
-                    &mut gp[full..],
-                    &mut rate,
-                    arrays,
-                    sc,
-                    j0 + p0 + full,
-                    &mut acc,
-                );
-            } else {
-                self.run::<VA>(gp, &mut rate, (up, wp, ap), sc, j0 + p0, &mut acc);
+                let mut e = i + LANES;
+                while e < full && e - i < PASS && !Self::lane_open(u, e, fl) {
+                    e += LANES;
+                }
+                let q = i..e + 1;
+                let arrays = (&u[q.clone()], &w[q.clone()], &a[q]);
+                self.run::<VA>(&mut g[i..e], &mut rate, arrays, sc, j0 + i, &mut acc);
+                i = e;
             }
-            p0 += m;
+            let arrays = (&u[full..], &w[full..], &a[full..]);
+            self.run::<VA>(&mut g[full..], &mut rate, arrays, sc, j0 + full, &mut acc);
+        } else {
+            let mut p0 = 0;
+            while p0 < n {
+                let m = (n - p0).min(PASS);
+                let q = p0..p0 + m + 1;
+                let arrays = (&u[q.clone()], &w[q.clone()], &a[q]);
+                self.run::<VA>(&mut g[p0..p0 + m], &mut rate, arrays, sc, j0 + p0, &mut acc);
+                p0 += m;
+            }
         }
         let mut p = 0.0;
         for a in acc {
@@ -208,7 +204,7 @@ where
         p
     }
 
-    /// Sonic vacuum: no contact of lane `i..i + LANES` (of a pass at `u`) is above the floor.
+    /// Sonic vacuum: no contact of lane `i..i + LANES` (of the block at `u`) is above the floor.
     #[inline(always)]
     fn lane_open(u: &[f64], i: usize, fl: f64) -> bool {
         let (a, b) = (&u[i..i + LANES], &u[i + 1..i + 1 + LANES]);
@@ -250,6 +246,9 @@ where
     }
     fn free_when_open(&self) -> bool {
         self.c.free_when_open()
+    }
+    fn closed(&self, j: usize, ul: f64, ur: f64) -> bool {
+        self.c.closed(j, ul, ur)
     }
 
     fn floor(&self) -> f64 {

@@ -55,15 +55,20 @@ impl Secondary {
         }
     }
 
-    /// Samples grains [lo, hi) (those the primary has passed) if a sample is due at t.
-    pub fn sample(&mut self, t: f64, lo: usize, hi: usize, v: &dyn Fn(usize) -> f64) {
+    /// Samples grains [lo, hi) (those the primary has passed) if a sample is due at t;
+    /// `v(lo, out)` writes the velocities of grains lo, lo + 1, … into `out`.
+    pub fn sample(&mut self, t: f64, lo: usize, hi: usize, v: &dyn Fn(usize, &mut [f64])) {
         if t < self.next {
             return;
         }
         self.next = t + SAMPLE_DT;
-        for k in lo..hi.min(self.min.len()) {
-            let x = v(k);
-            self.last[k] = x;
+        let hi = hi.min(self.min.len());
+        if lo >= hi {
+            return;
+        }
+        v(lo, &mut self.last[lo..hi]);
+        for k in lo..hi {
+            let x = self.last[k];
             if self.min[k].is_nan() {
                 self.min[k] = x;
                 continue;
@@ -247,7 +252,9 @@ mod tests {
         let f1 = |t: f64| (-t).exp();
         for i in 0..400 {
             let t = i as f64 * SAMPLE_DT;
-            s.sample(t, 0, 2, &|k| if k == 0 { f0(t) } else { f1(t) });
+            s.sample(t, 0, 2, &|_, out: &mut [f64]| {
+                out.copy_from_slice(&[f0(t), f1(t)])
+            });
         }
         assert!(s.shows(0, 1.0));
         assert!((s.v2[0] - 0.5).abs() < 1e-2 && (s.t2[0] - 2.0).abs() < 0.02);

@@ -74,6 +74,8 @@ pub(crate) trait Core: Send {
     /// step taken plainly).
     fn step_observed(&mut self, span: Span, dt: f64) -> Option<(f64, f64)>;
     fn velocity(&self, k: usize, dt: f64) -> f64;
+    /// `out[i]` = [`Core::velocity`] of grain k0 + i, bit for bit, in one loop.
+    fn velocities(&self, k0: usize, out: &mut [f64], dt: f64);
     fn position(&self, k: usize) -> f64;
     fn set_position(&mut self, k: usize, x: f64);
     /// Every stored value of grain k is exactly zero (+0 or −0).
@@ -235,6 +237,19 @@ impl<C: Contacts> Core for Engine<C> {
             MethodState::Verlet { v, .. }
             | MethodState::Rk4 { v, .. }
             | MethodState::Dop { v, .. } => v[k],
+        }
+    }
+    fn velocities(&self, k0: usize, out: &mut [f64], dt: f64) {
+        let q = k0..k0 + out.len();
+        match &self.m {
+            MethodState::Gear { r, .. } => {
+                for (o, &r1) in out.iter_mut().zip(&r[1][q]) {
+                    *o = r1 / dt;
+                }
+            }
+            MethodState::Verlet { v, .. }
+            | MethodState::Rk4 { v, .. }
+            | MethodState::Dop { v, .. } => out.copy_from_slice(&v[q]),
         }
     }
     fn position(&self, k: usize) -> f64 {

@@ -240,6 +240,9 @@ impl<L: Law> Contacts for Vacuum<L> {
     fn floor(&self) -> f64 {
         self.floor.max(D_MIN)
     }
+    fn closed(&self, _j: usize, ul: f64, ur: f64) -> bool {
+        ul - ur > self.floor.max(D_MIN)
+    }
 }
 
 impl<L: Law> Contacts for Uniform<L> {
@@ -284,6 +287,9 @@ impl<L: Law> Contacts for Uniform<L> {
     fn free_when_open(&self) -> bool {
         false
     }
+    fn closed(&self, _j: usize, ul: f64, ur: f64) -> bool {
+        self.delta + (ul - ur) > D_MIN
+    }
 }
 
 impl<L: Law> Contacts for Profile<L> {
@@ -325,5 +331,8 @@ impl<L: Law> Contacts for Profile<L> {
     }
     fn free_when_open(&self) -> bool {
         false
+    }
+    fn closed(&self, j: usize, ul: f64, ur: f64) -> bool {
+        self.delta[j] + (ul - ur) > D_MIN
     }
 }

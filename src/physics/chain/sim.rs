@@ -237,7 +237,7 @@ impl ChainSim {
             // Grains whose primary peak has settled (they settle in grain order).
             let hi = self.tracker.open.first().map_or(self.n, |pk| pk.grain);
             let lo = hi.saturating_sub(super::decay::WINDOW);
-            sec.sample(self.t, lo, hi, &|k| core.velocity(k, dt));
+            sec.sample(self.t, lo, hi, &|k0, out| core.velocities(k0, out, dt));
         }
         self.take_snapshots();
     }

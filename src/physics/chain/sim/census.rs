@@ -1,13 +1,13 @@
 //! The contacts the steps evaluated, sampled (diagnostic; not part of the state): every
 //! `EVERY` steps the islands' contacts are counted from the positions the step left
 //! (`engine::closed`), so the kernels count nothing and the cost is one pass over the
-//! islands' positions every `EVERY` steps. `EVERY` is prime, so the samples fall at every
+//! islands' positions every `EVERY` steps (~0.2 % of a run). `EVERY` is prime, so the samples fall at every
 //! phase of the active region's periodic scans (`active::SCAN_EVERY`).
 
 use super::ChainSim;
 
 /// Steps between samples.
-pub(crate) const EVERY: u64 = 61;
+pub(crate) const EVERY: u64 = 251;
 
 /// Sums over the sampled steps.
 #[derive(Clone, Copy, Debug, Default)]
