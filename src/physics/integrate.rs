@@ -61,6 +61,9 @@ pub trait Contacts: Send + Sync + 'static {
         self.block(g, u, j0);
         0.0
     }
+    /// Contact `j` is closed (its overlap is above the floor, whatever force it carries),
+    /// from the displacements of its two grains. Diagnostic (`chain::engine::closed`).
+    fn closed(&self, j: usize, ul: f64, ur: f64) -> bool;
     /// The damping coefficient γ of damped contacts (0: none, or damped at γ = 0).
     fn damping(&self) -> f64 {
         0.0
@@ -192,25 +195,26 @@ pub(crate) fn simd_allowed() -> bool {
 /// (detected at run time), else for the baseline target. Rust never contracts a*b+c into an
 /// FMA and `sqrt` is correctly rounded, so every variant produces the same bits; only the
 /// vector width differs. (No `-C target-cpu=native` needed, and the binary stays portable.)
-/// The function is generic over one [`Contacts`] type `<C>`, or not generic at all.
+/// The function is generic over one [`Contacts`] type `<C>`, or not generic at all, and may
+/// return a value.
 macro_rules! dispatch_simd {
-    ($(#[$m:meta])* pub fn $name:ident$(<$C:ident>)?($($arg:ident : $ty:ty),* $(,)?) $body:block) => {
+    ($(#[$m:meta])* pub fn $name:ident$(<$C:ident>)?($($arg:ident : $ty:ty),* $(,)?) $(-> $ret:ty)? $body:block) => {
         $(#[$m])*
         #[allow(clippy::too_many_arguments)]
-        pub fn $name$(<$C: $crate::physics::integrate::Contacts>)?($($arg: $ty),*) {
+        pub fn $name$(<$C: $crate::physics::integrate::Contacts>)?($($arg: $ty),*) $(-> $ret)? {
             #[inline(always)]
             #[allow(clippy::too_many_arguments)]
-            fn body$(<$C: $crate::physics::integrate::Contacts>)?($($arg: $ty),*) $body
+            fn body$(<$C: $crate::physics::integrate::Contacts>)?($($arg: $ty),*) $(-> $ret)? $body
             #[cfg(target_arch = "x86_64")]
             #[target_feature(enable = "avx512f,avx512vl,avx512dq,avx2,fma")]
             #[allow(clippy::too_many_arguments)]
-            unsafe fn body_avx512$(<$C: $crate::physics::integrate::Contacts>)?($($arg: $ty),*) {
+            unsafe fn body_avx512$(<$C: $crate::physics::integrate::Contacts>)?($($arg: $ty),*) $(-> $ret)? {
                 body($($arg),*)
             }
             #[cfg(target_arch = "x86_64")]
             #[target_feature(enable = "avx2,fma")]
             #[allow(clippy::too_many_arguments)]
-            unsafe fn body_avx2$(<$C: $crate::physics::integrate::Contacts>)?($($arg: $ty),*) {
+            unsafe fn body_avx2$(<$C: $crate::physics::integrate::Contacts>)?($($arg: $ty),*) $(-> $ret)? {
                 body($($arg),*)
             }
             #[cfg(target_arch = "x86_64")]

@@ -9,6 +9,7 @@ use crate::physics::integrate::rk4::{self, Rk4Work};
 use crate::physics::integrate::{Contacts, Span, gear6, verlet};
 
 mod build;
+mod closed;
 pub(crate) use build::build;
 
 /// The method's own arrays (displacements from the static state, never absolute positions).
@@ -73,6 +74,8 @@ pub(crate) trait Core: Send {
     /// step taken plainly).
     fn step_observed(&mut self, span: Span, dt: f64) -> Option<(f64, f64)>;
     fn velocity(&self, k: usize, dt: f64) -> f64;
+    /// `out[i]` = [`Core::velocity`] of grain k0 + i, bit for bit, in one loop.
+    fn velocities(&self, k0: usize, out: &mut [f64], dt: f64);
     fn position(&self, k: usize) -> f64;
     fn set_position(&mut self, k: usize, x: f64);
     /// Every stored value of grain k is exactly zero (+0 or −0).
@@ -115,6 +118,8 @@ pub(crate) trait Core: Send {
     /// the end contact.
     fn potential(&self, j: usize, r: f64) -> f64;
     fn end_energy(&self, u_last: f64) -> f64;
+    /// (closed, evaluated) contacts between the grains of `span` now (`engine::closed`).
+    fn contact_census(&self, span: Span) -> (u64, u64);
 }
 
 impl<C: Contacts> Core for Engine<C> {
@@ -232,6 +237,19 @@ impl<C: Contacts> Core for Engine<C> {
             MethodState::Verlet { v, .. }
             | MethodState::Rk4 { v, .. }
             | MethodState::Dop { v, .. } => v[k],
+        }
+    }
+    fn velocities(&self, k0: usize, out: &mut [f64], dt: f64) {
+        let q = k0..k0 + out.len();
+        match &self.m {
+            MethodState::Gear { r, .. } => {
+                for (o, &r1) in out.iter_mut().zip(&r[1][q]) {
+                    *o = r1 / dt;
+                }
+            }
+            MethodState::Verlet { v, .. }
+            | MethodState::Rk4 { v, .. }
+            | MethodState::Dop { v, .. } => out.copy_from_slice(&v[q]),
         }
     }
     fn position(&self, k: usize) -> f64 {
@@ -471,5 +489,14 @@ impl<C: Contacts> Core for Engine<C> {
     }
     fn end_energy(&self, u_last: f64) -> f64 {
         self.c.end_energy(u_last)
+    }
+    fn contact_census(&self, span: Span) -> (u64, u64) {
+        let u: &[f64] = match &self.m {
+            MethodState::Gear { r, .. } => &r[0],
+            MethodState::Verlet { x, .. }
+            | MethodState::Rk4 { x, .. }
+            | MethodState::Dop { x, .. } => x,
+        };
+        closed::count(&self.c, &u[span.lo..span.hi], span.lo)
     }
 }
