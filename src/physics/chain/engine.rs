@@ -2,48 +2,15 @@
 //! the simulation picks the (method × law × loading) combination once at construction and
 //! every hot loop below is monomorphised for it.
 
-use super::energy::Terms;
-use crate::physics::integrate::avec::AVec;
-use crate::physics::integrate::dop853::{self, DopWork, Tol};
-use crate::physics::integrate::rk4::{self, Rk4Work};
+use crate::physics::integrate::dop853;
+use crate::physics::integrate::rk4;
 use crate::physics::integrate::{Contacts, Span, gear6, verlet};
 
 mod build;
 mod closed;
+mod state;
 pub(crate) use build::build;
-
-/// The method's own arrays (displacements from the static state, never absolute positions).
-// Built once per run and never moved in a hot loop: the size difference costs nothing.
-#[allow(clippy::large_enum_variant)]
-#[derive(Clone, Debug)]
-pub(crate) enum MethodState {
-    /// Scaled derivatives r_n = x^{(n)} dt^n/n!.
-    Gear {
-        r: [AVec; 6],
-        alpha: [f64; 6],
-        /// The sweeps' force scratch (kept here: not zeroed on every step).
-        fb: AVec,
-        /// The frame energy's terms an observed sweep leaves (`Core::step_observed`).
-        terms: Terms,
-    },
-    Verlet {
-        x: AVec,
-        v: AVec,
-        a: AVec,
-    },
-    Rk4 {
-        x: AVec,
-        v: AVec,
-        w: Box<Rk4Work>,
-    },
-    Dop {
-        x: AVec,
-        v: AVec,
-        w: Box<DopWork>,
-        tol: Tol,
-        fresh: bool,
-    },
-}
+pub(crate) use state::MethodState;
 
 pub(crate) struct Engine<C: Contacts> {
     pub c: C,
@@ -285,12 +252,7 @@ impl<C: Contacts> Core for Engine<C> {
             MethodState::Gear { .. } => 1.0 / dt,
             _ => 1.0,
         };
-        let (u, v): (&[f64], &[f64]) = match &self.m {
-            MethodState::Gear { r, .. } => (&r[0], &r[1]),
-            MethodState::Verlet { x, v, .. }
-            | MethodState::Rk4 { x, v, .. }
-            | MethodState::Dop { x, v, .. } => (x, v),
-        };
+        let (u, v) = self.m.stored();
         // One pass with three independent running sums (kinetic, potential, probe), each
         // in grain order: the same additions in the same order as summing the kinetic terms,
         // then `Contacts::energy` (whose `sum` starts at −0.0), so the same bits, but the
@@ -491,12 +453,7 @@ impl<C: Contacts> Core for Engine<C> {
         self.c.end_energy(u_last)
     }
     fn contact_census(&self, span: Span) -> (u64, u64) {
-        let u: &[f64] = match &self.m {
-            MethodState::Gear { r, .. } => &r[0],
-            MethodState::Verlet { x, .. }
-            | MethodState::Rk4 { x, .. }
-            | MethodState::Dop { x, .. } => x,
-        };
+        let (u, _) = self.m.stored();
         closed::count(&self.c, &u[span.lo..span.hi], span.lo)
     }
 }
