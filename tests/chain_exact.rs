@@ -199,7 +199,13 @@ fn frozen_tail_and_islands_are_bit_identical_over_a_crossing() {
         ),
     ];
     for (name, chain) in cases {
-        for (m, dt, idt) in [(Method::Gear6, 1e-2, 1e-3), (Method::Verlet, 2e-3, 2e-4)] {
+        for (m, dt, idt) in [
+            (Method::Gear6, 1e-2, 1e-3),
+            (Method::Verlet, 2e-3, 2e-4),
+            (Method::Rk4, 1e-2, 1e-3),
+        ] {
+            // RK4 integrates the whole chain four times a step in the full run: a shorter run.
+            let t_max = if m == Method::Rk4 { 1600.0 } else { 2800.0 };
             let obs = ChainObserve {
                 snapshots: vec![500.0, 2000.0],
                 ..ChainObserve::for_grains(n)
@@ -217,7 +223,7 @@ fn frozen_tail_and_islands_are_bit_identical_over_a_crossing() {
             let (mut max_frozen, mut max_islands) = (0, 0);
             let mut restored: Option<ChainSim> = None;
             let mut t = 0.0;
-            while t < 2800.0 {
+            while t < t_max {
                 t += 200.0;
                 full.run_until(t, 0).unwrap();
                 act.run_until(t, 0).unwrap();
@@ -249,7 +255,7 @@ fn frozen_tail_and_islands_are_bit_identical_over_a_crossing() {
             // Gear at dt = 1e-2 leaves a tail whose contacts all open: nearly every grain
             // freezes. Verlet at dt = 2e-3 leaves many ulp-sized overlaps (a slow contact
             // "gas" at ~1e-15 speeds) that stay integrated: identical bits, smaller savings.
-            if m == Method::Gear6 {
+            if m == Method::Gear6 || (m == Method::Rk4 && name == "sonic vacuum") {
                 assert!(max_frozen > n / 2, "{name} {m:?}: only {max_frozen} frozen");
                 assert!(
                     sa.active.work_fraction < 0.1,
@@ -257,6 +263,63 @@ fn frozen_tail_and_islands_are_bit_identical_over_a_crossing() {
                     sa.active
                 );
             }
+        }
+    }
+}
+
+/// Damped contacts (both models) in the sonic vacuum: the active region, whose frozen grains
+/// and island boundaries (RK4: checked at each of its four stages) see velocity-dependent
+/// forces, gives the bits of integrating every grain, for every fixed-step method: positions,
+/// velocities, every other stored value of the method, arrival times. The dissipated energy
+/// is summed island by island, so its rounding differs: it agrees to 1e-12 relative.
+#[test]
+fn damped_active_region_is_bit_identical_to_the_full_chain() {
+    use grainline::physics::chain::params::Alpha0;
+    let n = 1200;
+    let bits = |a: &[f64]| a.iter().map(|x| x.to_bits()).collect::<Vec<_>>();
+    for model in [DampingModel::Viscous, DampingModel::KuwabaraKono] {
+        let chain = ChainParams::sonic_vacuum(n, 1e-5).damped(model, 0.01);
+        // (method, dt, index of the dissipated energy's array: after the method's own)
+        for (m, dt, dis) in [
+            (Method::Gear6, 1e-2, 6),
+            (Method::Verlet, 2e-3, 3),
+            (Method::Rk4, 1e-2, 2),
+        ] {
+            let integ = |active| IntegratorParams {
+                active_region: active,
+                alpha0: Alpha0::ThreeSixteenths,
+                ..IntegratorParams::new(m, dt)
+            };
+            let obs = ChainObserve::for_grains(n);
+            let mut full = ChainSim::new(&chain, &integ(false), &obs);
+            let mut act = ChainSim::new(&chain, &integ(true), &obs);
+            for t in [100.0, 300.0, 600.0, 900.0] {
+                full.run_until(t, 0).unwrap();
+                act.run_until(t, 0).unwrap();
+                let what = format!("{model:?} {m:?} t={t}");
+                assert_eq!(full.steps(), act.steps(), "{what}");
+                assert_eq!(bits(&full.positions()), bits(&act.positions()), "{what}");
+                assert_eq!(bits(&full.velocities()), bits(&act.velocities()), "{what}");
+                // Stored values other than positions (frozen grains' positions live in their
+                // segments) and the dissipated energy's bookkeeping.
+                let (sf, sa) = (full.state(), act.state());
+                for k in 1..dis {
+                    assert_eq!(bits(&sf.arrays[k]), bits(&sa.arrays[k]), "{what} array {k}");
+                }
+                let (ef, ea) = (full.dissipated(), act.dissipated());
+                assert!(
+                    ef > 0.0 && (ef - ea).abs() <= 1e-12 * ef,
+                    "{what}: {ef} vs {ea}"
+                );
+            }
+            let (sf, sa) = (full.summary(), act.summary());
+            assert_eq!(sf.arrival_times, sa.arrival_times, "{model:?} {m:?}");
+            eprintln!("{model:?} {m:?}: {:?}", sa.active);
+            assert!(
+                sa.active.work_fraction < 0.5,
+                "{model:?} {m:?}: the active region saved little: {:?}",
+                sa.active
+            );
         }
     }
 }

@@ -60,9 +60,12 @@ pub(crate) trait Core: Send {
     fn free_advance(&self, x: f64, rate: f64, dt: f64) -> f64;
     /// Periodic zeroing of numerical dust (Gear's r3..r5; see `gear6::FLUSH`).
     fn flush(&mut self, lo: usize, hi: usize);
-    /// Position of k after the next step's predictor/drift (None: method has no such point).
-    fn predicted_position(&self, k: usize, dt: f64) -> Option<f64>;
-    fn contact(&self, j: usize, ul: f64, ur: f64) -> f64;
+    /// The contact between `span`'s end grain (its first if `left`, else its last) and the
+    /// frozen grain beyond it, at `xf` now and `xf_next` after the step, carries no force at
+    /// any of the next step's force evaluations, as the step of the whole chain computes them
+    /// (Gear, Verlet: the predicted positions; RK4: its four stages). False: the frozen grain
+    /// must join the island first (DOP853, which never freezes grains: always).
+    fn boundary_free(&self, span: Span, left: bool, xf: f64, xf_next: f64, dt: f64) -> bool;
     fn free_when_open(&self) -> bool;
     /// Overlaps at or below this exert no force (`Contacts::floor`).
     fn floor(&self) -> f64;
@@ -309,13 +312,18 @@ impl<C: Contacts> Core for Engine<C> {
         match &self.m {
             MethodState::Gear { r, .. } => r[2..].iter().all(|a| a[k] == 0.0).then(|| r[1][k]),
             MethodState::Verlet { v, a, .. } => (a[k] == 0.0).then(|| v[k]),
-            _ => None,
+            // RK4 stores no acceleration: free while its contacts carry no force, which the
+            // freeze and the boundary checks establish.
+            MethodState::Rk4 { v, .. } => Some(v[k]),
+            MethodState::Dop { .. } => None,
         }
     }
     fn free_advance(&self, x: f64, rate: f64, dt: f64) -> f64 {
         match &self.m {
             // Predictor x0 + x1 + 0 + 0 + 0 + 0, corrector adds α0·0.
             MethodState::Gear { .. } => x + rate,
+            // x + h/6·(v + 2v₂ + 2v₃ + v₄) with every stage velocity v + h·0 = v.
+            MethodState::Rk4 { .. } => x + (dt / 6.0) * (rate + 2.0 * rate + 2.0 * rate + rate),
             // Drift fma(dt, v + hdt·0, x).
             _ => dt.mul_add(rate, x),
         }
@@ -325,15 +333,27 @@ impl<C: Contacts> Core for Engine<C> {
             gear6::flush(r, lo, hi);
         }
     }
-    fn predicted_position(&self, k: usize, dt: f64) -> Option<f64> {
+    fn boundary_free(&self, span: Span, left: bool, xf: f64, xf_next: f64, dt: f64) -> bool {
+        let k = if left { span.lo } else { span.hi - 1 };
+        let (j, f) = if left { (k - 1, k - 1) } else { (k, k + 1) };
+        let free = |xk: f64, xo: f64| {
+            let (ul, ur) = if left { (xo, xk) } else { (xk, xo) };
+            self.c.contact(j, ul, ur) == 0.0
+        };
         match &self.m {
-            MethodState::Gear { r, .. } => Some(gear6::predicted_position(r, k)),
-            MethodState::Verlet { x, v, a } => Some(verlet::predicted_position(x, v, a, k, dt)),
-            _ => None,
+            MethodState::Gear { r, .. } => free(gear6::predicted_position(r, k), xf_next),
+            MethodState::Verlet { x, v, a } => {
+                free(verlet::predicted_position(x, v, a, k, dt), xf_next)
+            }
+            MethodState::Rk4 { x, v, .. } => {
+                // The frozen grain's stages: x + c·h·v (its stage velocities are v + h·0).
+                let (hh, vf) = (0.5 * dt, v[f]);
+                let frozen = [xf, xf + hh * vf, xf + hh * vf, xf + dt * vf];
+                let end = rk4::end_stages(&self.c, x, v, k, span, dt);
+                end.into_iter().zip(frozen).all(|(xk, xo)| free(xk, xo))
+            }
+            MethodState::Dop { .. } => false,
         }
-    }
-    fn contact(&self, j: usize, ul: f64, ur: f64) -> f64 {
-        self.c.contact(j, ul, ur)
     }
     fn free_when_open(&self) -> bool {
         self.c.free_when_open()

@@ -66,3 +66,63 @@ dispatch_simd! {
         h6 * (p1 + 2.0 * p2 + 2.0 * p3 + p4)
     }
 }
+
+/// Grains either side of an island's end grain that [`end_stages`] steps with it: the end
+/// grain's fourth-stage position needs its second-stage acceleration, which needs its
+/// neighbours' second-stage velocities (damped contacts), which need their first-stage
+/// accelerations: grains within 2. A window edge inside the island (its force cut) first
+/// changes the edge grain's second-stage velocity, 3 grains from the end grain.
+const REACH: usize = 3;
+
+/// The displacements grain `k`, an end of the island `span`, takes at the four force
+/// evaluations of the next [`step`] of `span`, bit for bit as [`step`] computes them, given
+/// that its contact with the grain beyond the island's end carries no force in them (which
+/// the caller checks stage by stage: the stages before the first forceful one are exact).
+/// O(1): only the grains within [`REACH`] of `k` are stepped.
+pub fn end_stages<C: super::Contacts>(
+    c: &C,
+    x: &[f64],
+    v: &[f64],
+    k: usize,
+    span: Span,
+    h: f64,
+) -> [f64; 4] {
+    let lo = span.lo.max(k.saturating_sub(REACH));
+    let hi = span.hi.min(k + REACH + 1);
+    let m = hi - lo;
+    let i = k - lo;
+    // The window as its own span: right force as `span`'s where the two ends coincide (the
+    // chain's end or a grain at rest), zero at a cut inside the island (far enough away).
+    let end = hi == span.hi && span.hi == span.n;
+    let accel = |u: &[f64], w: &[f64], a: &mut [f64]| {
+        let mut g = [0.0; 2 * REACH + 1];
+        c.block_v(&mut g[..m - 1], u, w, 1.0, lo);
+        let right = if end {
+            c.end_v(u[m - 1], w[m - 1]).0
+        } else {
+            0.0
+        };
+        let mut left = 0.0;
+        for j in 0..m - 1 {
+            a[j] = left - g[j];
+            left = g[j];
+        }
+        a[m - 1] = left - right;
+    };
+    let (x, v) = (&x[lo..hi], &v[lo..hi]);
+    let hh = 0.5 * h;
+    let mut a = [0.0; 2 * REACH + 1];
+    let (mut xs, mut vs) = ([0.0; 2 * REACH + 1], [0.0; 2 * REACH + 1]);
+    let mut out = [x[i], 0.0, 0.0, 0.0];
+    accel(x, v, &mut a);
+    for j in 0..m {
+        xs[j] = x[j] + hh * v[j];
+        vs[j] = v[j] + hh * a[j];
+    }
+    out[1] = xs[i];
+    accel(&xs[..m], &vs[..m], &mut a);
+    // Stage 3's position needs stage 2's velocity, stage 4's needs stage 3's.
+    out[2] = x[i] + hh * vs[i];
+    out[3] = x[i] + h * (v[i] + hh * a[i]);
+    out
+}

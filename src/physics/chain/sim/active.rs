@@ -1,7 +1,7 @@
 //! The active region: a sorted list of disjoint, non-adjacent *islands* [a, b) of grains that
 //! are integrated; the last one (the *front* island) holds the pulse. Grains right of the
-//! front island are exactly at rest; grains between islands (sonic vacuum, Gear or Verlet)
-//! are *frozen* in exact free flight. All of it reproduces the full-chain run bit for bit:
+//! front island are exactly at rest; grains between islands (sonic vacuum, Gear, Verlet or
+//! RK4) are *frozen* in exact free flight. All of it reproduces the full-chain run bit for bit:
 //!
 //! * Ahead: a grain whose every stored value is 0 and whose contacts carry exactly zero force
 //!   stays exactly 0 in a step (exact static state: G_j(0) = F(δ) − F(δ) = 0). Disturbances
@@ -10,8 +10,9 @@
 //!   the contact at `hi` carries exactly 0, as in the full run.
 //! * Frozen: a grain with no stored acceleration/higher derivatives whose contacts carry
 //!   exactly zero force moves by the same floating-point map every step in the full run too
-//!   (Gear: r0 ← r0 + r1, since every other term is +0; Verlet: x ← fma(dt, v, x)); its other
-//!   stored values do not change. That map, x ↦ fl(x + r), is *exactly affine* while x stays
+//!   (Gear: r0 ← r0 + r1, since every other term is +0; Verlet: x ← fma(dt, v, x); RK4:
+//!   x ← x + h/6·(v + 2v + 2v + v), every stage velocity being v); its other stored values do
+//!   not change. That map, x ↦ fl(x + r), is *exactly affine* while x stays
 //!   inside one binade [2^e, 2^{e+1}): fl(x + r) = x + q with q = u·round(r/u), u = ulp, as
 //!   long as r/u is not a rounding tie (checked by evaluating the map at x and at x with its
 //!   last bit flipped: a tie would round the two differently). So a frozen grain is stored
@@ -28,8 +29,10 @@
 //!   moves by the same map). Events carry the grains' freeze generations; stale ones are
 //!   skipped, so the heap is a pure function of the frozen segments (restores rebuild it).
 //! * Island boundaries: before each step, the contact between an island's end grain and its
-//!   frozen neighbour is evaluated at the predicted positions, exactly as the full run would
-//!   (island grain: the kernel's predictor; frozen grain: its segment); if it would carry
+//!   frozen neighbour is evaluated where the step will evaluate it, exactly as the full run
+//!   would (`Core::boundary_free`: Gear and Verlet at the predicted positions, island grain
+//!   from the kernel's predictor, frozen grain from its segment; RK4 at each of its four
+//!   stages, the island grain's from the grains within 3 of it); if it would carry
 //!   force the neighbour is thawed into the island (islands that touch merge). The kernel
 //!   integrates each island with exactly-zero boundary forces, which is then the truth.
 //! * Freezing: after each step, islands are peeled from their ends (the front island only at
@@ -272,12 +275,10 @@ impl ChainSim {
                 if a == 0 || !self.frozen.frozen(a - 1) {
                     break;
                 }
-                let pl = self.frozen.seg[a - 1].at(next);
-                let pr = self
-                    .core
-                    .predicted_position(a, dt)
-                    .expect("frozen grains need a predictor");
-                if self.core.contact(a - 1, pl, pr) == 0.0 {
+                let seg = &self.frozen.seg[a - 1];
+                let (xf, xn) = (seg.at(self.steps), seg.at(next));
+                let span = self.span(a, self.islands[i].1);
+                if self.core.boundary_free(span, true, xf, xn, dt) {
                     break;
                 }
                 let before = self.islands.len();
@@ -293,12 +294,10 @@ impl ChainSim {
                     if b >= self.n || !self.frozen.frozen(b) {
                         break;
                     }
-                    let pl = self
-                        .core
-                        .predicted_position(b - 1, dt)
-                        .expect("frozen grains need a predictor");
-                    let pr = self.frozen.seg[b].at(next);
-                    if self.core.contact(b, pl, pr) == 0.0 {
+                    let seg = &self.frozen.seg[b];
+                    let (xf, xn) = (seg.at(self.steps), seg.at(next));
+                    let span = self.span(self.islands[i].0, b);
+                    if self.core.boundary_free(span, false, xf, xn, dt) {
                         break;
                     }
                     self.thaw_island(b, b + 1);
@@ -359,8 +358,7 @@ impl ChainSim {
 
     /// After a step: peel free grains off the islands' ends into frozen flight.
     pub(crate) fn freeze(&mut self) {
-        if !self.freezing_possible() || !matches!(self.integ.method, Method::Gear6 | Method::Verlet)
-        {
+        if !self.freezing_possible() || self.integ.method == Method::Dop853 {
             return;
         }
         let keep = margin(self.integ.method) + 2;
