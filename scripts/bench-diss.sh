@@ -3,11 +3,11 @@
 # recording off), interleaved, medians of REPS runs, as ratios in this one run:
 #  1. the conservative chain before this work (BASE_BIN, built from BASE_REV) vs now;
 #  2. the damped chain (each model, γ = 0.01) vs the conservative one, same N, dt, method,
-#     per grain-step integrated, in three regimes. The cost is the run's CPU time (user +
-#     sys of the `grainline` process, robust to other load on the machine, unlike wall
-#     time), marginal: each case runs to t_end and to t_end/2 and the cost per grain-step
-#     is the difference of CPU times over the difference of active.grain_steps, so the
-#     fixed costs of a run (start-up, the wave prediction, the BCA tables) cancel:
+#     per grain-step integrated, in three regimes. The cost is the run's stepping time: the
+#     wall time of its run loop that the run reports tenth by tenth (`phases.wall_s`, summed),
+#     so a run's fixed costs (start-up, the wave prediction, the BCA tables, which depend on
+#     t_end and differ between damped and conservative scenes) stay out of it; the runs
+#     are long enough (closed and vacuum: 4e5 steps) that the noise of one is a few %:
 #     - closed: precompression δ = 1, every contact stays closed, active region off;
 #     - vacuum: sonic vacuum, active region off (every grain integrated, most contacts open);
 #     - vacuum-active: sonic vacuum with the active region on (the default): a damped chain
@@ -17,7 +17,7 @@
 #    `active.evaluated_contact_steps`: every `active.census_every` steps, from the positions),
 #    the contacts carrying force per grain-step (conservative → damped) and the cost ratio
 #    per closed contact-step and per evaluated contact-step (those in the lanes of 8 the
-#    sonic-vacuum kernels compute; every contact with a precompression), marginal as well.
+#    sonic-vacuum kernels compute; every contact with a precompression).
 # Usage: scripts/bench-diss.sh [BASE_REV] (default: the merge base with main)
 set -euo pipefail
 cd "$(dirname "$0")/.."
@@ -32,38 +32,30 @@ if [ ! -x "$BASE_T/release/grainline" ]; then
 fi
 NEW=$T/release/grainline BASE=$BASE_T/release/grainline REPS=${REPS:-3} \
   METHODS=${METHODS:-gear6 verlet rk4} python3 - <<'PY'
-import os, subprocess, json, statistics, resource
+import os, subprocess, json, statistics
 new, base, reps = os.environ["NEW"], os.environ["BASE"], int(os.environ["REPS"])
 regimes = {
-    "closed": ["--set", "chain.grains=1000", "--set", "run.t_end=100", "--set",
+    "closed": ["--set", "chain.grains=1000", "--set", "run.t_end=400", "--set",
                "effects.precompression.delta=1", "--set", "integrator.active_region=false"],
-    "vacuum": ["--set", "chain.grains=1000", "--set", "run.t_end=100", "--set",
+    "vacuum": ["--set", "chain.grains=1000", "--set", "run.t_end=400", "--set",
                "integrator.active_region=false"],
     "vacuum-active": ["--set", "chain.grains=2000", "--set", "run.t_end=1000"],
 }
 def one(binary, extra):
-    before = resource.getrusage(resource.RUSAGE_CHILDREN)
+    """(stepping s per grain-step, grain-steps, stepping s, stepping s per closed
+    contact-step, per evaluated contact-step, closed contacts per grain-step) of one run."""
     out = subprocess.run([binary, "run", "chain", "--headless", "--json", "--no-record", *extra],
                          check=True, capture_output=True, text=True).stdout
-    after = resource.getrusage(resource.RUSAGE_CHILDREN)
-    cpu = (after.ru_utime - before.ru_utime) + (after.ru_stime - before.ru_stime)
     d = json.loads(out)
     a = d["active"]
+    step_s = sum(d["phases"]["wall_s"])
+    g = max(a["grain_steps"], 1)
     # a base binary without the census reports none: 0
-    return (cpu, a["grain_steps"], d["wall_s"], a.get("closed_contact_steps") or 0.0,
-            a.get("evaluated_contact_steps") or 0.0)
-def t_end(reg):
-    return float(next(a for a in reg if a.startswith("run.t_end=")).split("=")[1])
+    k = a.get("closed_contact_steps") or 0.0
+    e = a.get("evaluated_contact_steps") or 0.0
+    return (step_s / g, g, step_s, step_s / max(k, 1.0), step_s / max(e, 1.0), k / g)
 def pair(binary, reg, extra):
-    """(marginal CPU s per grain-step, grain-steps, sim wall s, marginal CPU s per closed
-    contact-step, per evaluated contact-step, closed contacts per grain-step) of the run to
-    t_end."""
-    half = reg + extra + ["--set", f"run.t_end={t_end(reg) / 2}"]
-    c1, g1, w1, k1, e1 = one(binary, reg + extra)
-    c0, g0, _, k0, e0 = one(binary, half)
-    dg = max(g1 - g0, 1)
-    return ((c1 - c0) / dg, g1, w1, (c1 - c0) / max(k1 - k0, 1.0),
-            (c1 - c0) / max(e1 - e0, 1.0), (k1 - k0) / dg)
+    return one(binary, reg + extra)
 diss = lambda m: ["--set", f"effects.dissipation.model={m}", "--set", "effects.dissipation.gamma=0.01"]
 worst = 0.0
 for regime, reg in regimes.items():
@@ -80,7 +72,7 @@ for regime, reg in regimes.items():
         med = {k: [statistics.median(x[i] for x in v) for i in range(6)] for k, v in res.items()}
         per = {k: m[0] for k, m in med.items()}
         c = per["conservative"]
-        line = (f"{regime:>13} {method:>6}: conservative {c*1e9:6.2f} ns CPU/grain-step, "
+        line = (f"{regime:>13} {method:>6}: conservative {c*1e9:6.2f} ns/grain-step, "
                 f"{med['conservative'][5]:.4f} closed contacts/grain-step")
         if "base conservative" in per:
             line += f" (now/before {c/per['base conservative']:.3f})"
@@ -88,9 +80,9 @@ for regime, reg in regimes.items():
         for m in ("viscous", "kuwabara-kono"):
             r = per[m] / c
             worst = max(worst, r)
-            print(f"{'':>13} {'':>6}  {m:>13}: {r:.3f}x per grain-step (CPU), "
+            print(f"{'':>13} {'':>6}  {m:>13}: {r:.3f}x per grain-step, "
                   f"{med[m][1]/med['conservative'][1]:.2f}x the grain-steps, "
-                  f"sim wall {med[m][2]/med['conservative'][2]:.2f}x; "
+                  f"stepping {med[m][2]/med['conservative'][2]:.2f}x; "
                   f"{med[m][5]:.4f} closed contacts/grain-step, "
                   f"{med[m][3]/med['conservative'][3]:.3f}x per closed contact-step, "
                   f"{med[m][4]/med['conservative'][4]:.3f}x per evaluated contact-step",
