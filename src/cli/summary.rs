@@ -233,7 +233,23 @@ fn steadiness(v: &Value) -> (String, Option<String>) {
     let (Some(hot), Some(cold), Some(dis)) = (f("q_hot"), f("q_cold"), dis) else {
         return ("after the warm-up".into(), None);
     };
-    let imbalance = (hot - cold - dis) / hot.abs().max(f64::MIN_POSITIVE);
+    let net = hot - cold - dis;
+    if hot.abs() <= 1e-12 * cold.abs().max(dis.abs()) {
+        // Nothing (to rounding) enters at the hot wall: a percentage of it means nothing.
+        if net == 0.0 {
+            return ("no heat flows in the window".into(), None);
+        }
+        let how = if net > 0.0 { "heating" } else { "cooling" };
+        return (
+            format!("NOT steady: the gas is {how} and takes no heat from the hot wall"),
+            Some(format!(
+                "Q_hot − Q_cold − dissipation = {} per unit time; raise run.t_end, or see \
+                 the warnings above",
+                num(net)
+            )),
+        );
+    }
+    let imbalance = net / hot.abs();
     if imbalance.abs() <= STEADY_TOLERANCE {
         let pct = num(100.0 * imbalance.abs());
         return (
@@ -253,4 +269,35 @@ fn steadiness(v: &Value) -> (String, Option<String>) {
             num(100.0 * imbalance)
         )),
     )
+}
+
+#[cfg(test)]
+mod tests {
+    use super::steadiness;
+    use serde_json::json;
+
+    fn window(hot: f64, cold: f64, dis: f64) -> serde_json::Value {
+        json!({"q_hot": hot, "q_cold": cold, "rates": {"dis": dis}})
+    }
+
+    #[test]
+    fn a_window_without_heat_from_the_hot_wall_gets_no_percentage_of_it() {
+        let (verdict, note) = steadiness(&window(0.0, 0.0, 0.6703));
+        assert!(verdict.contains("cooling"), "{verdict}");
+        let note = note.expect("a note");
+        assert!(note.contains("-0.6703 per unit time"), "{note}");
+        assert!(!note.contains('%') && !note.contains('∞'), "{note}");
+        assert_eq!(
+            steadiness(&window(0.0, 0.0, 0.0)).0,
+            "no heat flows in the window"
+        );
+    }
+
+    #[test]
+    fn steady_and_unsteady_windows_are_told_apart_by_the_balance() {
+        assert!(steadiness(&window(1.0, 0.5, 0.49)).0.starts_with("steady"));
+        let (verdict, note) = steadiness(&window(1.0, 0.5, 0.2));
+        assert!(verdict.contains("heating"), "{verdict}");
+        assert!(note.unwrap().contains("30 % of Q_hot"));
+    }
 }

@@ -136,10 +136,13 @@ where
                 self.one(d0 + x, f0, rd, fl)
             };
         }
+        // In place, lane by lane (the same sums as building a new array of them, which did
+        // not vectorise: 3 instructions a contact, a third of the damped contact's cost).
         let mut chunks = r.chunks_exact(LANES);
         for ch in &mut chunks {
-            let ch: &[f64; LANES] = ch.try_into().expect("chunks of LANES");
-            *acc = std::array::from_fn(|l| acc[l] + ch[l]);
+            for l in 0..LANES {
+                acc[l] += ch[l];
+            }
         }
         for (l, x) in chunks.remainder().iter().enumerate() {
             acc[l] += x;
