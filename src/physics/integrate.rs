@@ -123,6 +123,21 @@ impl Span {
 /// Cache block of the fused sweeps (grains): the block's six Gear arrays stay in L1.
 pub const BLOCK: usize = 256;
 
+/// `a[i]` = the force of contact i − 1 minus that of contact i, from the contact forces
+/// `g[..a.len() − 1]` of the grains' inner contacts, with nothing left of the first grain and
+/// `right` right of the last: unit-mass accelerations, a = left − right.
+#[inline(always)]
+pub fn net_forces(a: &mut [f64], g: &[f64], right: f64) {
+    let m = a.len();
+    let g = &g[..m - 1];
+    let mut left = 0.0;
+    for i in 0..m - 1 {
+        a[i] = left - g[i];
+        left = g[i];
+    }
+    a[m - 1] = left - right;
+}
+
 /// Accelerations `a[k]` for `k` in the span from displacements `u`, with `g` as scratch
 /// (length ≥ span width). Same arithmetic as the fused sweeps: a = left − right.
 #[inline(always)]
@@ -134,14 +149,7 @@ pub fn accel<C: Contacts>(c: &C, u: &[f64], a: &mut [f64], g: &mut [f64], span: 
     }
     c.block(&mut g[..m - 1], &u[lo..hi], lo);
     let right = span.right_force(c, u[hi - 1]);
-    let a = &mut a[lo..hi];
-    let g = &g[..m];
-    let mut left = 0.0;
-    for i in 0..m - 1 {
-        a[i] = left - g[i];
-        left = g[i];
-    }
-    a[m - 1] = left - right;
+    net_forces(&mut a[lo..hi], g, right);
 }
 
 /// [`accel`] with velocities `w` (damped contacts); returns the span's dissipation rate.
@@ -167,14 +175,7 @@ pub fn accel_v<C: Contacts>(
     let mut p = c.block_v(&mut g[..m - 1], &u[lo..hi], &w[lo..hi], 1.0, lo);
     let (right, pr) = span.right_force_v(c, u[hi - 1], w[hi - 1]);
     p += pr;
-    let a = &mut a[lo..hi];
-    let g = &g[..m];
-    let mut left = 0.0;
-    for i in 0..m - 1 {
-        a[i] = left - g[i];
-        left = g[i];
-    }
-    a[m - 1] = left - right;
+    net_forces(&mut a[lo..hi], g, right);
     p
 }
 

@@ -102,12 +102,7 @@ pub fn end_stages<C: super::Contacts>(
         } else {
             0.0
         };
-        let mut left = 0.0;
-        for j in 0..m - 1 {
-            a[j] = left - g[j];
-            left = g[j];
-        }
-        a[m - 1] = left - right;
+        super::net_forces(&mut a[..m], &g, right);
     };
     let (x, v) = (&x[lo..hi], &v[lo..hi]);
     let hh = 0.5 * h;
