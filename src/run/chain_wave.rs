@@ -81,10 +81,18 @@ pub fn add(setup: &ChainSetup, sim: &ChainSim, o: &mut Map<String, Value>) {
         Err(e) => json!({"error": e.to_string()}),
     };
     o.insert("prediction".into(), pred);
-    let (u, v) = (sim.positions(), sim.velocities());
     let pulse = sim.pulse_grain();
-    let cmp = match compare::compare(c.b, delta, &u, &v, pulse) {
-        Ok(Some(p)) if pulse >= FORMED => {
+    let not_formed = || json!({"note": format!("the pulse (grain {pulse}) is not yet formed (grain ≥ {FORMED}) or too near the end")});
+    // The exact wave of the pulse's amplitude only for a formed pulse (a weak precompressed
+    // wave costs ~0.1 s, which short runs would pay for nothing).
+    let found = if pulse >= FORMED {
+        let (u, v) = (sim.positions(), sim.velocities());
+        compare::compare(c.b, delta, &u, &v, pulse)
+    } else {
+        Ok(None)
+    };
+    let cmp = match found {
+        Ok(Some(p)) => {
             let s = sim.summary();
             let last = setup.observe.fit_window(c.grains).1;
             let pts: Vec<(f64, f64)> = (FORMED..last.min(s.arrival_times.len()))
@@ -97,9 +105,7 @@ pub fn add(setup: &ChainSetup, sim: &ChainSim, o: &mut Map<String, Value>) {
             v["speed_rel_diff"] = json!(formed.map(|f| ((f - p.wave_speed) / p.wave_speed).abs()));
             v
         }
-        Ok(_) => {
-            json!({"note": format!("the pulse (grain {pulse}) is not yet formed (grain ≥ {FORMED}) or too near the end")})
-        }
+        Ok(None) => not_formed(),
         Err(e) => json!({"error": e.to_string()}),
     };
     o.insert("pulse_vs_wave".into(), cmp);
