@@ -54,8 +54,6 @@ def one(binary, extra):
     k = a.get("closed_contact_steps") or 0.0
     e = a.get("evaluated_contact_steps") or 0.0
     return (step_s / g, g, step_s, step_s / max(k, 1.0), step_s / max(e, 1.0), k / g)
-def pair(binary, reg, extra):
-    return one(binary, reg + extra)
 diss = lambda m: ["--set", f"effects.dissipation.model={m}", "--set", "effects.dissipation.gamma=0.01"]
 worst = 0.0
 for regime, reg in regimes.items():
@@ -68,7 +66,7 @@ for regime, reg in regimes.items():
         res = {k: [] for k in cases}
         for _ in range(reps):
             for k, (b, e) in cases.items():
-                res[k].append(pair(b, reg, e[len(reg):]))
+                res[k].append(one(b, e))
         med = {k: [statistics.median(x[i] for x in v) for i in range(6)] for k, v in res.items()}
         per = {k: m[0] for k, m in med.items()}
         c = per["conservative"]

@@ -172,10 +172,27 @@ pub fn accel_v<C: Contacts>(
     if m == 0 {
         return 0.0;
     }
-    let mut p = c.block_v(&mut g[..m - 1], &u[lo..hi], &w[lo..hi], 1.0, lo);
-    let (right, pr) = span.right_force_v(c, u[hi - 1], w[hi - 1]);
+    accel_slices(c, &u[lo..hi], &w[lo..hi], &mut a[lo..hi], g, lo, span)
+}
+
+/// [`accel_v`] of grains given as slices: `u`, `w` and `a` hold grains j0.., the span's
+/// grains or a window of them (its end grain is `span`'s last if the window ends there: the
+/// right force is `span`'s), `g` at least as long as `u` − 1.
+#[inline(always)]
+pub fn accel_slices<C: Contacts>(
+    c: &C,
+    u: &[f64],
+    w: &[f64],
+    a: &mut [f64],
+    g: &mut [f64],
+    j0: usize,
+    span: Span,
+) -> f64 {
+    let m = u.len();
+    let mut p = c.block_v(&mut g[..m - 1], u, w, 1.0, j0);
+    let (right, pr) = span.right_force_v(c, u[m - 1], w[m - 1]);
     p += pr;
-    net_forces(&mut a[lo..hi], g, right);
+    net_forces(a, g, right);
     p
 }
 

@@ -82,7 +82,6 @@ pub fn add(setup: &ChainSetup, sim: &ChainSim, o: &mut Map<String, Value>) {
     };
     o.insert("prediction".into(), pred);
     let pulse = sim.pulse_grain();
-    let not_formed = || json!({"note": format!("the pulse (grain {pulse}) is not yet formed (grain ≥ {FORMED}) or too near the end")});
     // The exact wave of the pulse's amplitude only for a formed pulse (a weak precompressed
     // wave costs ~0.1 s, which short runs would pay for nothing).
     let found = if pulse >= FORMED {
@@ -105,7 +104,9 @@ pub fn add(setup: &ChainSetup, sim: &ChainSim, o: &mut Map<String, Value>) {
             v["speed_rel_diff"] = json!(formed.map(|f| ((f - p.wave_speed) / p.wave_speed).abs()));
             v
         }
-        Ok(None) => not_formed(),
+        Ok(None) => {
+            json!({"note": format!("the pulse (grain {pulse}) is not yet formed (grain ≥ {FORMED}) or too near the end")})
+        }
         Err(e) => json!({"error": e.to_string()}),
     };
     o.insert("pulse_vs_wave".into(), cmp);

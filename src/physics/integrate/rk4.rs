@@ -91,18 +91,16 @@ pub fn end_stages<C: super::Contacts>(
     let hi = span.hi.min(k + REACH + 1);
     let m = hi - lo;
     let i = k - lo;
-    // The window as its own span: right force as `span`'s where the two ends coincide (the
-    // chain's end or a grain at rest), zero at a cut inside the island (far enough away).
-    let end = hi == span.hi && span.hi == span.n;
+    // The window as a span: the island's right force where the two end together (the chain's
+    // end or a grain at rest), none at a cut inside the island (far enough away).
+    let win = Span {
+        lo,
+        hi,
+        n: if hi == span.hi { span.n } else { usize::MAX },
+    };
     let accel = |u: &[f64], w: &[f64], a: &mut [f64]| {
         let mut g = [0.0; 2 * REACH + 1];
-        c.block_v(&mut g[..m - 1], u, w, 1.0, lo);
-        let right = if end {
-            c.end_v(u[m - 1], w[m - 1]).0
-        } else {
-            0.0
-        };
-        super::net_forces(&mut a[..m], &g, right);
+        super::accel_slices(c, u, w, &mut a[..m], &mut g, lo, win);
     };
     let (x, v) = (&x[lo..hi], &v[lo..hi]);
     let hh = 0.5 * h;
